@@ -1,0 +1,255 @@
+use anyhow::{bail, Context};
+use indicatif::{ProgressBar, ProgressStyle};
+use odori::humanoid::{dance, Model, Motion};
+use odori::render::scene::{calibration_scene, humanoid_scene, MeshLibrary};
+use odori::render::{GpuContext, Offscreen, Renderer, Scene};
+use odori::stereo::{Layout, StagePlacement, StereoRig};
+use std::path::{Path, PathBuf};
+use std::str::FromStr;
+
+/// An image size `WxH` in pixels.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Size(pub u32, pub u32);
+
+impl FromStr for Size {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Size, String> {
+        let (w, h) = s.split_once(['x', 'X']).ok_or(format!("{s:?}: expected WxH, e.g. 960x540"))?;
+        let p = |v: &str| v.trim().parse::<u32>().map_err(|e| format!("{s:?}: {v:?}: {e}"));
+        Ok(Size(p(w)?, p(h)?))
+    }
+}
+
+/// A half-open frame range `A..B` (`0..2` is frames 0 and 1); `A..` runs to the end.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct FrameRange(pub usize, pub Option<usize>);
+
+impl FromStr for FrameRange {
+    type Err = String;
+    fn from_str(s: &str) -> Result<FrameRange, String> {
+        let (a, b) = s.split_once("..").ok_or(format!("{s:?}: expected A..B, e.g. 0..30"))?;
+        let p = |v: &str| v.trim().parse::<usize>().map_err(|e| format!("{s:?}: {v:?}: {e}"));
+        let a = if a.is_empty() { 0 } else { p(a)? };
+        let b = if b.is_empty() { None } else { Some(p(b)?) };
+        if b.is_some_and(|b| b <= a) {
+            return Err(format!("{s:?}: the range is empty (A..B is half-open: B must exceed A)"));
+        }
+        Ok(FrameRange(a, b))
+    }
+}
+
+impl FrameRange {
+    /// The concrete range over a motion of `len` frames, or a message saying why not.
+    pub fn resolve(self, len: usize) -> anyhow::Result<std::ops::Range<usize>> {
+        let end = self.1.unwrap_or(len);
+        if end > len || self.0 >= len {
+            bail!(
+                "frames {}..{} are outside the motion, which has {len} frames (0..{len})",
+                self.0,
+                end
+            );
+        }
+        Ok(self.0..end)
+    }
+}
+
+#[derive(clap::ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SceneKind {
+    /// The humanoid performing the motion on the stage.
+    Motion,
+    /// Three unlit spheres at known screen positions, to check the stereo geometry.
+    Calibration,
+}
+
+#[derive(clap::Args, Debug)]
+pub struct RenderArgs {
+    /// Motion to play; without one, the built-in dance.
+    pub motion: Option<PathBuf>,
+    /// Stereo layout: mono, sbs, sbs-half, tb, tb-half, frame-seq, anaglyph.
+    #[arg(long, default_value = "sbs")]
+    pub layout: Layout,
+    /// Size of ONE eye's image, WxH pixels.
+    #[arg(long, default_value = "960x540")]
+    pub size: Size,
+    /// Motion frames to render, half-open A..B (default: all; one for a .png output).
+    #[arg(long)]
+    pub frames: Option<FrameRange>,
+    /// A .png file for a single image, otherwise a folder for 000000.png, 000001.png, …
+    #[arg(long, default_value = "odori-out")]
+    pub out: PathBuf,
+    /// Physical width of the projection screen, metres.
+    #[arg(long, default_value_t = 3.2)]
+    pub screen_width: f32,
+    /// Physical height of the projection screen, metres.
+    #[arg(long, default_value_t = 1.8)]
+    pub screen_height: f32,
+    /// Distance from the viewer's eyes to the screen, metres.
+    #[arg(long, default_value_t = 4.0)]
+    pub screen_distance: f32,
+    /// Separation of the two eye cameras, metres.
+    #[arg(long, default_value_t = 0.065)]
+    pub eye_sep: f32,
+    /// Show each eye the other's image (for a projector or glasses that are the wrong
+    /// way round).
+    #[arg(long)]
+    pub swap_eyes: bool,
+    /// What to draw.
+    #[arg(long, value_enum, default_value = "motion")]
+    pub scene: SceneKind,
+    /// Depth of the stage centre relative to the screen, metres (negative: behind it).
+    #[arg(long, default_value_t = -1.5, allow_negative_numbers = true)]
+    pub stage_depth: f32,
+}
+
+pub fn run(a: RenderArgs) -> anyhow::Result<()> {
+    let rig = StereoRig {
+        screen_width: a.screen_width,
+        screen_height: a.screen_height,
+        viewer_distance: a.screen_distance,
+        eye_separation: a.eye_sep,
+        ..StereoRig::default()
+    }
+    .check()?;
+    if !a.stage_depth.is_finite() || a.stage_depth >= rig.viewer_distance {
+        bail!("--stage-depth {} must be a number closer than the viewer", a.stage_depth);
+    }
+    let Size(w, h) = a.size;
+    let plans = a.layout.plan(w, h, a.swap_eyes)?;
+    warn_aspect(&rig, w, h);
+
+    let model = Model::builtin()?;
+    let motion = match (&a.motion, a.scene) {
+        (Some(_), SceneKind::Calibration) => bail!("--scene calibration takes no motion"),
+        (Some(p), _) => load_motion(p)?,
+        (None, _) => dance::default_dance(&model)?,
+    };
+    let single = a.out.extension().is_some_and(|e| e.eq_ignore_ascii_case("png"));
+    let frames = match (a.scene, a.frames) {
+        (SceneKind::Calibration, _) => 0..1,
+        (_, Some(r)) => r.resolve(motion.len())?,
+        (_, None) if single => 0..1,
+        (_, None) => 0..motion.len(),
+    };
+    let total = frames.len() * plans.len();
+    if single && total != 1 {
+        bail!(
+            "--out {} is a single .png but {} images would be written ({} frames × {} per \
+             frame in layout {}); give a folder instead",
+            a.out.display(),
+            total,
+            frames.len(),
+            plans.len(),
+            a.layout
+        );
+    }
+    if !single {
+        std::fs::create_dir_all(&a.out)
+            .with_context(|| format!("{}: cannot create the output folder", a.out.display()))?;
+    }
+
+    let ctx = GpuContext::headless()?;
+    let library = MeshLibrary::for_model(&model);
+    let mut renderer = Renderer::new(&ctx, &library.meshes, wgpu::TextureFormat::Rgba8UnormSrgb);
+    let mut offscreen = Offscreen::default();
+    let placement = StagePlacement {
+        centre: mean_floor_point(&motion),
+        depth: a.stage_depth,
+        ..StagePlacement::behind_screen(rig.screen_height)
+    };
+    let bar = progress(total as u64);
+    let mut checked_budget = false;
+    let mut index = 0usize;
+    for f in frames {
+        let scene: Scene = match a.scene {
+            SceneKind::Calibration => calibration_scene(library.sphere),
+            SceneKind::Motion => {
+                let links = model.fk(&motion.frames[f])?;
+                humanoid_scene(&model, &links, &placement)
+            }
+        };
+        if !checked_budget {
+            report_parallax(&scene, &rig, w);
+            checked_budget = true;
+        }
+        for plan in &plans {
+            let image = offscreen.render(&ctx, &mut renderer, plan, &scene, &rig)?;
+            let path = if single { a.out.clone() } else { a.out.join(odori::output::sequence_name(index)) };
+            odori::output::write_png(&path, &image)?;
+            index += 1;
+            bar.inc(1);
+        }
+    }
+    bar.finish_and_clear();
+    eprintln!(
+        "odori: wrote {index} image(s) of {} ({} layout, {}x{} per eye) to {} on {}",
+        motion.name,
+        a.layout,
+        w,
+        h,
+        a.out.display(),
+        ctx.adapter_name()
+    );
+    Ok(())
+}
+
+fn load_motion(p: &Path) -> anyhow::Result<Motion> {
+    bail!(
+        "{}: capture files (BVH, C3D, CSV) are not read yet; run without a MOTION for the \
+         built-in dance",
+        p.display()
+    )
+}
+
+/// The floor point under the motion's mean waist position: where the stage is centred.
+pub fn mean_floor_point(m: &Motion) -> glam::Vec3 {
+    if m.is_empty() {
+        return glam::Vec3::ZERO;
+    }
+    let s: glam::Vec3 = m.frames.iter().map(|p| p.root_position).sum();
+    let c = s / m.len() as f32;
+    glam::Vec3::new(c.x, c.y, 0.0)
+}
+
+fn warn_aspect(rig: &StereoRig, w: u32, h: u32) {
+    let image = w as f32 / h as f32;
+    let screen = rig.screen_width / rig.screen_height;
+    if (image / screen - 1.0).abs() > 0.01 {
+        eprintln!(
+            "odori: warning: the eye image's aspect {image:.3} differs from the screen's \
+             {screen:.3}: pixels will not be square on that screen"
+        );
+    }
+}
+
+fn report_parallax(scene: &Scene, rig: &StereoRig, w: u32) {
+    let p = scene.parallax(rig);
+    let px = |m: f32| m * w as f32 / rig.screen_width;
+    eprintln!(
+        "odori: on-screen parallax {:+.1} .. {:+.1} mm ({:+.1} .. {:+.1} px per eye image)",
+        1000.0 * p.min,
+        1000.0 * p.max,
+        px(p.min),
+        px(p.max)
+    );
+    if p.diverges {
+        eprintln!(
+            "odori: warning: positive parallax {:.1} mm exceeds the viewer's eye separation \
+             {:.1} mm on this screen: the eyes would diverge; reduce --eye-sep or bring the \
+             stage closer (--stage-depth)",
+            1000.0 * p.max,
+            1000.0 * rig.viewer_ipd
+        );
+    }
+}
+
+fn progress(n: u64) -> ProgressBar {
+    if n <= 3 {
+        return ProgressBar::hidden();
+    }
+    let bar = ProgressBar::new(n);
+    bar.set_style(
+        ProgressStyle::with_template("{bar:40} {pos}/{len} images, {per_sec}, eta {eta}")
+            .expect("valid template"),
+    );
+    bar
+}

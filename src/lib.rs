@@ -1,0 +1,6 @@
+#![doc = include_str!("../README.md")]
+
+pub mod humanoid;
+pub mod output;
+pub mod render;
+pub mod stereo;

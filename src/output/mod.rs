@@ -1,0 +1,60 @@
+//! Writing images where the user asked, never leaving a half-written file under its final
+//! name: each file is written to a temporary name beside it and renamed into place.
+
+use crate::render::RgbaImage;
+use std::path::{Path, PathBuf};
+
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum OutputError {
+    #[error("{path}: {source}")]
+    Io {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    #[error("{path}: PNG encoding failed: {why}")]
+    Encode { path: PathBuf, why: String },
+}
+
+/// Name of the `i`-th image of a sequence folder.
+pub fn sequence_name(i: usize) -> String {
+    format!("{i:06}.png")
+}
+
+/// Writes `image` as an 8-bit sRGB RGBA PNG at `path`, atomically.
+pub fn write_png(path: &Path, image: &RgbaImage) -> Result<(), OutputError> {
+    let mut bytes = Vec::new();
+    let enc = image::codecs::png::PngEncoder::new_with_quality(
+        &mut bytes,
+        image::codecs::png::CompressionType::Fast,
+        image::codecs::png::FilterType::Adaptive,
+    );
+    image::ImageEncoder::write_image(
+        enc,
+        &image.pixels,
+        image.width,
+        image.height,
+        image::ExtendedColorType::Rgba8,
+    )
+    .map_err(|e| OutputError::Encode { path: path.to_path_buf(), why: e.to_string() })?;
+    write_atomic(path, &bytes)
+}
+
+/// Writes bytes to a temporary file next to `path`, then renames it over `path`.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
+    let io = |source| OutputError::Io { path: path.to_path_buf(), source };
+    let mut tmp = path.as_os_str().to_owned();
+    tmp.push(".tmp");
+    let tmp = PathBuf::from(tmp);
+    std::fs::write(&tmp, bytes).map_err(io)?;
+    std::fs::rename(&tmp, path).map_err(io)
+}
+
+/// Reads a PNG into an 8-bit RGBA image.
+pub fn read_png(path: &Path) -> Result<RgbaImage, OutputError> {
+    let img = image::open(path)
+        .map_err(|e| OutputError::Encode { path: path.to_path_buf(), why: e.to_string() })?
+        .to_rgba8();
+    Ok(RgbaImage { width: img.width(), height: img.height(), pixels: img.into_raw() })
+}

@@ -1,0 +1,152 @@
+use super::{Eye, StereoError};
+use std::str::FromStr;
+
+/// How the two eyes' images are packed into output images (`--layout`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Layout {
+    /// One image from between the eyes.
+    Mono,
+    /// Left eye on the left, right on the right, each full size (2W × H).
+    Sbs,
+    /// Side by side squeezed into W × H (each eye W/2 wide).
+    SbsHalf,
+    /// Left eye on top (W × 2H).
+    Tb,
+    /// Top-bottom squeezed into W × H.
+    TbHalf,
+    /// One eye per image, alternating L, R, L, … (two images per motion frame).
+    FrameSeq,
+    /// Red (left) / cyan (right) in one image.
+    Anaglyph,
+}
+
+pub const ALL_LAYOUTS: [Layout; 7] = [
+    Layout::Mono,
+    Layout::Sbs,
+    Layout::SbsHalf,
+    Layout::Tb,
+    Layout::TbHalf,
+    Layout::FrameSeq,
+    Layout::Anaglyph,
+];
+
+impl FromStr for Layout {
+    type Err = StereoError;
+    fn from_str(s: &str) -> Result<Layout, StereoError> {
+        ALL_LAYOUTS
+            .into_iter()
+            .find(|l| l.name() == s)
+            .ok_or_else(|| StereoError::UnknownLayout(s.to_string()))
+    }
+}
+
+impl std::fmt::Display for Layout {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// A rectangle of an output image, in pixels from its top-left corner.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Viewport {
+    pub x: u32,
+    pub y: u32,
+    pub width: u32,
+    pub height: u32,
+}
+
+/// One eye drawn into one rectangle.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct View {
+    pub eye: Eye,
+    pub viewport: Viewport,
+}
+
+/// What one output image holds.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct ImagePlan {
+    pub width: u32,
+    pub height: u32,
+    pub views: Vec<View>,
+    /// The two views are combined red/cyan into one image of `width × height`; the views'
+    /// viewports then refer to a scratch image twice as wide.
+    pub anaglyph: bool,
+}
+
+impl Layout {
+    pub fn name(self) -> &'static str {
+        match self {
+            Layout::Mono => "mono",
+            Layout::Sbs => "sbs",
+            Layout::SbsHalf => "sbs-half",
+            Layout::Tb => "tb",
+            Layout::TbHalf => "tb-half",
+            Layout::FrameSeq => "frame-seq",
+            Layout::Anaglyph => "anaglyph",
+        }
+    }
+
+    /// Output images per motion frame.
+    pub fn images_per_frame(self) -> usize {
+        if self == Layout::FrameSeq {
+            2
+        } else {
+            1
+        }
+    }
+
+    /// Size of each output image for an eye image of `w × h`.
+    pub fn output_size(self, w: u32, h: u32) -> (u32, u32) {
+        match self {
+            Layout::Sbs => (2 * w, h),
+            Layout::Tb => (w, 2 * h),
+            _ => (w, h),
+        }
+    }
+
+    /// The output images for one motion frame, in output order. With `swap`, every left
+    /// view shows the right eye and vice versa.
+    pub fn plan(self, w: u32, h: u32, swap: bool) -> Result<Vec<ImagePlan>, StereoError> {
+        let min = match self {
+            Layout::SbsHalf => (2, 1),
+            Layout::TbHalf => (1, 2),
+            _ => (1, 1),
+        };
+        if w < min.0 || h < min.1 || w > 16384 || h > 16384 {
+            return Err(StereoError::BadSize {
+                width: w,
+                height: h,
+                why: "each side must be 1..=16384 pixels (2 for a squeezed side)",
+            });
+        }
+        let (l, r) = if swap { (Eye::Right, Eye::Left) } else { (Eye::Left, Eye::Right) };
+        let vp = |x, y, width, height| Viewport { x, y, width, height };
+        let one = |eye, v: Viewport| ImagePlan {
+            width: v.width + v.x,
+            height: v.height + v.y,
+            views: vec![View { eye, viewport: v }],
+            anaglyph: false,
+        };
+        let pair = |width, height, a: Viewport, b: Viewport, anaglyph| ImagePlan {
+            width,
+            height,
+            views: vec![View { eye: l, viewport: a }, View { eye: r, viewport: b }],
+            anaglyph,
+        };
+        Ok(match self {
+            Layout::Mono => vec![one(Eye::Centre, vp(0, 0, w, h))],
+            Layout::Sbs => vec![pair(2 * w, h, vp(0, 0, w, h), vp(w, 0, w, h), false)],
+            Layout::SbsHalf => {
+                let a = w / 2;
+                vec![pair(w, h, vp(0, 0, a, h), vp(a, 0, w - a, h), false)]
+            }
+            Layout::Tb => vec![pair(w, 2 * h, vp(0, 0, w, h), vp(0, h, w, h), false)],
+            Layout::TbHalf => {
+                let a = h / 2;
+                vec![pair(w, h, vp(0, 0, w, a), vp(0, a, w, h - a), false)]
+            }
+            Layout::FrameSeq => vec![one(l, vp(0, 0, w, h)), one(r, vp(0, 0, w, h))],
+            Layout::Anaglyph => vec![pair(w, h, vp(0, 0, w, h), vp(w, 0, w, h), true)],
+        })
+    }
+}
