@@ -10,7 +10,8 @@ pub struct ModelArgs {
 }
 
 pub fn run(a: ModelArgs) -> anyhow::Result<()> {
-    std::fs::create_dir_all(&a.out).with_context(|| format!("{}: cannot create", a.out.display()))?;
+    std::fs::create_dir_all(&a.out)
+        .with_context(|| format!("{}: cannot create", a.out.display()))?;
     let (json, bin) = gltf_gen::generate();
     odori::output::write_atomic(&a.out.join(BIN_NAME), &bin)?;
     odori::output::write_atomic(&a.out.join(GLTF_NAME), json.as_bytes())?;

@@ -14,8 +14,14 @@ pub struct Size(pub u32, pub u32);
 impl FromStr for Size {
     type Err = String;
     fn from_str(s: &str) -> Result<Size, String> {
-        let (w, h) = s.split_once(['x', 'X']).ok_or(format!("{s:?}: expected WxH, e.g. 960x540"))?;
-        let p = |v: &str| v.trim().parse::<u32>().map_err(|e| format!("{s:?}: {v:?}: {e}"));
+        let (w, h) = s
+            .split_once(['x', 'X'])
+            .ok_or(format!("{s:?}: expected WxH, e.g. 960x540"))?;
+        let p = |v: &str| {
+            v.trim()
+                .parse::<u32>()
+                .map_err(|e| format!("{s:?}: {v:?}: {e}"))
+        };
         Ok(Size(p(w)?, p(h)?))
     }
 }
@@ -27,12 +33,20 @@ pub struct FrameRange(pub usize, pub Option<usize>);
 impl FromStr for FrameRange {
     type Err = String;
     fn from_str(s: &str) -> Result<FrameRange, String> {
-        let (a, b) = s.split_once("..").ok_or(format!("{s:?}: expected A..B, e.g. 0..30"))?;
-        let p = |v: &str| v.trim().parse::<usize>().map_err(|e| format!("{s:?}: {v:?}: {e}"));
+        let (a, b) = s
+            .split_once("..")
+            .ok_or(format!("{s:?}: expected A..B, e.g. 0..30"))?;
+        let p = |v: &str| {
+            v.trim()
+                .parse::<usize>()
+                .map_err(|e| format!("{s:?}: {v:?}: {e}"))
+        };
         let a = if a.is_empty() { 0 } else { p(a)? };
         let b = if b.is_empty() { None } else { Some(p(b)?) };
         if b.is_some_and(|b| b <= a) {
-            return Err(format!("{s:?}: the range is empty (A..B is half-open: B must exceed A)"));
+            return Err(format!(
+                "{s:?}: the range is empty (A..B is half-open: B must exceed A)"
+            ));
         }
         Ok(FrameRange(a, b))
     }
@@ -78,16 +92,16 @@ pub struct RenderArgs {
     #[arg(long, default_value = "odori-out")]
     pub out: PathBuf,
     /// Physical width of the projection screen, metres.
-    #[arg(long, default_value_t = 3.2)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 3.2)]
     pub screen_width: f32,
     /// Physical height of the projection screen, metres.
-    #[arg(long, default_value_t = 1.8)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 1.8)]
     pub screen_height: f32,
     /// Distance from the viewer's eyes to the screen, metres.
-    #[arg(long, default_value_t = 4.0)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 4.0)]
     pub screen_distance: f32,
     /// Separation of the two eye cameras, metres.
-    #[arg(long, default_value_t = 0.065)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 0.065)]
     pub eye_sep: f32,
     /// Show each eye the other's image (for a projector or glasses that are the wrong
     /// way round).
@@ -111,7 +125,10 @@ pub fn run(a: RenderArgs) -> anyhow::Result<()> {
     }
     .check()?;
     if !a.stage_depth.is_finite() || a.stage_depth >= rig.viewer_distance {
-        bail!("--stage-depth {} must be a number closer than the viewer", a.stage_depth);
+        bail!(
+            "--stage-depth {} must be a number closer than the viewer",
+            a.stage_depth
+        );
     }
     let Size(w, h) = a.size;
     let plans = a.layout.plan(w, h, a.swap_eyes)?;
@@ -123,7 +140,10 @@ pub fn run(a: RenderArgs) -> anyhow::Result<()> {
         (Some(p), _) => load_motion(p)?,
         (None, _) => dance::default_dance(&model)?,
     };
-    let single = a.out.extension().is_some_and(|e| e.eq_ignore_ascii_case("png"));
+    let single = a
+        .out
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("png"));
     let frames = match (a.scene, a.frames) {
         (SceneKind::Calibration, _) => 0..1,
         (_, Some(r)) => r.resolve(motion.len())?,
@@ -173,16 +193,23 @@ pub fn run(a: RenderArgs) -> anyhow::Result<()> {
         }
         for plan in &plans {
             let image = offscreen.render(&ctx, &mut renderer, plan, &scene, &rig)?;
-            let path = if single { a.out.clone() } else { a.out.join(odori::output::sequence_name(index)) };
+            let path = if single {
+                a.out.clone()
+            } else {
+                a.out.join(odori::output::sequence_name(index))
+            };
             odori::output::write_png(&path, &image)?;
             index += 1;
             bar.inc(1);
         }
     }
     bar.finish_and_clear();
+    let what = match a.scene {
+        SceneKind::Calibration => "the calibration scene",
+        SceneKind::Motion => motion.name.as_str(),
+    };
     eprintln!(
-        "odori: wrote {index} image(s) of {} ({} layout, {}x{} per eye) to {} on {}",
-        motion.name,
+        "odori: wrote {index} image(s) of {what} ({} layout, {}x{} per eye) to {} on {}",
         a.layout,
         w,
         h,

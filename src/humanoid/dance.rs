@@ -53,7 +53,11 @@ pub fn default_dance(model: &Model) -> Result<Motion, HumanoidError> {
         pose.root_position.z -= lowest;
         frames.push(pose);
     }
-    Ok(Motion { name: "built-in dance".into(), frame_rate: FRAME_RATE, frames })
+    Ok(Motion {
+        name: "built-in dance".into(),
+        frame_rate: FRAME_RATE,
+        frames,
+    })
 }
 
 struct Indices {

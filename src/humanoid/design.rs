@@ -135,7 +135,10 @@ macro_rules! leg {
                 upper: 0.5,
                 mass: 0.1416 * M - 0.008 * M,
                 com: Vec3::new(0.0, 0.0, -0.41 * THIGH),
-                shape: Shape::Capsule { end: Vec3::new(0.0, 0.0, -THIGH), r: 0.065 },
+                shape: Shape::Capsule {
+                    end: Vec3::new(0.0, 0.0, -THIGH),
+                    r: 0.065,
+                },
                 side: $side,
             },
             LinkDesign {
@@ -147,7 +150,10 @@ macro_rules! leg {
                 upper: 2.6,
                 mass: 0.0433 * M,
                 com: Vec3::new(0.0, 0.0, -0.44 * SHANK),
-                shape: Shape::Capsule { end: Vec3::new(0.0, 0.0, -SHANK), r: 0.048 },
+                shape: Shape::Capsule {
+                    end: Vec3::new(0.0, 0.0, -SHANK),
+                    r: 0.048,
+                },
                 side: $side,
             },
             LinkDesign {
@@ -217,7 +223,10 @@ macro_rules! arm {
                 upper: 1.6,
                 mass: 0.0271 * M - 0.004 * M,
                 com: Vec3::new(0.0, 0.0, -0.42 * UPPER_ARM),
-                shape: Shape::Capsule { end: Vec3::new(0.0, 0.0, -UPPER_ARM), r: 0.045 },
+                shape: Shape::Capsule {
+                    end: Vec3::new(0.0, 0.0, -UPPER_ARM),
+                    r: 0.045,
+                },
                 side: $side,
             },
             LinkDesign {
@@ -229,7 +238,10 @@ macro_rules! arm {
                 upper: 0.0,
                 mass: 0.0162 * M,
                 com: Vec3::new(0.0, 0.0, -0.43 * FOREARM),
-                shape: Shape::Capsule { end: Vec3::new(0.0, 0.0, -FOREARM), r: 0.036 },
+                shape: Shape::Capsule {
+                    end: Vec3::new(0.0, 0.0, -FOREARM),
+                    r: 0.036,
+                },
                 side: $side,
             },
             LinkDesign {
@@ -276,8 +288,11 @@ macro_rules! arm {
 }
 
 const LEFT_LEG: [LinkDesign; 6] = leg!("left", Side::Left, 1.0);
+// The side sign multiplies every lateral offset; for the right side that is −1 × …
+#[allow(clippy::neg_multiply)]
 const RIGHT_LEG: [LinkDesign; 6] = leg!("right", Side::Right, -1.0);
 const LEFT_ARM: [LinkDesign; 7] = arm!("left", Side::Left, 1.0);
+#[allow(clippy::neg_multiply)]
 const RIGHT_ARM: [LinkDesign; 7] = arm!("right", Side::Right, -1.0);
 
 const TORSO_NECK: [LinkDesign; 5] = [
@@ -345,7 +360,11 @@ const TORSO_NECK: [LinkDesign; 5] = [
         mass: 0.0694 * M - 0.004 * M,
         com: Vec3::new(0.0, 0.0, 0.12),
         shape: Shape::Head {
-            c: Vec3::new(0.01, 0.0, HEIGHT - WAIST_HEIGHT - CHEST_UP - NECK_UP - 0.105),
+            c: Vec3::new(
+                0.01,
+                0.0,
+                HEIGHT - WAIST_HEIGHT - CHEST_UP - NECK_UP - 0.105,
+            ),
             r: 0.105,
         },
         side: Side::Head,
@@ -370,6 +389,14 @@ pub fn links() -> Vec<LinkDesign> {
 pub const END_EFFECTORS: [(&str, &str, Vec3); 4] = [
     ("left_hand", "left_wrist_roll", Vec3::new(0.0, 0.0, -0.08)),
     ("right_hand", "right_wrist_roll", Vec3::new(0.0, 0.0, -0.08)),
-    ("left_foot", "left_ankle_roll", Vec3::new(0.0, 0.0, -ANKLE_H)),
-    ("right_foot", "right_ankle_roll", Vec3::new(0.0, 0.0, -ANKLE_H)),
+    (
+        "left_foot",
+        "left_ankle_roll",
+        Vec3::new(0.0, 0.0, -ANKLE_H),
+    ),
+    (
+        "right_foot",
+        "right_ankle_roll",
+        Vec3::new(0.0, 0.0, -ANKLE_H),
+    ),
 ];

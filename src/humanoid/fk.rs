@@ -37,11 +37,22 @@ impl Model {
         self.check_count(&pose.angles)?;
         if !pose.root_position.is_finite() || !pose.root_orientation.is_finite() {
             return Err(HumanoidError::RootNotFinite {
-                what: format!("position {} orientation {}", pose.root_position, pose.root_orientation),
+                what: format!(
+                    "position {} orientation {}",
+                    pose.root_position, pose.root_orientation
+                ),
             });
         }
-        if let Some((j, &a)) = self.joints.iter().zip(&pose.angles).find(|(_, a)| !a.is_finite()) {
-            return Err(HumanoidError::NotFinite { joint: j.name.clone(), value: a });
+        if let Some((j, &a)) = self
+            .joints
+            .iter()
+            .zip(&pose.angles)
+            .find(|(_, a)| !a.is_finite())
+        {
+            return Err(HumanoidError::NotFinite {
+                joint: j.name.clone(),
+                value: a,
+            });
         }
         out.0.resize(self.links.len(), Affine3A::IDENTITY);
         let root_q = pose.root_orientation.normalize();

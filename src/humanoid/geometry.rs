@@ -54,7 +54,11 @@ pub fn ellipsoid(c: Vec3, radii: Vec3, rings: u32, segments: u32) -> TriMesh {
         for j in 0..=segments {
             let u = j as f32 / segments as f32;
             let phi = u * TAU;
-            let unit = Vec3::new(theta.sin() * phi.cos(), theta.sin() * phi.sin(), theta.cos());
+            let unit = Vec3::new(
+                theta.sin() * phi.cos(),
+                theta.sin() * phi.sin(),
+                theta.cos(),
+            );
             // The normal of a scaled sphere is the unit normal divided by the scale.
             m.push(c + unit * radii, unit / radii);
         }
@@ -77,11 +81,18 @@ pub fn capsule(a: Vec3, b: Vec3, r: f32, rings_half: u32, segments: u32) -> TriM
             (PI - (i as f32 / rings_half as f32) * (PI / 2.0), 0.0)
         } else {
             let k = i - rings_half - 1;
-            ((PI / 2.0) - (k as f32 / rings_half as f32) * (PI / 2.0), len)
+            (
+                (PI / 2.0) - (k as f32 / rings_half as f32) * (PI / 2.0),
+                len,
+            )
         };
         for j in 0..=segments {
             let phi = j as f32 / segments as f32 * TAU;
-            let n = Vec3::new(theta.sin() * phi.cos(), theta.sin() * phi.sin(), theta.cos());
+            let n = Vec3::new(
+                theta.sin() * phi.cos(),
+                theta.sin() * phi.sin(),
+                theta.cos(),
+            );
             let p = Vec3::new(0.0, 0.0, z0) + n * r;
             m.push(a + rot * p, rot * n);
         }
@@ -166,7 +177,13 @@ pub fn shape_inertia(shape: &Shape, mass: f32) -> [f32; 3] {
             let d = end.normalize_or(Vec3::Z).abs();
             // Axis-aligned segments only in the design: pick by dominant component.
             let mut i = [across; 3];
-            let k = if d.x > d.y && d.x > d.z { 0 } else if d.y > d.z { 1 } else { 2 };
+            let k = if d.x > d.y && d.x > d.z {
+                0
+            } else if d.y > d.z {
+                1
+            } else {
+                2
+            };
             i[k] = along;
             i
         }

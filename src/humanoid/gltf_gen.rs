@@ -64,7 +64,7 @@ struct BinWriter {
 
 impl BinWriter {
     fn align(&mut self) {
-        while self.bin.len() % 4 != 0 {
+        while !self.bin.len().is_multiple_of(4) {
             self.bin.push(0);
         }
     }
@@ -85,7 +85,10 @@ impl BinWriter {
             "bufferView": view, "componentType": 5126, "count": data.len(), "type": "VEC3"
         });
         if with_bounds {
-            let m = TriMesh { positions: data.to_vec(), ..Default::default() };
+            let m = TriMesh {
+                positions: data.to_vec(),
+                ..Default::default()
+            };
             let (lo, hi) = m.bounds();
             acc["min"] = json!(lo);
             acc["max"] = json!(hi);
@@ -125,7 +128,11 @@ fn link_extras(mass: f32, com: Vec3, shape: &Shape) -> Value {
 /// Generates the model: the `.gltf` JSON text and the `.bin` buffer.
 pub fn generate() -> (String, Vec<u8>) {
     let links = design::links();
-    let mut w = BinWriter { bin: Vec::new(), views: Vec::new(), accessors: Vec::new() };
+    let mut w = BinWriter {
+        bin: Vec::new(),
+        views: Vec::new(),
+        accessors: Vec::new(),
+    };
     let mut meshes = Vec::new();
     let mut nodes = Vec::new();
 
@@ -146,7 +153,10 @@ pub fn generate() -> (String, Vec<u8>) {
         if name == design::ROOT {
             1
         } else {
-            2 + links.iter().position(|l| l.name == name).expect("parent in table")
+            2 + links
+                .iter()
+                .position(|l| l.name == name)
+                .expect("parent in table")
         }
     };
     let mut children: Vec<Vec<usize>> = vec![Vec::new(); links.len() + 2];
@@ -163,7 +173,10 @@ pub fn generate() -> (String, Vec<u8>) {
     let ee: serde_json::Map<String, Value> = design::END_EFFECTORS
         .iter()
         .map(|(name, link, p)| {
-            (name.to_string(), json!({ "link": link, "point": p.to_array() }))
+            (
+                name.to_string(),
+                json!({ "link": link, "point": p.to_array() }),
+            )
         })
         .collect();
     let materials = vec![

@@ -112,7 +112,11 @@ static BUILTIN_BIN: &[u8] = include_bytes!("../../models/humanoid31.bin");
 impl Model {
     /// The model shipped in `models/`, compiled into the binary.
     pub fn builtin() -> Result<Model, HumanoidError> {
-        Self::from_gltf(BUILTIN_GLTF, BUILTIN_BIN, Path::new("models/humanoid31.gltf"))
+        Self::from_gltf(
+            BUILTIN_GLTF,
+            BUILTIN_BIN,
+            Path::new("models/humanoid31.gltf"),
+        )
     }
 
     /// Loads a `.gltf` with its `.bin` next to it.
@@ -146,7 +150,12 @@ impl Model {
             .ok_or_else(|| err("-", "the file has no scene".into()))?;
         let extras: SceneExtras = parse_extras(scene.extras(), "scene")
             .map_err(|w| err("scene", w))?
-            .ok_or_else(|| err("scene", "no odori_model extras: not an odori humanoid".into()))?;
+            .ok_or_else(|| {
+                err(
+                    "scene",
+                    "no odori_model extras: not an odori humanoid".into(),
+                )
+            })?;
         let mx = extras.odori_model;
         if mx.extras_version != EXTRAS_VERSION {
             return Err(err(
@@ -181,10 +190,15 @@ impl Model {
             let ex: NodeExtras = parse_extras(node.extras(), &name)
                 .map_err(|w| err(&name, w))?
                 .ok_or_else(|| err(&name, "no odori extras".into()))?;
-            let lx = ex.odori_link.ok_or_else(|| err(&name, "no odori_link".into()))?;
+            let lx = ex
+                .odori_link
+                .ok_or_else(|| err(&name, "no odori_link".into()))?;
             let (t, r, s) = node.transform().decomposed();
             if Quat::from_array(r).angle_between(Quat::IDENTITY) > 1e-6 || s != [1.0; 3] {
-                return Err(err(&name, "links must have no rest rotation or scale".into()));
+                return Err(err(
+                    &name,
+                    "links must have no rest rotation or scale".into(),
+                ));
             }
             let index = model.links.len();
             let joint = match (parent, ex.odori_joint) {
@@ -209,7 +223,9 @@ impl Model {
             let mesh = match node.mesh() {
                 None => None,
                 Some(m) => {
-                    model.meshes.push(read_mesh(&m, bin).map_err(|w| err(&name, w))?);
+                    model
+                        .meshes
+                        .push(read_mesh(&m, bin).map_err(|w| err(&name, w))?);
                     Some(model.meshes.len() - 1)
                 }
             };
@@ -248,7 +264,11 @@ impl Model {
             let link = model
                 .link_index(&e.link)
                 .map_err(|_| err("scene", format!("end effector {name} on unknown link")))?;
-            model.end_effectors.push(EndEffector { name, link, point: Vec3::from(e.point) });
+            model.end_effectors.push(EndEffector {
+                name,
+                link,
+                point: Vec3::from(e.point),
+            });
         }
         Ok(model)
     }
@@ -270,7 +290,12 @@ impl Model {
             .position(|j| j.name == name)
             .ok_or_else(|| HumanoidError::UnknownName {
                 name: name.into(),
-                known: self.joints.iter().map(|j| j.name.as_str()).collect::<Vec<_>>().join(", "),
+                known: self
+                    .joints
+                    .iter()
+                    .map(|j| j.name.as_str())
+                    .collect::<Vec<_>>()
+                    .join(", "),
             })
     }
 
@@ -281,7 +306,12 @@ impl Model {
             .position(|l| l.name == name)
             .ok_or_else(|| HumanoidError::UnknownName {
                 name: name.into(),
-                known: self.links.iter().map(|l| l.name.as_str()).collect::<Vec<_>>().join(", "),
+                known: self
+                    .links
+                    .iter()
+                    .map(|l| l.name.as_str())
+                    .collect::<Vec<_>>()
+                    .join(", "),
             })
     }
 
@@ -290,7 +320,10 @@ impl Model {
         self.check_count(angles)?;
         for (j, &a) in self.joints.iter().zip(angles) {
             if !a.is_finite() {
-                return Err(HumanoidError::NotFinite { joint: j.name.clone(), value: a });
+                return Err(HumanoidError::NotFinite {
+                    joint: j.name.clone(),
+                    value: a,
+                });
             }
             if a < j.lower || a > j.upper {
                 return Err(HumanoidError::OutOfLimit {
@@ -311,7 +344,10 @@ impl Model {
         let mut changed = 0;
         for (j, a) in self.joints.iter().zip(angles.iter_mut()) {
             if !a.is_finite() {
-                return Err(HumanoidError::NotFinite { joint: j.name.clone(), value: *a });
+                return Err(HumanoidError::NotFinite {
+                    joint: j.name.clone(),
+                    value: *a,
+                });
             }
             let c = a.clamp(j.lower, j.upper);
             if c != *a {
@@ -324,7 +360,10 @@ impl Model {
 
     pub(crate) fn check_count(&self, angles: &[f32]) -> Result<(), HumanoidError> {
         if angles.len() != self.dof() {
-            return Err(HumanoidError::AngleCount { expected: self.dof(), found: angles.len() });
+            return Err(HumanoidError::AngleCount {
+                expected: self.dof(),
+                found: angles.len(),
+            });
         }
         Ok(())
     }
@@ -356,12 +395,22 @@ fn read_mesh(m: &gltf::Mesh, bin: &[u8]) -> Result<LinkMesh, String> {
         }
         colour = prim.material().pbr_metallic_roughness().base_color_factor();
         let reader = prim.reader(|b| (b.index() == 0).then_some(bin));
-        let pos: Vec<[f32; 3]> = reader.read_positions().ok_or("mesh without POSITION")?.collect();
-        let nor: Vec<[f32; 3]> = reader.read_normals().ok_or("mesh without NORMAL")?.collect();
+        let pos: Vec<[f32; 3]> = reader
+            .read_positions()
+            .ok_or("mesh without POSITION")?
+            .collect();
+        let nor: Vec<[f32; 3]> = reader
+            .read_normals()
+            .ok_or("mesh without NORMAL")?
+            .collect();
         if pos.len() != nor.len() {
             return Err("POSITION and NORMAL counts differ".into());
         }
-        let idx: Vec<u32> = reader.read_indices().ok_or("mesh without indices")?.into_u32().collect();
+        let idx: Vec<u32> = reader
+            .read_indices()
+            .ok_or("mesh without indices")?
+            .into_u32()
+            .collect();
         if idx.iter().any(|&i| i as usize >= pos.len()) {
             return Err("index out of range".into());
         }
@@ -375,5 +424,9 @@ fn read_mesh(m: &gltf::Mesh, bin: &[u8]) -> Result<LinkMesh, String> {
         }
         out.append(&part);
     }
-    Ok(LinkMesh { name: m.name().unwrap_or("").to_string(), mesh: out, colour })
+    Ok(LinkMesh {
+        name: m.name().unwrap_or("").to_string(),
+        mesh: out,
+        colour,
+    })
 }

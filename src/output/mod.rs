@@ -37,13 +37,19 @@ pub fn write_png(path: &Path, image: &RgbaImage) -> Result<(), OutputError> {
         image.height,
         image::ExtendedColorType::Rgba8,
     )
-    .map_err(|e| OutputError::Encode { path: path.to_path_buf(), why: e.to_string() })?;
+    .map_err(|e| OutputError::Encode {
+        path: path.to_path_buf(),
+        why: e.to_string(),
+    })?;
     write_atomic(path, &bytes)
 }
 
 /// Writes bytes to a temporary file next to `path`, then renames it over `path`.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
-    let io = |source| OutputError::Io { path: path.to_path_buf(), source };
+    let io = |source| OutputError::Io {
+        path: path.to_path_buf(),
+        source,
+    };
     let mut tmp = path.as_os_str().to_owned();
     tmp.push(".tmp");
     let tmp = PathBuf::from(tmp);
@@ -54,7 +60,14 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
 /// Reads a PNG into an 8-bit RGBA image.
 pub fn read_png(path: &Path) -> Result<RgbaImage, OutputError> {
     let img = image::open(path)
-        .map_err(|e| OutputError::Encode { path: path.to_path_buf(), why: e.to_string() })?
+        .map_err(|e| OutputError::Encode {
+            path: path.to_path_buf(),
+            why: e.to_string(),
+        })?
         .to_rgba8();
-    Ok(RgbaImage { width: img.width(), height: img.height(), pixels: img.into_raw() })
+    Ok(RgbaImage {
+        width: img.width(),
+        height: img.height(),
+        pixels: img.into_raw(),
+    })
 }

@@ -39,8 +39,21 @@ impl GpuContext {
             memory_hints: wgpu::MemoryHints::Performance,
             trace: wgpu::Trace::Off,
         }))
-        .map_err(|e| RenderError::Device { adapter: info.name.clone(), why: e.to_string() })?;
-        Ok(GpuContext { instance, adapter, device, queue })
+        .map_err(|e| RenderError::Device {
+            adapter: info.name.clone(),
+            why: e.to_string(),
+        })?;
+        // wgpu's default handler panics; odori reports errors through error scopes instead
+        // (see `Offscreen::render`) and only logs what escapes them.
+        device.on_uncaptured_error(std::sync::Arc::new(|e: wgpu::Error| {
+            eprintln!("odori: GPU error: {e}");
+        }));
+        Ok(GpuContext {
+            instance,
+            adapter,
+            device,
+            queue,
+        })
     }
 
     /// "name (backend, device type)" of the adapter in use.
@@ -68,7 +81,9 @@ impl GpuContext {
 fn pick_adapter(instance: &wgpu::Instance, backends: &str) -> Result<wgpu::Adapter, RenderError> {
     let adapters = pollster::block_on(instance.enumerate_adapters(wgpu::Backends::all()));
     if adapters.is_empty() {
-        return Err(RenderError::NoAdapter { backends: backends.to_string() });
+        return Err(RenderError::NoAdapter {
+            backends: backends.to_string(),
+        });
     }
     if let Ok(wanted) = std::env::var("ODORI_ADAPTER") {
         let lower = wanted.to_lowercase();
@@ -76,7 +91,10 @@ fn pick_adapter(instance: &wgpu::Instance, backends: &str) -> Result<wgpu::Adapt
         return adapters
             .into_iter()
             .find(|a| a.get_info().name.to_lowercase().contains(&lower))
-            .ok_or(RenderError::AdapterNotFound { wanted, available: names.join(", ") });
+            .ok_or(RenderError::AdapterNotFound {
+                wanted,
+                available: names.join(", "),
+            });
     }
     // Prefer a real GPU, then anything else (lavapipe reports itself as a CPU device).
     let rank = |a: &wgpu::Adapter| match a.get_info().device_type {

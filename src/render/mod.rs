@@ -14,14 +14,18 @@ mod target;
 pub use context::GpuContext;
 pub use renderer::{Renderer, MSAA_SAMPLES};
 pub use scene::{Floor, MeshId, Scene, SceneObject};
-pub use target::{Offscreen, RenderTarget, RgbaImage, TextureTarget};
+pub use target::{
+    padded_row_bytes, read_buffer, Offscreen, RenderTarget, RgbaImage, TextureTarget,
+};
 
 /// What can fail on the GPU side. A missing adapter is an error, never a silent skip.
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum RenderError {
-    #[error("no GPU adapter found (backends tried: {backends}); on Debian/Ubuntu install \
-             mesa-vulkan-drivers for the lavapipe software renderer")]
+    #[error(
+        "no GPU adapter found (backends tried: {backends}); on Debian/Ubuntu install \
+             mesa-vulkan-drivers for the lavapipe software renderer"
+    )]
     NoAdapter { backends: String },
     #[error("no adapter matches ODORI_ADAPTER={wanted:?}; available: {available}")]
     AdapterNotFound { wanted: String, available: String },

@@ -54,7 +54,10 @@ pub struct Pipelines {
 /// The WGSL sources, by file name, as compiled into the program.
 pub const SHADERS: [(&str, &str); 2] = [
     ("scene.wgsl", include_str!("../../shaders/scene.wgsl")),
-    ("composite.wgsl", include_str!("../../shaders/composite.wgsl")),
+    (
+        "composite.wgsl",
+        include_str!("../../shaders/composite.wgsl"),
+    ),
 ];
 
 impl Pipelines {
@@ -122,7 +125,11 @@ impl Pipelines {
             step_mode: wgpu::VertexStepMode::Vertex,
             attributes: &wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3],
         };
-        let ms = wgpu::MultisampleState { count: samples, mask: !0, alpha_to_coverage_enabled: false };
+        let ms = wgpu::MultisampleState {
+            count: samples,
+            mask: !0,
+            alpha_to_coverage_enabled: false,
+        };
         let opaque = |s: wgpu::StencilState| wgpu::DepthStencilState {
             format: DEPTH_FORMAT,
             depth_write_enabled: Some(true),
@@ -135,34 +142,38 @@ impl Pipelines {
             blend: None,
             write_mask: wgpu::ColorWrites::ALL,
         })];
-        let make = |label, vs, fs, buffers: &[Option<wgpu::VertexBufferLayout>], cull, depth, blend| {
-            let targets = [Some(wgpu::ColorTargetState {
-                format,
-                blend,
-                write_mask: wgpu::ColorWrites::ALL,
-            })];
-            device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-                label: Some(label),
-                layout: Some(&scene_layout),
-                vertex: wgpu::VertexState {
-                    module: &scene,
-                    entry_point: Some(vs),
-                    compilation_options: Default::default(),
-                    buffers,
-                },
-                primitive: wgpu::PrimitiveState { cull_mode: cull, ..Default::default() },
-                depth_stencil: Some(depth),
-                multisample: ms,
-                fragment: Some(wgpu::FragmentState {
-                    module: &scene,
-                    entry_point: Some(fs),
-                    compilation_options: Default::default(),
-                    targets: &targets,
-                }),
-                multiview_mask: None,
-                cache: None,
-            })
-        };
+        let make =
+            |label, vs, fs, buffers: &[Option<wgpu::VertexBufferLayout>], cull, depth, blend| {
+                let targets = [Some(wgpu::ColorTargetState {
+                    format,
+                    blend,
+                    write_mask: wgpu::ColorWrites::ALL,
+                })];
+                device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                    label: Some(label),
+                    layout: Some(&scene_layout),
+                    vertex: wgpu::VertexState {
+                        module: &scene,
+                        entry_point: Some(vs),
+                        compilation_options: Default::default(),
+                        buffers,
+                    },
+                    primitive: wgpu::PrimitiveState {
+                        cull_mode: cull,
+                        ..Default::default()
+                    },
+                    depth_stencil: Some(depth),
+                    multisample: ms,
+                    fragment: Some(wgpu::FragmentState {
+                        module: &scene,
+                        entry_point: Some(fs),
+                        compilation_options: Default::default(),
+                        targets: &targets,
+                    }),
+                    multiview_mask: None,
+                    cache: None,
+                })
+            };
         let vb = [Some(vertex_layout)];
         let mesh = make(
             "mesh",
@@ -232,6 +243,13 @@ impl Pipelines {
             multiview_mask: None,
             cache: None,
         });
-        Pipelines { layout, composite_layout, mesh, shadow, floor, anaglyph }
+        Pipelines {
+            layout,
+            composite_layout,
+            mesh,
+            shadow,
+            floor,
+            anaglyph,
+        }
     }
 }

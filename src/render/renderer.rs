@@ -57,9 +57,10 @@ impl Renderer {
                 index_count: m.indices.len() as u32,
                 base_vertex: verts.len() as i32,
             });
-            verts.extend(
-                m.positions.iter().zip(&m.normals).map(|(&p, &n)| Vertex { position: p, normal: n }),
-            );
+            verts.extend(m.positions.iter().zip(&m.normals).map(|(&p, &n)| Vertex {
+                position: p,
+                normal: n,
+            }));
             idx.extend_from_slice(&m.indices);
         }
         if idx.len() % 2 == 1 {
@@ -130,7 +131,10 @@ impl Renderer {
                         size: wgpu::BufferSize::new(std::mem::size_of::<CameraGpu>() as u64),
                     }),
                 },
-                wgpu::BindGroupEntry { binding: 1, resource: objects.as_entire_binding() },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: objects.as_entire_binding(),
+                },
             ],
         })
     }
@@ -147,7 +151,11 @@ impl Renderer {
             device
                 .create_texture(&wgpu::TextureDescriptor {
                     label: Some(label),
-                    size: wgpu::Extent3d { width: size.0, height: size.1, depth_or_array_layers: 1 },
+                    size: wgpu::Extent3d {
+                        width: size.0,
+                        height: size.1,
+                        depth_or_array_layers: 1,
+                    },
                     mip_level_count: 1,
                     sample_count: samples,
                     dimension: wgpu::TextureDimension::D2,
@@ -161,7 +169,12 @@ impl Renderer {
         let colour = tex("msaa colour", self.format, MSAA_SAMPLES, ra);
         let depth = tex("depth", DEPTH_FORMAT, MSAA_SAMPLES, ra);
         let scratch = scratch.then(|| {
-            let view = tex("anaglyph scratch", self.format, 1, ra | wgpu::TextureUsages::TEXTURE_BINDING);
+            let view = tex(
+                "anaglyph scratch",
+                self.format,
+                1,
+                ra | wgpu::TextureUsages::TEXTURE_BINDING,
+            );
             let bg = device.create_bind_group(&wgpu::BindGroupDescriptor {
                 label: Some("composite"),
                 layout: &self.pipelines.composite_layout,
@@ -176,7 +189,12 @@ impl Renderer {
         if self.attachments.len() >= 4 {
             self.attachments.remove(0);
         }
-        self.attachments.push(Attachments { size, colour, depth, scratch });
+        self.attachments.push(Attachments {
+            size,
+            colour,
+            depth,
+            scratch,
+        });
         self.attachments.len() - 1
     }
 
@@ -225,13 +243,22 @@ impl Renderer {
             )));
         }
         if plan.views.len() as u64 > MAX_VIEWS {
-            return Err(RenderError::Scene("more than two views in one image".into()));
+            return Err(RenderError::Scene(
+                "more than two views in one image".into(),
+            ));
         }
         if let Some(o) = scene.objects.iter().find(|o| o.mesh.0 >= self.meshes.len()) {
-            return Err(RenderError::Scene(format!("mesh id {} is not in the library", o.mesh.0)));
+            return Err(RenderError::Scene(format!(
+                "mesh id {} is not in the library",
+                o.mesh.0
+            )));
         }
         self.upload(ctx, plan, scene, rig);
-        let draw_size = if plan.anaglyph { (plan.width * 2, plan.height) } else { target.size() };
+        let draw_size = if plan.anaglyph {
+            (plan.width * 2, plan.height)
+        } else {
+            target.size()
+        };
         let ai = self.attachments(&ctx.device, draw_size, plan.anaglyph);
         let att = &self.attachments[ai];
         let resolve = match &att.scratch {
@@ -274,7 +301,14 @@ impl Renderer {
             let mut triangles = 0u64;
             for (i, view) in plan.views.iter().enumerate() {
                 let v = view.viewport;
-                pass.set_viewport(v.x as f32, v.y as f32, v.width as f32, v.height as f32, 0.0, 1.0);
+                pass.set_viewport(
+                    v.x as f32,
+                    v.y as f32,
+                    v.width as f32,
+                    v.height as f32,
+                    0.0,
+                    1.0,
+                );
                 pass.set_scissor_rect(v.x, v.y, v.width, v.height);
                 pass.set_bind_group(0, &self.bind_group, &[(i as u64 * CAMERA_STRIDE) as u32]);
                 if scene.floor.is_some() {
@@ -294,7 +328,12 @@ impl Renderer {
                 if scene.floor.is_some() && scene.shadow_opacity > 0.0 {
                     pass.set_pipeline(&self.pipelines.shadow);
                     pass.set_stencil_reference(0);
-                    for (k, o) in scene.objects.iter().enumerate().filter(|(_, o)| o.casts_shadow) {
+                    for (k, o) in scene
+                        .objects
+                        .iter()
+                        .enumerate()
+                        .filter(|(_, o)| o.casts_shadow)
+                    {
                         let m = &self.meshes[o.mesh.0];
                         let range = m.first_index..m.first_index + m.index_count;
                         pass.draw_indexed(range, m.base_vertex, k as u32..k as u32 + 1);
@@ -333,8 +372,12 @@ impl Renderer {
         if n > self.object_capacity {
             self.object_capacity = n.next_power_of_two();
             self.objects = Self::object_buffer(&ctx.device, self.object_capacity);
-            self.bind_group =
-                Self::bind(&ctx.device, &self.pipelines.layout, &self.cameras, &self.objects);
+            self.bind_group = Self::bind(
+                &ctx.device,
+                &self.pipelines.layout,
+                &self.cameras,
+                &self.objects,
+            );
         }
         let objects: Vec<ObjectGpu> = scene
             .objects
@@ -354,9 +397,12 @@ impl Renderer {
             })
             .collect();
         if !objects.is_empty() {
-            ctx.queue.write_buffer(&self.objects, 0, bytemuck::cast_slice(&objects));
+            ctx.queue
+                .write_buffer(&self.objects, 0, bytemuck::cast_slice(&objects));
         }
-        let floor = scene.floor.map_or([0.0; 4], |f| [f.centre.x, f.centre.y, f.half_size, f.spacing]);
+        let floor = scene.floor.map_or([0.0; 4], |f| {
+            [f.centre.x, f.centre.y, f.half_size, f.spacing]
+        });
         let screen_from_world = Mat4::from(scene.screen_from_world).to_cols_array_2d();
         let shadow = scene.shadow_matrix(0.002).to_cols_array_2d();
         let key = scene.key_light.normalize();
@@ -372,9 +418,18 @@ impl Renderer {
                 sky: [0.20, 0.21, 0.24, 0.0],
                 ground: [0.07, 0.06, 0.06, 0.0],
                 floor,
-                background: [scene.background[0], scene.background[1], scene.background[2], scene.shadow_opacity],
+                background: [
+                    scene.background[0],
+                    scene.background[1],
+                    scene.background[2],
+                    scene.shadow_opacity,
+                ],
             };
-            ctx.queue.write_buffer(&self.cameras, i as u64 * CAMERA_STRIDE, bytemuck::bytes_of(&g));
+            ctx.queue.write_buffer(
+                &self.cameras,
+                i as u64 * CAMERA_STRIDE,
+                bytemuck::bytes_of(&g),
+            );
         }
     }
 }

@@ -85,7 +85,11 @@ pub fn humanoid_scene(model: &Model, links: &LinkTransforms, placement: &StagePl
         .collect();
     Scene {
         objects,
-        floor: Some(Floor { centre: placement.centre.truncate(), half_size: 4.0, spacing: 0.5 }),
+        floor: Some(Floor {
+            centre: placement.centre.truncate(),
+            half_size: 4.0,
+            spacing: 0.5,
+        }),
         background: [0.012, 0.013, 0.018],
         screen_from_world: placement.screen_from_world(),
         key_light: KEY_LIGHT,
@@ -150,7 +154,9 @@ impl Scene {
     pub fn sample_points(&self, model_radius: f32) -> Vec<Vec3> {
         let mut pts: Vec<Vec3> = Vec::new();
         for o in &self.objects {
-            let c = self.screen_from_world.transform_point3(Vec3::from(o.transform.translation));
+            let c = self
+                .screen_from_world
+                .transform_point3(Vec3::from(o.transform.translation));
             pts.push(c - Vec3::Z * model_radius);
             pts.push(c + Vec3::Z * model_radius);
         }
@@ -172,7 +178,8 @@ impl Scene {
         // Only what the audience can see counts: points inside the centre view.
         let cam = rig.camera(crate::stereo::Eye::Centre);
         let visible = self.sample_points(0.15).into_iter().filter(|&p| {
-            cam.project_ndc(p).is_some_and(|q| q.x.abs() <= 1.0 && q.y.abs() <= 1.0)
+            cam.project_ndc(p)
+                .is_some_and(|q| q.x.abs() <= 1.0 && q.y.abs() <= 1.0)
         });
         rig.parallax_budget(visible)
     }

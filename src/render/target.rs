@@ -23,7 +23,11 @@ impl TextureTarget {
     pub fn new(ctx: &GpuContext, width: u32, height: u32, format: wgpu::TextureFormat) -> Self {
         let texture = ctx.device.create_texture(&wgpu::TextureDescriptor {
             label: Some("output"),
-            size: wgpu::Extent3d { width, height, depth_or_array_layers: 1 },
+            size: wgpu::Extent3d {
+                width,
+                height,
+                depth_or_array_layers: 1,
+            },
             mip_level_count: 1,
             sample_count: 1,
             dimension: wgpu::TextureDimension::D2,
@@ -32,7 +36,11 @@ impl TextureTarget {
             view_formats: &[],
         });
         let view = texture.create_view(&Default::default());
-        TextureTarget { texture, view, size: (width, height) }
+        TextureTarget {
+            texture,
+            view,
+            size: (width, height),
+        }
     }
 }
 
@@ -59,7 +67,12 @@ pub struct RgbaImage {
 impl RgbaImage {
     pub fn pixel(&self, x: u32, y: u32) -> [u8; 4] {
         let i = 4 * (y as usize * self.width as usize + x as usize);
-        [self.pixels[i], self.pixels[i + 1], self.pixels[i + 2], self.pixels[i + 3]]
+        [
+            self.pixels[i],
+            self.pixels[i + 1],
+            self.pixels[i + 2],
+            self.pixels[i + 3],
+        ]
     }
 
     /// The sub-image `w × h` at (`x`, `y`).
@@ -69,7 +82,11 @@ impl RgbaImage {
             let start = 4 * (row as usize * self.width as usize + x as usize);
             pixels.extend_from_slice(&self.pixels[start..start + 4 * w as usize]);
         }
-        RgbaImage { width: w, height: h, pixels }
+        RgbaImage {
+            width: w,
+            height: h,
+            pixels,
+        }
     }
 }
 
@@ -129,7 +146,11 @@ impl Offscreen {
                         rows_per_image: Some(h),
                     },
                 },
-                wgpu::Extent3d { width: w, height: h, depth_or_array_layers: 1 },
+                wgpu::Extent3d {
+                    width: w,
+                    height: h,
+                    depth_or_array_layers: 1,
+                },
             );
         })?;
         if let Some(e) = pollster::block_on(scope.pop()) {
@@ -158,12 +179,18 @@ pub fn read_buffer(
         .map_err(|e| RenderError::Readback(e.to_string()))?;
     let mut pixels = Vec::with_capacity((4 * w * h) as usize);
     {
-        let data = slice.get_mapped_range().map_err(|e| RenderError::Readback(e.to_string()))?;
+        let data = slice
+            .get_mapped_range()
+            .map_err(|e| RenderError::Readback(e.to_string()))?;
         for r in 0..h as usize {
             let start = r * row as usize;
             pixels.extend_from_slice(&data[start..start + 4 * w as usize]);
         }
     }
     buffer.unmap();
-    Ok(RgbaImage { width: w, height: h, pixels })
+    Ok(RgbaImage {
+        width: w,
+        height: h,
+        pixels,
+    })
 }

@@ -96,7 +96,11 @@ impl StereoRig {
             if value.is_finite() && value > 0.0 {
                 Ok(())
             } else {
-                Err(StereoError::BadParameter { name, value, rule: "a positive number of metres" })
+                Err(StereoError::BadParameter {
+                    name,
+                    value,
+                    rule: "a positive number of metres",
+                })
             }
         };
         pos("screen width", self.screen_width)?;
@@ -119,7 +123,11 @@ impl StereoRig {
             });
         }
         if !(self.far.is_finite() && self.far > self.near) {
-            return Err(StereoError::BadParameter { name: "far", value: self.far, rule: "beyond near" });
+            return Err(StereoError::BadParameter {
+                name: "far",
+                value: self.far,
+                rule: "beyond near",
+            });
         }
         if self.near >= self.viewer_distance {
             return Err(StereoError::BadParameter {
@@ -155,7 +163,12 @@ impl StereoRig {
         let top = 0.5 * self.screen_height * k;
         let proj =
             glam::camera::rh::proj::directx::frustum(left, right, bottom, top, self.near, self.far);
-        EyeCamera { eye, position: e, view, proj }
+        EyeCamera {
+            eye,
+            position: e,
+            view,
+            proj,
+        }
     }
 
     /// On-screen parallax (right image minus left image, metres) of a point at depth `z`
@@ -185,6 +198,10 @@ impl StereoRig {
             min = 0.0;
             max = 0.0;
         }
-        ParallaxReport { min, max, diverges: max > self.viewer_ipd }
+        ParallaxReport {
+            min,
+            max,
+            diverges: max > self.viewer_ipd,
+        }
     }
 }

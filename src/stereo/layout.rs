@@ -119,8 +119,17 @@ impl Layout {
                 why: "each side must be 1..=16384 pixels (2 for a squeezed side)",
             });
         }
-        let (l, r) = if swap { (Eye::Right, Eye::Left) } else { (Eye::Left, Eye::Right) };
-        let vp = |x, y, width, height| Viewport { x, y, width, height };
+        let (l, r) = if swap {
+            (Eye::Right, Eye::Left)
+        } else {
+            (Eye::Left, Eye::Right)
+        };
+        let vp = |x, y, width, height| Viewport {
+            x,
+            y,
+            width,
+            height,
+        };
         let one = |eye, v: Viewport| ImagePlan {
             width: v.width + v.x,
             height: v.height + v.y,
@@ -130,7 +139,16 @@ impl Layout {
         let pair = |width, height, a: Viewport, b: Viewport, anaglyph| ImagePlan {
             width,
             height,
-            views: vec![View { eye: l, viewport: a }, View { eye: r, viewport: b }],
+            views: vec![
+                View {
+                    eye: l,
+                    viewport: a,
+                },
+                View {
+                    eye: r,
+                    viewport: b,
+                },
+            ],
             anaglyph,
         };
         Ok(match self {

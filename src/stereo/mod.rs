@@ -25,5 +25,9 @@ pub enum StereoError {
     #[error("unknown layout {0:?} (expected one of: mono, sbs, sbs-half, tb, tb-half, frame-seq, anaglyph)")]
     UnknownLayout(String),
     #[error("image size {width}x{height}: {why}")]
-    BadSize { width: u32, height: u32, why: &'static str },
+    BadSize {
+        width: u32,
+        height: u32,
+        why: &'static str,
+    },
 }

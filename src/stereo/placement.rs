@@ -37,6 +37,9 @@ impl StagePlacement {
         let turn = Mat3A::from_rotation_z(self.yaw);
         let m = axes * turn * self.scale;
         let offset = Vec3A::new(0.0, self.floor_y, self.depth);
-        Affine3A { matrix3: m, translation: offset - m * Vec3A::from(self.centre) }
+        Affine3A {
+            matrix3: m,
+            translation: offset - m * Vec3A::from(self.centre),
+        }
     }
 }

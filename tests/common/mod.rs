@@ -1,0 +1,189 @@
+//! Helpers shared by the integration tests: a GPU context (failing, never skipping, when
+//! there is no adapter), golden-image comparison with a stated tolerance, and centroids.
+#![allow(dead_code)]
+
+use odori::humanoid::Model;
+use odori::render::scene::MeshLibrary;
+use odori::render::{GpuContext, Offscreen, Renderer, RgbaImage, Scene};
+use odori::stereo::{ImagePlan, StereoRig};
+use std::path::{Path, PathBuf};
+
+pub struct Gpu {
+    pub ctx: GpuContext,
+    pub model: Model,
+    pub library: MeshLibrary,
+    pub renderer: Renderer,
+    pub offscreen: Offscreen,
+}
+
+impl Gpu {
+    pub fn new() -> Gpu {
+        let ctx = GpuContext::headless()
+            .unwrap_or_else(|e| panic!("render tests need a GPU adapter (lavapipe): {e}"));
+        let model = Model::builtin().expect("built-in model loads");
+        let library = MeshLibrary::for_model(&model);
+        let renderer = Renderer::new(&ctx, &library.meshes, wgpu::TextureFormat::Rgba8UnormSrgb);
+        Gpu {
+            ctx,
+            model,
+            library,
+            renderer,
+            offscreen: Offscreen::default(),
+        }
+    }
+
+    pub fn render(&mut self, plan: &ImagePlan, scene: &Scene, rig: &StereoRig) -> RgbaImage {
+        self.offscreen
+            .render(&self.ctx, &mut self.renderer, plan, scene, rig)
+            .expect("render succeeds")
+    }
+}
+
+/// How far an image may be from its reference: a pixel is an outlier when any channel
+/// differs by more than `tolerance`; at most `max_outliers` of them are allowed.
+#[derive(Debug, Clone, Copy)]
+pub struct Tolerance {
+    pub tolerance: u8,
+    pub max_outliers: usize,
+}
+
+/// The result of a golden comparison; must be asserted.
+#[must_use]
+pub struct Snapshot {
+    pub outliers: usize,
+    pub max_diff: u8,
+    pub message: String,
+}
+
+impl Snapshot {
+    pub fn assert_ok(self) {
+        assert!(self.message.is_empty(), "{}", self.message);
+    }
+}
+
+pub fn golden_dir() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/golden")
+}
+
+/// Compares `actual` with `tests/golden/NAME.png`. A missing reference fails; setting
+/// `ODORI_UPDATE_GOLDEN=1` (re)writes it instead. On failure `actual` and a difference
+/// image are written to `target/golden-failures/`.
+pub fn check_golden(name: &str, actual: &RgbaImage, tol: Tolerance) -> Snapshot {
+    let path = golden_dir().join(format!("{name}.png"));
+    if std::env::var_os("ODORI_UPDATE_GOLDEN").is_some_and(|v| v == "1") {
+        odori::output::write_png(&path, actual).expect("write golden");
+        return Snapshot {
+            outliers: 0,
+            max_diff: 0,
+            message: String::new(),
+        };
+    }
+    let fail_dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("target/golden-failures");
+    let expected = match odori::output::read_png(&path) {
+        Ok(img) => img,
+        Err(e) => {
+            return Snapshot {
+                outliers: usize::MAX,
+                max_diff: 255,
+                message: format!(
+                    "golden reference {} is missing or unreadable ({e}); run with \
+                     ODORI_UPDATE_GOLDEN=1 to create it on purpose",
+                    path.display()
+                ),
+            }
+        }
+    };
+    if (expected.width, expected.height) != (actual.width, actual.height) {
+        return Snapshot {
+            outliers: usize::MAX,
+            max_diff: 255,
+            message: format!(
+                "{name}: size {}x{} differs from the reference's {}x{}",
+                actual.width, actual.height, expected.width, expected.height
+            ),
+        };
+    }
+    let mut diff = actual.clone();
+    let (mut outliers, mut max_diff) = (0usize, 0u8);
+    for (i, (a, e)) in actual
+        .pixels
+        .chunks(4)
+        .zip(expected.pixels.chunks(4))
+        .enumerate()
+    {
+        let d = a
+            .iter()
+            .zip(e)
+            .map(|(x, y)| x.abs_diff(*y))
+            .max()
+            .unwrap_or(0);
+        max_diff = max_diff.max(d);
+        if d > tol.tolerance {
+            outliers += 1;
+        }
+        let v = d.saturating_mul(4);
+        diff.pixels[4 * i..4 * i + 4].copy_from_slice(&[v, v, v, 255]);
+    }
+    let mut message = String::new();
+    if outliers > tol.max_outliers {
+        std::fs::create_dir_all(&fail_dir).ok();
+        odori::output::write_png(&fail_dir.join(format!("{name}-actual.png")), actual).ok();
+        odori::output::write_png(&fail_dir.join(format!("{name}-difference.png")), &diff).ok();
+        message = format!(
+            "{name}: {outliers} pixels differ by more than {} (allowed {}), max difference \
+             {max_diff}; see {}",
+            tol.tolerance,
+            tol.max_outliers,
+            fail_dir.display()
+        );
+    }
+    Snapshot {
+        outliers,
+        max_diff,
+        message,
+    }
+}
+
+/// Intensity-weighted centroid (x, y in pixels, pixel centres at +0.5) of one channel
+/// inside a rectangle, over pixels where the other channels are zero.
+pub fn centroid(img: &RgbaImage, channel: usize, rect: (u32, u32, u32, u32)) -> Option<(f64, f64)> {
+    centroid_of(img, channel, rect, true)
+}
+
+/// As [`centroid`], counting every pixel whatever its other channels hold.
+pub fn centroid_of(
+    img: &RgbaImage,
+    channel: usize,
+    rect: (u32, u32, u32, u32),
+    exclusive: bool,
+) -> Option<(f64, f64)> {
+    let (x0, y0, w, h) = rect;
+    let (mut sx, mut sy, mut s) = (0.0f64, 0.0f64, 0.0f64);
+    for y in y0..y0 + h {
+        for x in x0..x0 + w {
+            let p = img.pixel(x, y);
+            let v = p[channel] as f64;
+            let others = (0..3)
+                .filter(|&c| c != channel)
+                .map(|c| p[c])
+                .max()
+                .unwrap_or(0);
+            if v > 0.0 && (others == 0 || !exclusive) {
+                // Undo the sRGB encoding so coverage (linear) weights the centroid.
+                let lin = srgb_to_linear(v / 255.0);
+                sx += lin * (x as f64 + 0.5);
+                sy += lin * (y as f64 + 0.5);
+                s += lin;
+            }
+        }
+    }
+    (s > 0.0).then(|| (sx / s, sy / s))
+}
+
+pub fn srgb_to_linear(c: f64) -> f64 {
+    if c <= 0.04045 {
+        c / 12.92
+    } else {
+        ((c + 0.055) / 1.055).powf(2.4)
+    }
+}
