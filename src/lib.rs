@@ -1,6 +1,7 @@
 #![doc = include_str!("../README.md")]
 
 pub mod humanoid;
+pub mod mocap;
 pub mod output;
 pub mod render;
 pub mod stereo;

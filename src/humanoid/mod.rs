@@ -9,8 +9,10 @@ mod error;
 pub mod fk;
 pub mod geometry;
 pub mod gltf_gen;
+pub mod ik;
 mod model;
 mod motion;
+pub mod retarget;
 
 pub use error::HumanoidError;
 pub use fk::LinkTransforms;

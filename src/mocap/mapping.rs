@@ -1,0 +1,476 @@
+//! Which point of a capture is which body landmark. Skeletons name their joints in a handful
+//! of conventions (CMU/cgspeed, the Daz-style cgspeed export, MotionBuilder/Mixamo, odori's
+//! own humanoid, generic "LeftHip/LeftKnee" files) and marker files follow Vicon Plug-in Gait
+//! or related sets; a preset per convention, detected automatically, overridable by a TOML
+//! file. The retargeter only ever sees landmarks, so every source drives the humanoid the
+//! same way.
+
+use super::clip::{MarkerClip, SkeletonClip};
+use super::error::MocapError;
+use glam::Vec3;
+use std::collections::BTreeMap;
+
+/// Body landmarks, the common language between captures and the humanoid.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Landmark {
+    LeftHip,
+    RightHip,
+    Spine,
+    Neck,
+    Head,
+    LeftShoulder,
+    LeftElbow,
+    LeftWrist,
+    LeftHandTip,
+    RightShoulder,
+    RightElbow,
+    RightWrist,
+    RightHandTip,
+    LeftKnee,
+    LeftAnkle,
+    LeftToe,
+    RightKnee,
+    RightAnkle,
+    RightToe,
+}
+
+pub const ALL_LANDMARKS: [Landmark; 19] = [
+    Landmark::LeftHip,
+    Landmark::RightHip,
+    Landmark::Spine,
+    Landmark::Neck,
+    Landmark::Head,
+    Landmark::LeftShoulder,
+    Landmark::LeftElbow,
+    Landmark::LeftWrist,
+    Landmark::LeftHandTip,
+    Landmark::RightShoulder,
+    Landmark::RightElbow,
+    Landmark::RightWrist,
+    Landmark::RightHandTip,
+    Landmark::LeftKnee,
+    Landmark::LeftAnkle,
+    Landmark::LeftToe,
+    Landmark::RightKnee,
+    Landmark::RightAnkle,
+    Landmark::RightToe,
+];
+
+impl Landmark {
+    pub fn name(self) -> String {
+        serde_json::to_value(self).ok().and_then(|v| v.as_str().map(String::from)).unwrap_or_default()
+    }
+}
+
+/// Landmarks every mapping must provide: without the waist points nothing can be placed.
+pub const REQUIRED: [Landmark; 6] = [
+    Landmark::LeftHip,
+    Landmark::RightHip,
+    Landmark::LeftKnee,
+    Landmark::RightKnee,
+    Landmark::LeftAnkle,
+    Landmark::RightAnkle,
+];
+
+/// Landmark positions per frame (metres, odori axes); `None` where the source lacks one.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LandmarkTrack {
+    pub frame_rate: f64,
+    pub frames: Vec<BTreeMap<Landmark, Vec3>>,
+    /// Name of the preset (or "mapping file") used.
+    pub preset: String,
+    /// Which source point(s) each landmark came from.
+    pub sources: BTreeMap<Landmark, String>,
+}
+
+/// Where a skeleton landmark comes from: a joint's position, or its End Site (`name:end`).
+struct SkelPreset {
+    name: &'static str,
+    entries: &'static [(Landmark, &'static [&'static str])],
+}
+
+use Landmark as L;
+
+const SKELETON_PRESETS: [SkelPreset; 5] = [
+    SkelPreset {
+        name: "odori humanoid",
+        entries: &[
+            (L::LeftHip, &["left_hip_yaw"]),
+            (L::RightHip, &["right_hip_yaw"]),
+            (L::Spine, &["chest_yaw"]),
+            (L::Neck, &["neck_yaw"]),
+            (L::LeftShoulder, &["left_shoulder_pitch"]),
+            (L::RightShoulder, &["right_shoulder_pitch"]),
+            (L::LeftElbow, &["left_elbow_pitch"]),
+            (L::RightElbow, &["right_elbow_pitch"]),
+            (L::LeftWrist, &["left_wrist_yaw"]),
+            (L::RightWrist, &["right_wrist_yaw"]),
+            (L::LeftHandTip, &["left_wrist_roll:end"]),
+            (L::RightHandTip, &["right_wrist_roll:end"]),
+            (L::Head, &["neck_pitch:end"]),
+            (L::LeftKnee, &["left_knee_pitch"]),
+            (L::RightKnee, &["right_knee_pitch"]),
+            (L::LeftAnkle, &["left_ankle_pitch"]),
+            (L::RightAnkle, &["right_ankle_pitch"]),
+            (L::LeftToe, &["left_ankle_roll:end"]),
+            (L::RightToe, &["right_ankle_roll:end"]),
+        ],
+    },
+    SkelPreset {
+        name: "CMU / cgspeed",
+        entries: &[
+            (L::LeftHip, &["LeftUpLeg"]),
+            (L::RightHip, &["RightUpLeg"]),
+            (L::Spine, &["Spine"]),
+            (L::Neck, &["Neck"]),
+            (L::Head, &["Head"]),
+            (L::LeftShoulder, &["LeftArm"]),
+            (L::RightShoulder, &["RightArm"]),
+            (L::LeftElbow, &["LeftForeArm"]),
+            (L::RightElbow, &["RightForeArm"]),
+            (L::LeftWrist, &["LeftHand"]),
+            (L::RightWrist, &["RightHand"]),
+            (L::LeftHandTip, &["LeftFingerBase", "LeftHand:end"]),
+            (L::RightHandTip, &["RightFingerBase", "RightHand:end"]),
+            (L::LeftKnee, &["LeftLeg"]),
+            (L::RightKnee, &["RightLeg"]),
+            (L::LeftAnkle, &["LeftFoot"]),
+            (L::RightAnkle, &["RightFoot"]),
+            (L::LeftToe, &["LeftToeBase"]),
+            (L::RightToe, &["RightToeBase"]),
+        ],
+    },
+    SkelPreset {
+        name: "cgspeed Daz-style (hip, abdomen, lThigh…)",
+        entries: &[
+            (L::LeftHip, &["lThigh"]),
+            (L::RightHip, &["rThigh"]),
+            (L::Spine, &["abdomen"]),
+            (L::Neck, &["neck"]),
+            (L::Head, &["head"]),
+            (L::LeftShoulder, &["lShldr"]),
+            (L::RightShoulder, &["rShldr"]),
+            (L::LeftElbow, &["lForeArm"]),
+            (L::RightElbow, &["rForeArm"]),
+            (L::LeftWrist, &["lHand"]),
+            (L::RightWrist, &["rHand"]),
+            (L::LeftHandTip, &["lMid1", "lHand:end"]),
+            (L::RightHandTip, &["rMid1", "rHand:end"]),
+            (L::LeftKnee, &["lShin"]),
+            (L::RightKnee, &["rShin"]),
+            (L::LeftAnkle, &["lFoot"]),
+            (L::RightAnkle, &["rFoot"]),
+            (L::LeftToe, &["lFoot:end", "lToe"]),
+            (L::RightToe, &["rFoot:end", "rToe"]),
+        ],
+    },
+    SkelPreset {
+        name: "MotionBuilder / Mixamo",
+        entries: &[
+            (L::LeftHip, &["LeftUpLeg"]),
+            (L::RightHip, &["RightUpLeg"]),
+            (L::Spine, &["Spine"]),
+            (L::Neck, &["Neck"]),
+            (L::Head, &["Head"]),
+            (L::LeftShoulder, &["LeftArm"]),
+            (L::RightShoulder, &["RightArm"]),
+            (L::LeftElbow, &["LeftForeArm"]),
+            (L::RightElbow, &["RightForeArm"]),
+            (L::LeftWrist, &["LeftHand"]),
+            (L::RightWrist, &["RightHand"]),
+            (L::LeftHandTip, &["LeftHandMiddle1", "LeftHand:end"]),
+            (L::RightHandTip, &["RightHandMiddle1", "RightHand:end"]),
+            (L::LeftKnee, &["LeftLeg"]),
+            (L::RightKnee, &["RightLeg"]),
+            (L::LeftAnkle, &["LeftFoot"]),
+            (L::RightAnkle, &["RightFoot"]),
+            (L::LeftToe, &["LeftToeBase", "LeftToe_End"]),
+            (L::RightToe, &["RightToeBase", "RightToe_End"]),
+        ],
+    },
+    SkelPreset {
+        name: "generic (LeftHip, LeftKnee, LeftAnkle…)",
+        entries: &[
+            (L::LeftHip, &["LeftHip"]),
+            (L::RightHip, &["RightHip"]),
+            (L::Spine, &["Chest", "Spine"]),
+            (L::Neck, &["Neck"]),
+            (L::Head, &["Head"]),
+            (L::LeftShoulder, &["LeftShoulder"]),
+            (L::RightShoulder, &["RightShoulder"]),
+            (L::LeftElbow, &["LeftElbow"]),
+            (L::RightElbow, &["RightElbow"]),
+            (L::LeftWrist, &["LeftWrist"]),
+            (L::RightWrist, &["RightWrist"]),
+            (L::LeftHandTip, &["LeftWrist:end"]),
+            (L::RightHandTip, &["RightWrist:end"]),
+            (L::LeftKnee, &["LeftKnee"]),
+            (L::RightKnee, &["RightKnee"]),
+            (L::LeftAnkle, &["LeftAnkle"]),
+            (L::RightAnkle, &["RightAnkle"]),
+            (L::LeftToe, &["LeftToe", "LeftAnkle:end"]),
+            (L::RightToe, &["RightToe", "RightAnkle:end"]),
+        ],
+    },
+];
+
+/// A user's mapping file: `[landmarks]` with `left_hip = "JointName"` (or `"Joint:end"`)
+/// for skeletons, or `left_hip = ["MARKER", "MARKER"]` (the mean of those markers) for
+/// marker files.
+#[derive(Debug, Clone, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MappingFile {
+    pub landmarks: BTreeMap<Landmark, OneOrMany>,
+}
+
+#[derive(Debug, Clone, serde::Deserialize)]
+#[serde(untagged)]
+pub enum OneOrMany {
+    One(String),
+    Many(Vec<String>),
+}
+
+impl OneOrMany {
+    fn names(&self) -> Vec<String> {
+        match self {
+            OneOrMany::One(s) => vec![s.clone()],
+            OneOrMany::Many(v) => v.clone(),
+        }
+    }
+}
+
+impl MappingFile {
+    /// Reads a TOML mapping file; errors name the file and line.
+    pub fn read(path: &std::path::Path) -> Result<MappingFile, MocapError> {
+        let text = std::fs::read_to_string(path).map_err(|source| MocapError::Io { file: path.to_path_buf(), source })?;
+        toml::from_str(&text).map_err(|e| {
+            let line = e.span().map(|s| text[..s.start].lines().count().max(1)).unwrap_or(1);
+            MocapError::parse(path, super::Location::Line(line), e.message().to_string())
+        })
+    }
+}
+
+fn strip_prefix(name: &str) -> &str {
+    name.rsplit_once(':').map_or(name, |(_, n)| n)
+}
+
+/// Finds a joint (or `joint:end` End Site) by name, ignoring case and namespace prefixes
+/// such as `mixamorig:`.
+fn find_skel(clip: &SkeletonClip, want: &str) -> Option<(usize, bool)> {
+    let (name, end) = match want.strip_suffix(":end") {
+        Some(n) => (n, true),
+        None => (want, false),
+    };
+    let j = clip.joints.iter().position(|j| strip_prefix(&j.name).eq_ignore_ascii_case(name))?;
+    if end && clip.joints[j].end_site.is_none() {
+        return None;
+    }
+    Some((j, end))
+}
+
+/// Maps a skeleton onto landmarks with the best-matching preset, or with `file`.
+pub fn skeleton_landmarks(clip: &SkeletonClip, file: Option<&MappingFile>) -> Result<LandmarkTrack, MocapError> {
+    let mut chosen: Vec<(Landmark, usize, bool, String)> = Vec::new();
+    let preset_name;
+    if let Some(f) = file {
+        preset_name = "mapping file".to_string();
+        for (lm, names) in &f.landmarks {
+            let n = names.names();
+            let want = n.first().cloned().unwrap_or_default();
+            let (j, end) = find_skel(clip, &want).ok_or_else(|| MocapError::Mapping {
+                file: clip.source.clone(),
+                what: format!("the mapping file names {want:?} for {} but the skeleton has no such joint", lm.name()),
+            })?;
+            chosen.push((*lm, j, end, want));
+        }
+    } else {
+        let mut best: Option<(&SkelPreset, Vec<(Landmark, usize, bool, String)>)> = None;
+        for p in &SKELETON_PRESETS {
+            let found: Vec<_> = p
+                .entries
+                .iter()
+                .filter_map(|(lm, names)| {
+                    names.iter().find_map(|n| find_skel(clip, n).map(|(j, e)| (*lm, j, e, n.to_string())))
+                })
+                .collect();
+            if best.as_ref().is_none_or(|(_, b)| found.len() > b.len()) {
+                best = Some((p, found));
+            }
+        }
+        let (p, found) = best.expect("presets exist");
+        preset_name = p.name.to_string();
+        chosen = found;
+    }
+    let have: Vec<Landmark> = chosen.iter().map(|c| c.0).collect();
+    let missing: Vec<String> = REQUIRED.iter().filter(|l| !have.contains(l)).map(|l| l.name()).collect();
+    if !missing.is_empty() {
+        let joints: Vec<&str> = clip.joints.iter().map(|j| j.name.as_str()).collect();
+        return Err(MocapError::Mapping {
+            file: clip.source.clone(),
+            what: format!(
+                "unknown skeleton: could not find {} (best preset: {preset_name}); joints in the file: {}; \
+                 write a mapping file (see README) and pass it with --mapping",
+                missing.join(", "),
+                joints.join(", ")
+            ),
+        });
+    }
+    let mut frames = Vec::with_capacity(clip.frames.len());
+    for f in 0..clip.frames.len() {
+        let (pos, ends) = clip.positions(f);
+        let mut m = BTreeMap::new();
+        for (lm, j, end, _) in &chosen {
+            let p = if *end { ends[*j] } else { Some(pos[*j]) };
+            if let Some(p) = p {
+                m.insert(*lm, p);
+            }
+        }
+        frames.push(m);
+    }
+    Ok(LandmarkTrack {
+        frame_rate: clip.frame_rate(),
+        frames,
+        preset: preset_name,
+        sources: chosen.into_iter().map(|(lm, _, _, n)| (lm, n)).collect(),
+    })
+}
+
+/// How a marker landmark is computed: the mean of the first alternative whose markers are
+/// all present (names are alternatives across marker sets, e.g. `LASI` / `LASIS`).
+struct MarkerRule {
+    landmark: Landmark,
+    alternatives: &'static [&'static [&'static str]],
+}
+
+const fn rule(landmark: Landmark, alternatives: &'static [&'static [&'static str]]) -> MarkerRule {
+    MarkerRule { landmark, alternatives }
+}
+
+/// Vicon Plug-in Gait (LASI, RASI, LKNE, LANK, LTOE, LSHO, LELB, LWRA, LFIN, …) and the
+/// anatomical set with medial markers (LASIS, LLEK/LMEK, LLM/LMM, LMT2) that gait labs use.
+const MARKER_RULES: [MarkerRule; 17] = [
+    rule(L::LeftKnee, &[&["LLEK", "LMEK"], &["LKNE", "LKNM"], &["LKNE"]]),
+    rule(L::RightKnee, &[&["RLEK", "RMEK"], &["RKNE", "RKNM"], &["RKNE"]]),
+    rule(L::LeftAnkle, &[&["LLM", "LMM"], &["LANK", "LMED"], &["LANK"]]),
+    rule(L::RightAnkle, &[&["RLM", "RMM"], &["RANK", "RMED"], &["RANK"]]),
+    rule(L::LeftToe, &[&["LMT2"], &["LTOE"]]),
+    rule(L::RightToe, &[&["RMT2"], &["RTOE"]]),
+    rule(L::Neck, &[&["C7", "CLAV"], &["C7", "JN"], &["C7"]]),
+    rule(L::Spine, &[&["T10", "XIPH"], &["T10", "STRN"], &["T10"]]),
+    rule(L::Head, &[&["LFHD", "RFHD", "LBHD", "RBHD"]]),
+    rule(L::LeftShoulder, &[&["LSHO"]]),
+    rule(L::RightShoulder, &[&["RSHO"]]),
+    rule(L::LeftElbow, &[&["LELB"]]),
+    rule(L::RightElbow, &[&["RELB"]]),
+    rule(L::LeftWrist, &[&["LWRA", "LWRB"]]),
+    rule(L::RightWrist, &[&["RWRA", "RWRB"]]),
+    rule(L::LeftHandTip, &[&["LFIN"]]),
+    rule(L::RightHandTip, &[&["RFIN"]]),
+];
+
+/// Pelvis markers, as alternatives: ASIS left/right, PSIS left/right.
+const PELVIS: [[&str; 4]; 2] = [["LASI", "RASI", "LPSI", "RPSI"], ["LASIS", "RASIS", "LPSIS", "RPSIS"]];
+
+/// Maps markers onto landmarks. Hip joint centres are estimated from the pelvis markers by
+/// Bell's regression (posterior 19 %, inferior 30 %, lateral 36 % of the inter-ASIS width);
+/// a lone lateral knee or ankle marker is moved 5 cm / 3.5 cm medially toward the other side.
+pub fn marker_landmarks(clip: &MarkerClip, file: Option<&MappingFile>) -> Result<LandmarkTrack, MocapError> {
+    let idx = |n: &str| clip.marker(n).filter(|m| !clip.never_seen.contains(m));
+    let mut sources = BTreeMap::new();
+    let mut rules: Vec<(Landmark, Vec<usize>, bool)> = Vec::new(); // (landmark, markers, lone lateral)
+    if let Some(f) = file {
+        for (lm, names) in &f.landmarks {
+            let mut ms = Vec::new();
+            for n in names.names() {
+                ms.push(idx(&n).ok_or_else(|| MocapError::Mapping {
+                    file: clip.source.clone(),
+                    what: format!("the mapping file names marker {n:?} for {}, which the file lacks", lm.name()),
+                })?);
+            }
+            sources.insert(*lm, names.names().join("+"));
+            rules.push((*lm, ms, false));
+        }
+    } else {
+        for r in &MARKER_RULES {
+            for alt in r.alternatives {
+                let ms: Option<Vec<usize>> = alt.iter().map(|n| idx(n)).collect();
+                if let Some(ms) = ms {
+                    let lone = ms.len() == 1 && matches!(r.landmark, L::LeftKnee | L::RightKnee | L::LeftAnkle | L::RightAnkle);
+                    sources.insert(r.landmark, alt.join("+"));
+                    rules.push((r.landmark, ms, lone));
+                    break;
+                }
+            }
+        }
+    }
+    let pelvis = PELVIS.iter().find_map(|set| set.iter().map(|n| idx(n)).collect::<Option<Vec<usize>>>().map(|v| (set, v)));
+    let has_hips = rules.iter().any(|r| r.0 == L::LeftHip) && rules.iter().any(|r| r.0 == L::RightHip);
+    if pelvis.is_none() && !has_hips {
+        let names: Vec<&str> = clip.labels.iter().map(|s| s.as_str()).collect();
+        return Err(MocapError::Mapping {
+            file: clip.source.clone(),
+            what: format!(
+                "no pelvis markers (LASI, RASI, LPSI, RPSI or LASIS, RASIS, LPSIS, RPSIS) and no mapping for \
+                 left_hip/right_hip; markers in the file: {}",
+                names.join(", ")
+            ),
+        });
+    }
+    if let Some((set, _)) = &pelvis {
+        if !has_hips {
+            sources.insert(L::LeftHip, format!("Bell regression from {}", set.join(", ")));
+            sources.insert(L::RightHip, format!("Bell regression from {}", set.join(", ")));
+        }
+    }
+    let have: Vec<Landmark> = rules.iter().map(|r| r.0).chain(pelvis.iter().flat_map(|_| [L::LeftHip, L::RightHip])).collect();
+    let missing: Vec<String> = REQUIRED.iter().filter(|l| !have.contains(l)).map(|l| l.name()).collect();
+    if !missing.is_empty() {
+        return Err(MocapError::Mapping {
+            file: clip.source.clone(),
+            what: format!("could not find markers for {}; pass a mapping file with --mapping", missing.join(", ")),
+        });
+    }
+    let mut frames = Vec::with_capacity(clip.frames.len());
+    for row in &clip.frames {
+        let mut m = BTreeMap::new();
+        if let (Some((_, p)), false) = (&pelvis, has_hips) {
+            let (l, r) = bell_hips(row[p[0]], row[p[1]], row[p[2]], row[p[3]]);
+            m.insert(L::LeftHip, l);
+            m.insert(L::RightHip, r);
+        }
+        for (lm, ms, _) in &rules {
+            let mean = ms.iter().map(|&i| row[i]).sum::<Vec3>() / ms.len() as f32;
+            m.insert(*lm, mean);
+        }
+        // Lone lateral markers: move toward the body's midline.
+        for (lm, _, lone) in &rules {
+            if !*lone {
+                continue;
+            }
+            let (mid_l, mid_r) = (m[&L::LeftHip], m[&L::RightHip]);
+            let medial = match lm {
+                L::LeftKnee | L::LeftAnkle => (mid_r - mid_l).normalize_or_zero(),
+                _ => (mid_l - mid_r).normalize_or_zero(),
+            };
+            let d = if matches!(lm, L::LeftKnee | L::RightKnee) { 0.05 } else { 0.035 };
+            if let Some(p) = m.get_mut(lm) {
+                *p += medial * d;
+            }
+        }
+        frames.push(m);
+    }
+    Ok(LandmarkTrack { frame_rate: clip.frame_rate, frames, preset: "Vicon Plug-in Gait / anatomical markers".into(), sources })
+}
+
+/// Hip joint centres from the pelvis markers (Bell, Pedersen & Brand 1990).
+pub fn bell_hips(lasi: Vec3, rasi: Vec3, lpsi: Vec3, rpsi: Vec3) -> (Vec3, Vec3) {
+    let mid_asis = 0.5 * (lasi + rasi);
+    let mid_psis = 0.5 * (lpsi + rpsi);
+    let y = (lasi - rasi).normalize_or(Vec3::Y); // to the left
+    let fwd = (mid_asis - mid_psis).reject_from(y).normalize_or(Vec3::X);
+    let up = fwd.cross(y);
+    let w = (lasi - rasi).length();
+    let base = mid_asis - 0.19 * w * fwd - 0.30 * w * up;
+    (base + 0.36 * w * y, base - 0.36 * w * y)
+}
