@@ -11,6 +11,11 @@
 //! +x, every yaw joint about +z, on both sides, so the *limits* of roll and yaw joints are
 //! mirrored between left and right while the axes are not. Knee flexion is positive, elbow
 //! flexion negative, hip and shoulder flexion (limb forward) negative.
+//!
+//! The limits are those of a trained dancer, not of an average adult or of a robot: hip
+//! external rotation (turn-out) to 69°, abduction to 80° and adduction to 40° (crossed
+//! positions), flexion to 137°, pointed feet to
+//! 74° of plantar flexion. A robot's tighter limits are the balance filter's business.
 
 use glam::Vec3;
 
@@ -107,8 +112,8 @@ macro_rules! leg {
                 parent: ROOT,
                 offset: Vec3::new(0.0, $sgn * HIP_Y, -HIP_DROP),
                 axis: Z,
-                lower: if $sgn > 0.0 { -0.6 } else { -0.8 },
-                upper: if $sgn > 0.0 { 0.8 } else { 0.6 },
+                lower: if $sgn > 0.0 { -0.7 } else { -1.2 },
+                upper: if $sgn > 0.0 { 1.2 } else { 0.7 },
                 mass: 0.004 * M,
                 com: O,
                 shape: Shape::None,
@@ -119,8 +124,8 @@ macro_rules! leg {
                 parent: concat!($s, "_hip_yaw"),
                 offset: O,
                 axis: X,
-                lower: if $sgn > 0.0 { -0.5 } else { -0.8 },
-                upper: if $sgn > 0.0 { 0.8 } else { 0.5 },
+                lower: if $sgn > 0.0 { -0.7 } else { -1.4 },
+                upper: if $sgn > 0.0 { 1.4 } else { 0.7 },
                 mass: 0.004 * M,
                 com: O,
                 shape: Shape::None,
@@ -131,8 +136,8 @@ macro_rules! leg {
                 parent: concat!($s, "_hip_roll"),
                 offset: O,
                 axis: Y,
-                lower: -2.1,
-                upper: 0.5,
+                lower: -2.4,
+                upper: 0.6,
                 mass: 0.1416 * M - 0.008 * M,
                 com: Vec3::new(0.0, 0.0, -0.41 * THIGH),
                 shape: Shape::Capsule {
@@ -161,8 +166,8 @@ macro_rules! leg {
                 parent: concat!($s, "_knee_pitch"),
                 offset: Vec3::new(0.0, 0.0, -SHANK),
                 axis: Y,
-                lower: -0.6,
-                upper: 1.0,
+                lower: -0.7,
+                upper: 1.3,
                 mass: 0.002 * M,
                 com: O,
                 shape: Shape::None,
@@ -173,8 +178,8 @@ macro_rules! leg {
                 parent: concat!($s, "_ankle_pitch"),
                 offset: O,
                 axis: X,
-                lower: -0.4,
-                upper: 0.4,
+                lower: -0.5,
+                upper: 0.5,
                 mass: 0.0137 * M - 0.002 * M,
                 com: Vec3::new(0.06, 0.0, -0.5 * ANKLE_H),
                 shape: Shape::Box {
@@ -196,7 +201,7 @@ macro_rules! arm {
                 offset: Vec3::new(0.0, $sgn * SHOULDER_Y, SHOULDER_UP),
                 axis: Y,
                 lower: -3.1,
-                upper: 0.9,
+                upper: 1.0,
                 mass: 0.002 * M,
                 com: O,
                 shape: Shape::None,
@@ -207,8 +212,8 @@ macro_rules! arm {
                 parent: concat!($s, "_shoulder_pitch"),
                 offset: O,
                 axis: X,
-                lower: if $sgn > 0.0 { -0.3 } else { -3.0 },
-                upper: if $sgn > 0.0 { 3.0 } else { 0.3 },
+                lower: if $sgn > 0.0 { -0.4 } else { -3.1 },
+                upper: if $sgn > 0.0 { 3.1 } else { 0.4 },
                 mass: 0.002 * M,
                 com: O,
                 shape: Shape::None,
@@ -219,8 +224,8 @@ macro_rules! arm {
                 parent: concat!($s, "_shoulder_roll"),
                 offset: O,
                 axis: Z,
-                lower: -1.6,
-                upper: 1.6,
+                lower: -2.4,
+                upper: 2.4,
                 mass: 0.0271 * M - 0.004 * M,
                 com: Vec3::new(0.0, 0.0, -0.42 * UPPER_ARM),
                 shape: Shape::Capsule {

@@ -31,7 +31,7 @@ pub struct IkSolver {
 
 impl Default for IkSolver {
     fn default() -> Self {
-        IkSolver { damping: 0.01, smoothness: 1e-4, max_iterations: 30, tolerance: 1e-5 }
+        IkSolver { damping: 0.003, smoothness: 1e-6, max_iterations: 40, tolerance: 1e-5 }
     }
 }
 

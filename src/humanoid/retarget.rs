@@ -43,24 +43,32 @@ pub fn humanoid_point(lm: Landmark) -> (&'static str, Vec3) {
     }
 }
 
-/// Segments used to scale the performer to the humanoid.
-const SEGMENTS: [(Landmark, Landmark); 9] = [
+/// Limb segments (parent landmark, child landmark): a child's target is its parent's
+/// (solved) position plus the capture's segment direction at the humanoid's segment length.
+const SEGMENTS: [(Landmark, Landmark); 14] = [
     (L::LeftHip, L::LeftKnee),
     (L::LeftKnee, L::LeftAnkle),
+    (L::LeftAnkle, L::LeftToe),
     (L::RightHip, L::RightKnee),
     (L::RightKnee, L::RightAnkle),
+    (L::RightAnkle, L::RightToe),
     (L::LeftShoulder, L::LeftElbow),
     (L::LeftElbow, L::LeftWrist),
+    (L::LeftWrist, L::LeftHandTip),
     (L::RightShoulder, L::RightElbow),
     (L::RightElbow, L::RightWrist),
-    (L::LeftHip, L::Neck),
+    (L::RightWrist, L::RightHandTip),
+    (L::Neck, L::Head),
+    (L::Neck, L::LeftShoulder),
 ];
 
 /// End effectors whose residual is reported, with their landmark.
 pub const EFFECTORS: [(&str, Landmark); 4] =
     [("left_hand", L::LeftWrist), ("right_hand", L::RightWrist), ("left_foot", L::LeftAnkle), ("right_foot", L::RightAnkle)];
 
-/// Residuals of one frame, metres (absent where the capture lacks the landmark).
+/// Residuals of one frame, metres (absent where the capture lacks the landmark): the
+/// distance between the humanoid's wrist or ankle centre and the capture's, after scaling
+/// each segment to the humanoid's length along the capture's own direction.
 #[derive(Debug, Clone, Serialize, PartialEq)]
 pub struct FrameResidual {
     pub frame: usize,
@@ -91,6 +99,11 @@ pub struct RetargetReport {
     pub per_effector: BTreeMap<String, ResidualStats>,
     /// All effectors pooled.
     pub all: Option<ResidualStats>,
+    /// For comparison: the same end effectors against the capture scaled uniformly (by the
+    /// legs' ratio) in the world, before the per-segment change of proportions. This is how
+    /// far the humanoid's hands and feet are from the performer's own, its different
+    /// proportions included.
+    pub uniform_scale: Option<ResidualStats>,
     pub frames: Vec<FrameResidual>,
 }
 
@@ -157,83 +170,116 @@ pub fn retarget(model: &Model, track: &LandmarkTrack, name: &str) -> Result<(Mot
         Ok((model.link_index(link)?, p))
     };
     let rest_pos = |lm: Landmark| point(lm).map(|(l, p)| rest.point(l, p));
-    // Scale: humanoid segment lengths over the performer's (medians over the clip).
-    let (mut hum, mut src) = (0.0f32, 0.0f32);
+    // Scale: the root travels scaled by the legs' length ratio; each limb segment keeps the
+    // capture's direction with the humanoid's own length (per-segment ratios, medians over
+    // the clip), so the limbs' shapes survive the change of proportions.
+    let seg_len = |a: Landmark, b: Landmark| {
+        median(track.frames.iter().filter_map(|f| Some((*f.get(&a)? - *f.get(&b)?).length())).collect())
+            .filter(|m| *m > 1e-3)
+    };
+    let mut ratio: BTreeMap<(Landmark, Landmark), f32> = BTreeMap::new();
+    let mut seg_hum: BTreeMap<(Landmark, Landmark), f32> = BTreeMap::new();
     for (a, b) in SEGMENTS {
-        let lengths: Vec<f32> = track
-            .frames
-            .iter()
-            .filter_map(|f| Some((*f.get(&a)? - *f.get(&b)?).length()))
-            .collect();
-        if let Some(m) = median(lengths) {
-            if m > 1e-3 {
-                src += m;
-                hum += (rest_pos(a)? - rest_pos(b)?).length();
-            }
+        let h = (rest_pos(a)? - rest_pos(b)?).length();
+        seg_hum.insert((a, b), h);
+        if let Some(m) = seg_len(a, b) {
+            ratio.insert((a, b), h / m);
         }
     }
-    let scale = if src > 0.0 { hum / src } else { 1.0 };
+    let leg = |s: usize| {
+        let (h, k, a) = if s == 0 { (L::LeftHip, L::LeftKnee, L::LeftAnkle) } else { (L::RightHip, L::RightKnee, L::RightAnkle) };
+        Some((seg_len(h, k)? + seg_len(k, a)?, (rest_pos(h).ok()? - rest_pos(k).ok()?).length() + (rest_pos(k).ok()? - rest_pos(a).ok()?).length()))
+    };
+    let scale = match (leg(0), leg(1)) {
+        (Some((s0, h0)), Some((s1, h1))) => (h0 + h1) / (s0 + s1),
+        _ => 1.0,
+    };
     // Floor: the lower ankle at the humanoid's ankle height in the 2nd-percentile frame.
     let ankle_h = rest_pos(L::LeftAnkle)?.z;
-    let lows: Vec<f32> = track
+    let mut lows: Vec<f32> = track
         .frames
         .iter()
         .filter_map(|f| Some(f.get(&L::LeftAnkle)?.z.min(f.get(&L::RightAnkle)?.z) * scale))
         .collect();
-    let mut sorted = lows.clone();
-    sorted.sort_by(f32::total_cmp);
-    let floor_shift = sorted.get(sorted.len() / 50).map_or(0.0, |low| ankle_h - low);
+    lows.sort_by(f32::total_cmp);
+    let floor_shift = lows.get(lows.len() / 50).map_or(0.0, |low| ankle_h - low);
 
     let ch = chains(model)?;
     let solver = IkSolver::default();
     let mut frames = Vec::with_capacity(track.frames.len());
     let mut residuals = Vec::with_capacity(track.frames.len());
     let mut prev: Option<Pose> = None;
+    let mut world = Vec::new();
     let hip_drop = model.links[model.link_index("left_hip_yaw")?].offset.z;
     for (f, raw) in track.frames.iter().enumerate() {
+        // The capture, scaled by the legs' ratio and put on the floor.
         let lm: BTreeMap<Landmark, Vec3> =
             raw.iter().map(|(k, p)| (*k, *p * scale + Vec3::Z * floor_shift)).collect();
         let get = |l: Landmark| lm.get(&l).copied();
         let mut pose = prev.clone().unwrap_or_else(Pose::rest);
+        let empty = FrameResidual { frame: f, left_hand: None, right_hand: None, left_foot: None, right_foot: None };
         // 1. The waist: origin above the hip centre, axes from the hips and the spine.
-        let (lh, rh) = (get(L::LeftHip), get(L::RightHip));
-        let (Some(lh), Some(rh)) = (lh, rh) else {
+        let (Some(lh), Some(rh)) = (get(L::LeftHip), get(L::RightHip)) else {
             frames.push(pose.clone());
-            residuals.push(FrameResidual { frame: f, left_hand: None, right_hand: None, left_foot: None, right_foot: None });
+            residuals.push(empty);
             continue;
         };
         let centre = 0.5 * (lh + rh);
-        let up_hint = get(L::Spine).or(get(L::Neck)).map_or(Vec3::Z, |s| s - centre);
+        // The trunk's lean is shared between the pelvis and the lumbar spine (lumbopelvic
+        // rhythm): the waist takes half the angle between the vertical and the spine.
+        let spine = get(L::Spine).or(get(L::Neck)).map_or(Vec3::Z, |s| (s - centre).normalize_or(Vec3::Z));
+        let up_hint = (spine + Vec3::Z).normalize_or(spine);
         let root_rot = frame_from(lh - rh, up_hint);
         pose.root_orientation = root_rot;
         pose.root_position = centre - root_rot * Vec3::new(0.0, 0.0, hip_drop);
         let reference = prev.as_ref().map(|p| p.angles.clone());
-        let target = |l: Landmark, w: f32| -> Result<Option<IkTarget>, HumanoidError> {
-            let Some(t) = get(l) else { return Ok(None) };
-            let (link, p) = point(l)?;
-            Ok(Some(IkTarget { link, point: p, target: t, weight: w }))
+        // Targets of a chain: from the humanoid's solved chain root, each segment along the
+        // capture's direction at the humanoid's length.
+        let chain_targets = |pose: &Pose, root: Landmark, chain: &[(Landmark, f32)]| -> Result<Vec<(Landmark, IkTarget)>, HumanoidError> {
+            let links = model.fk(pose)?;
+            let (rl, rp) = point(root)?;
+            let mut anchor = links.point(rl, rp);
+            let mut parent = root;
+            let mut out = Vec::new();
+            for &(l, w) in chain {
+                let (Some(a), Some(b)) = (get(parent), get(l)) else { break };
+                // The humanoid's own segment length: marker-based segment lengths change from
+                // frame to frame (skin moves), the humanoid's bones do not.
+                let len = seg_hum.get(&(parent, l)).copied().unwrap_or(scale * (b - a).length());
+                let dir = (b - a).normalize_or_zero();
+                anchor += dir * len;
+                let (link, p) = point(l)?;
+                out.push((l, IkTarget { link, point: p, target: anchor, weight: w }));
+                parent = l;
+            }
+            Ok(out)
         };
+        let mut goal: BTreeMap<Landmark, Vec3> = BTreeMap::new();
         // 2. Legs.
         for (s, (hip, knee, ankle, toe)) in [
             (0, (L::LeftHip, L::LeftKnee, L::LeftAnkle, L::LeftToe)),
             (1, (L::RightHip, L::RightKnee, L::RightAnkle, L::RightToe)),
         ] {
             let j = &ch.legs[s];
-            if prev.is_none() {
-                if let (Some(h), Some(k), Some(a)) = (get(hip), get(knee), get(ankle)) {
-                    decompose_leg(model, &mut pose, j, h, k, a, get(toe))?;
-                }
-            }
-            let ts: Vec<IkTarget> =
-                [target(knee, 0.3)?, target(ankle, 1.0)?, target(toe, 0.4)?].into_iter().flatten().collect();
-            solver.solve(model, &mut pose, j, &ts, reference.as_deref())?;
+            let ts = chain_targets(&pose, hip, &[(knee, 0.3), (ankle, 1.0), (toe, 0.4)])?;
+            let guess = if ts.len() >= 2 {
+                let links = model.fk(&pose)?;
+                let (hl, hp) = point(hip)?;
+                Some(limb_guess(pose.root_orientation, links.point(hl, hp), ts[0].1.target, ts[1].1.target, Limb::Leg))
+            } else {
+                None
+            };
+            goal.extend(ts.iter().map(|(l, t)| (*l, t.target)));
+            solve_limb(&solver, model, &mut pose, j, 4, &ts, guess, reference.as_deref())?;
         }
-        // 3. Trunk and neck.
+        // 3. Trunk (toward the capture's shoulder line and neck, scaled about the waist) and
+        //    neck (toward the head).
+        let trunk = ratio_or(&ratio, L::Neck, L::LeftShoulder, scale);
+        let neck_t = get(L::Neck);
         if let (Some(ls), Some(rs)) = (get(L::LeftShoulder), get(L::RightShoulder)) {
             if prev.is_none() {
-                let up = get(L::Neck).map_or(Vec3::Z, |n| n - centre);
-                let chest = frame_from(ls - rs, up);
-                let rel = root_rot.inverse() * chest;
+                let up = neck_t.map_or(Vec3::Z, |n| n - centre);
+                let rel = root_rot.inverse() * frame_from(ls - rs, up);
                 let (yaw, pitch, roll) = rel.to_euler(EulerRot::ZYX);
                 for (k, v) in [yaw, pitch, roll].into_iter().enumerate() {
                     pose.angles[ch.chest[k]] = v;
@@ -241,27 +287,49 @@ pub fn retarget(model: &Model, track: &LandmarkTrack, name: &str) -> Result<(Mot
                 model.clamp_angles(&mut pose.angles)?;
             }
         }
-        let ts: Vec<IkTarget> = [target(L::LeftShoulder, 0.5)?, target(L::RightShoulder, 0.5)?, target(L::Neck, 1.0)?]
-            .into_iter()
-            .flatten()
-            .collect();
-        solver.solve(model, &mut pose, &ch.chest, &ts, reference.as_deref())?;
-        let ts: Vec<IkTarget> = [target(L::Head, 1.0)?].into_iter().flatten().collect();
-        solver.solve(model, &mut pose, &ch.neck, &ts, reference.as_deref())?;
-        // 4. Arms.
-        for (s, (elbow, wrist, tip)) in
-            [(0, (L::LeftElbow, L::LeftWrist, L::LeftHandTip)), (1, (L::RightElbow, L::RightWrist, L::RightHandTip))]
-        {
-            let ts: Vec<IkTarget> =
-                [target(elbow, 0.3)?, target(wrist, 1.0)?, target(tip, 0.3)?].into_iter().flatten().collect();
-            solver.solve(model, &mut pose, &ch.arms[s], &ts, reference.as_deref())?;
+        let mut ts = Vec::new();
+        if let Some(n) = neck_t {
+            let (link, p) = point(L::Neck)?;
+            let links = model.fk(&pose)?;
+            let waist = links.origin(0);
+            let hum_neck = (rest_pos(L::Neck)? - model.links[0].offset).length();
+            let src_neck = (n - centre).length().max(1e-3);
+            let nt = waist + (n - centre) * (hum_neck / src_neck);
+            ts.push(IkTarget { link, point: p, target: nt, weight: 1.0 });
+            for sh in [L::LeftShoulder, L::RightShoulder] {
+                if let Some(x) = get(sh) {
+                    let (link, p) = point(sh)?;
+                    ts.push(IkTarget { link, point: p, target: nt + (x - n) * trunk, weight: 0.5 });
+                }
+            }
         }
-        // Residuals at the end effectors.
+        solver.solve(model, &mut pose, &ch.chest, &ts, reference.as_deref())?;
+        let ts: Vec<IkTarget> = chain_targets(&pose, L::Neck, &[(L::Head, 1.0)])?.into_iter().map(|t| t.1).collect();
+        solver.solve(model, &mut pose, &ch.neck, &ts, reference.as_deref())?;
+        // 4. Arms, from the humanoid's shoulders.
+        for (s, (shoulder, elbow, wrist, tip)) in [
+            (0, (L::LeftShoulder, L::LeftElbow, L::LeftWrist, L::LeftHandTip)),
+            (1, (L::RightShoulder, L::RightElbow, L::RightWrist, L::RightHandTip)),
+        ] {
+            let ts = chain_targets(&pose, shoulder, &[(elbow, 0.3), (wrist, 1.0), (tip, 0.3)])?;
+            let guess = if ts.len() >= 2 {
+                let links = model.fk(&pose)?;
+                let (sl, sp) = point(shoulder)?;
+                let parent = model.links[sl].parent.expect("shoulder has a parent");
+                let chest = Quat::from_mat3a(&links.0[parent].matrix3);
+                Some(limb_guess(chest, links.point(sl, sp), ts[0].1.target, ts[1].1.target, Limb::Arm))
+            } else {
+                None
+            };
+            goal.extend(ts.iter().map(|(l, t)| (*l, t.target)));
+            solve_limb(&solver, model, &mut pose, &ch.arms[s], 4, &ts, guess, reference.as_deref())?;
+        }
+        // Residuals at the end effectors, against the scaled capture.
         let links = model.fk(&pose)?;
         let res = |l: Landmark| -> Result<Option<f32>, HumanoidError> {
-            let Some(t) = get(l) else { return Ok(None) };
+            let Some(t) = goal.get(&l) else { return Ok(None) };
             let (link, p) = point(l)?;
-            Ok(Some((links.point(link, p) - t).length()))
+            Ok(Some((links.point(link, p) - *t).length()))
         };
         residuals.push(FrameResidual {
             frame: f,
@@ -270,6 +338,12 @@ pub fn retarget(model: &Model, track: &LandmarkTrack, name: &str) -> Result<(Mot
             left_foot: res(L::LeftAnkle)?,
             right_foot: res(L::RightAnkle)?,
         });
+        for (_, l) in EFFECTORS {
+            if let Some(t) = get(l) {
+                let (link, p) = point(l)?;
+                world.push((links.point(link, p) - t).length());
+            }
+        }
         prev = Some(pose.clone());
         frames.push(pose);
     }
@@ -291,9 +365,49 @@ pub fn retarget(model: &Model, track: &LandmarkTrack, name: &str) -> Result<(Mot
         landmarks: track.sources.iter().map(|(k, v)| (k.name(), v.clone())).collect(),
         per_effector,
         all: stats(pooled),
+        uniform_scale: stats(world),
         frames: residuals,
     };
     Ok((Motion { name: name.to_string(), frame_rate: track.frame_rate as f32, frames }, report))
+}
+
+/// Solves a limb in two stages: its first `split` joints (hip and knee, or shoulder and
+/// elbow) for the first two targets (knee and ankle, elbow and wrist), then the distal joints
+/// for the rest (the toe, the hand tip), so an unreachable hand or foot orientation never
+/// pulls the wrist or ankle away from its place.
+fn solve_limb(
+    solver: &IkSolver,
+    model: &Model,
+    pose: &mut Pose,
+    joints: &[usize],
+    split: usize,
+    ts: &[(Landmark, IkTarget)],
+    guess: Option<[f32; 4]>,
+    reference: Option<&[f32]>,
+) -> Result<(), HumanoidError> {
+    let t: Vec<IkTarget> = ts.iter().map(|t| t.1).collect();
+    let k = t.len().min(2);
+    // Two starts for the proximal joints: the warm start (previous frame) and the
+    // decomposition of the capture's directions; keep the better, so one bad frame never
+    // traps the rest of the clip in a wrong local minimum.
+    let warm = pose.clone();
+    let e_warm = solver.solve(model, pose, &joints[..split], &t[..k], reference)?;
+    if let Some(guess) = guess {
+        let mut alt = warm;
+        for (&j, v) in joints[..split].iter().zip(guess) {
+            alt.angles[j] = v.clamp(model.joints[j].lower, model.joints[j].upper);
+        }
+        let e_alt = solver.solve(model, &mut alt, &joints[..split], &t[..k], reference)?;
+        if e_alt + 1e-4 < e_warm {
+            *pose = alt;
+        }
+    }
+    solver.solve(model, pose, &joints[split..], &t[k..], reference)?;
+    Ok(())
+}
+
+fn ratio_or(r: &BTreeMap<(Landmark, Landmark), f32>, a: Landmark, b: Landmark, default: f32) -> f32 {
+    r.get(&(a, b)).copied().unwrap_or(default)
 }
 
 /// A rotation whose y axis is along `left` and z axis as close to `up` as possible.
@@ -304,37 +418,37 @@ fn frame_from(left: Vec3, up: Vec3) -> Quat {
     Quat::from_mat3(&Mat3::from_cols(x, y, z)).normalize()
 }
 
-/// First guess for a leg from its landmark directions: the thigh frame from the thigh and
-/// shank directions (knee flexion bends the shank backward, about the thigh's y axis), hip
-/// yaw–roll–pitch from that frame relative to the waist, the knee from the angle between
-/// thigh and shank, the ankle pitch from the foot direction.
-fn decompose_leg(
-    model: &Model,
-    pose: &mut Pose,
-    j: &[usize],
-    hip: Vec3,
-    knee: Vec3,
-    ankle: Vec3,
-    toe: Option<Vec3>,
-) -> Result<(), HumanoidError> {
-    let dt = (knee - hip).normalize_or(Vec3::NEG_Z);
-    let ds = (ankle - knee).normalize_or(dt);
-    let z = -dt;
-    let back = ds.reject_from(dt);
-    let x = if back.length() > 1e-3 { -back.normalize() } else { pose.root_orientation * Vec3::X };
+#[derive(Clone, Copy, PartialEq)]
+enum Limb {
+    Leg,
+    Arm,
+}
+
+/// The capture's limb rotation decomposed onto the humanoid's joint axes. The proximal
+/// segment's frame comes from its direction (rest: straight down) and the bending plane:
+/// a knee flexes the shank backward (−x) about the thigh's y axis, an elbow the forearm
+/// forward (+x). Relative to the parent link, that frame is split into hip yaw–roll–pitch
+/// (Rz·Rx·Ry) or shoulder pitch–roll–yaw (Ry·Rx·Rz); the hinge angle is the angle between
+/// the two segments (positive knee, negative elbow).
+fn limb_guess(parent: Quat, root: Vec3, mid: Vec3, end: Vec3, limb: Limb) -> [f32; 4] {
+    let d1 = (mid - root).normalize_or(Vec3::NEG_Z);
+    let d2 = (end - mid).normalize_or(d1);
+    let z = -d1;
+    let bend = d2.reject_from(d1);
+    let sign = if limb == Limb::Leg { -1.0 } else { 1.0 };
+    let x = if bend.length() > 1e-3 { sign * bend.normalize() } else { parent * Vec3::X };
     let x = x.reject_from(z).normalize_or(Vec3::X);
-    let thigh = Quat::from_mat3(&Mat3::from_cols(x, z.cross(x), z));
-    let rel = pose.root_orientation.inverse() * thigh;
-    let (yaw, roll, pitch) = rel.to_euler(EulerRot::ZXY);
-    pose.angles[j[0]] = yaw;
-    pose.angles[j[1]] = roll;
-    pose.angles[j[2]] = pitch;
-    pose.angles[j[3]] = dt.angle_between(ds);
-    if let Some(t) = toe {
-        let shank = thigh * Quat::from_rotation_y(pose.angles[j[3]]);
-        let f = shank.inverse() * (t - ankle);
-        pose.angles[j[4]] = (-f.z).atan2(f.x) - 0.25;
+    let seg = Quat::from_mat3(&Mat3::from_cols(x, z.cross(x), z));
+    let rel = parent.inverse() * seg;
+    let hinge = d1.angle_between(d2);
+    match limb {
+        Limb::Leg => {
+            let (yaw, roll, pitch) = rel.to_euler(EulerRot::ZXY);
+            [yaw, roll, pitch, hinge]
+        }
+        Limb::Arm => {
+            let (pitch, roll, yaw) = rel.to_euler(EulerRot::YXZ);
+            [pitch, roll, yaw, -hinge]
+        }
     }
-    model.clamp_angles(&mut pose.angles)?;
-    Ok(())
 }
