@@ -3,5 +3,6 @@
 pub mod humanoid;
 pub mod mocap;
 pub mod output;
+pub mod pipeline;
 pub mod render;
 pub mod stereo;

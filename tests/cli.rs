@@ -100,8 +100,8 @@ fn errors_say_what_is_wrong() {
     let o = out.to_str().unwrap();
     let cases: [(&[&str], &str); 7] = [
         (
-            &["render", "--frames", "0..500", "--out", o],
-            "outside the motion, which has 120 frames",
+            &["render", "--frames", "0..700", "--out", o],
+            "outside the motion, which has 592 frames",
         ),
         (
             &["render", "--frames", "5..5", "--out", o],
@@ -147,4 +147,89 @@ fn model_command_regenerates_identical_files() {
             "{f}"
         );
     }
+}
+
+fn data(name: &str) -> String {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/data")
+        .join(name)
+        .to_string_lossy()
+        .into_owned()
+}
+
+#[test]
+fn info_json_has_frames_and_rate_for_every_real_file() {
+    for (name, frames, rate) in [
+        ("cmu_05_02_pirouette.bvh", 592, 120.0),
+        ("01_01.bvh", 2752, 120.0),
+        ("test_mocapbank.bvh", 455, 30.0),
+        ("treadmill_events.c3d", 1206, 100.0),
+    ] {
+        let out = Command::new(env!("CARGO_BIN_EXE_odori"))
+            .args(["info", &data(name), "--json"])
+            .output()
+            .unwrap();
+        assert!(out.status.success(), "{name}");
+        let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        assert_eq!(v["frames"], frames, "{name}");
+        assert!(
+            (v["frame_rate"].as_f64().unwrap() - rate).abs() < 0.01,
+            "{name}"
+        );
+        assert!(!v["conversions"].as_array().unwrap().is_empty(), "{name}");
+    }
+    let (ok, text) = odori(&["info", &data("treadmill_events.c3d")]);
+    assert!(
+        ok && text.contains("gaps:") && text.contains("LGroundReactionForce"),
+        "{text}"
+    );
+}
+
+#[test]
+fn convert_writes_bvh_csv_and_a_report_that_render_plays() {
+    let d = tmp("cli-convert");
+    std::fs::create_dir_all(&d).unwrap();
+    let bvh = d.join("gait.bvh");
+    let report = d.join("gait.json");
+    let (ok, text) = odori(&[
+        "convert",
+        &data("treadmill_events.c3d"),
+        bvh.to_str().unwrap(),
+        "--report",
+        report.to_str().unwrap(),
+    ]);
+    assert!(ok, "{text}");
+    assert!(
+        text.contains("left_foot") && text.contains("residual median"),
+        "{text}"
+    );
+    let r: serde_json::Value = serde_json::from_slice(&std::fs::read(&report).unwrap()).unwrap();
+    assert_eq!(r["frames"].as_array().unwrap().len(), 1206);
+    assert!(r["per_effector"]["left_foot"]["median_m"].as_f64().unwrap() < 0.02);
+    // The humanoid BVH: 6 root channels, then one per joint.
+    let text = std::fs::read_to_string(&bvh).unwrap();
+    assert!(text.contains("CHANNELS 6 Xposition Yposition Zposition"));
+    assert_eq!(text.matches("CHANNELS 1 ").count(), 31);
+    let csv = d.join("gait.csv");
+    let (ok, text) = odori(&["convert", bvh.to_str().unwrap(), csv.to_str().unwrap()]);
+    assert!(ok, "{text}");
+    let png = d.join("gait.png");
+    let (ok, text) = odori(&[
+        "render",
+        csv.to_str().unwrap(),
+        "--size",
+        "64x36",
+        "--frames",
+        "10..11",
+        "--out",
+        png.to_str().unwrap(),
+    ]);
+    assert!(ok, "{text}");
+    assert_eq!(png_size(&png), (128, 36));
+    let (ok, text) = odori(&[
+        "convert",
+        &data("treadmill_events.c3d"),
+        d.join("x.txt").to_str().unwrap(),
+    ]);
+    assert!(!ok && text.contains("must end in .bvh or .csv"), "{text}");
 }

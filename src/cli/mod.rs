@@ -1,6 +1,8 @@
 //! Subcommands of the `odori` binary.
 
 mod bench;
+mod convert;
+mod info;
 mod model;
 mod render;
 
@@ -18,6 +20,10 @@ pub struct Cli {
 pub enum Command {
     /// Render a motion (or the calibration scene) on the humanoid as stereo PNG images.
     Render(render::RenderArgs),
+    /// Describe a capture file: format, frames, rate, joints or markers, gaps, conversions.
+    Info(info::InfoArgs),
+    /// Convert a capture to a humanoid motion (.bvh on the humanoid's skeleton, or .csv).
+    Convert(convert::ConvertArgs),
     /// Write the humanoid's glTF model (models/humanoid31.gltf + .bin) from its design table.
     Model(model::ModelArgs),
     /// Measure the program's speed.
@@ -28,6 +34,8 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
         Some(Command::Render(a)) => render::run(a),
         Some(Command::Model(a)) => model::run(a),
+        Some(Command::Info(a)) => info::run(a),
+        Some(Command::Convert(a)) => convert::run(a),
         Some(Command::Bench(a)) => bench::run(a),
         None => {
             use clap::CommandFactory;
@@ -35,5 +43,38 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
             println!();
             Ok(())
         }
+    }
+}
+
+/// Loads any motion file for the humanoid, with an optional landmark mapping file.
+pub fn load(
+    model: &odori::humanoid::Model,
+    path: &std::path::Path,
+    mapping: Option<&std::path::Path>,
+) -> anyhow::Result<odori::pipeline::Loaded> {
+    let mapping = mapping
+        .map(odori::mocap::mapping::MappingFile::read)
+        .transpose()?;
+    let loaded = odori::pipeline::load_motion(model, path, mapping.as_ref())?;
+    if let Some(r) = &loaded.report {
+        eprintln!(
+            "odori: {}: retargeted with the {} mapping, scale {:.3}",
+            path.display(),
+            r.preset,
+            r.scale
+        );
+    }
+    Ok(loaded)
+}
+
+/// Prints the end-effector residual summary of a retargeting.
+pub fn print_residuals(r: &odori::humanoid::retarget::RetargetReport) {
+    for (name, s) in &r.per_effector {
+        eprintln!(
+            "odori:   {name:<10} residual median {:5.1} mm, 95th percentile {:5.1} mm, max {:5.1} mm",
+            s.median_m * 1e3,
+            s.p95_m * 1e3,
+            s.max_m * 1e3
+        );
     }
 }

@@ -1,10 +1,10 @@
 use anyhow::{bail, Context};
 use indicatif::{ProgressBar, ProgressStyle};
-use odori::humanoid::{dance, Model, Motion};
+use odori::humanoid::{Model, Motion};
 use odori::render::scene::{calibration_scene, humanoid_scene, MeshLibrary};
 use odori::render::{GpuContext, Offscreen, Renderer, Scene};
 use odori::stereo::{Layout, StagePlacement, StereoRig};
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::str::FromStr;
 
 /// An image size `WxH` in pixels.
@@ -77,8 +77,12 @@ pub enum SceneKind {
 
 #[derive(clap::Args, Debug)]
 pub struct RenderArgs {
-    /// Motion to play; without one, the built-in dance.
+    /// Motion to play (BVH, C3D, marker or motion CSV); without one, the built-in dance
+    /// (CMU 05_02).
     pub motion: Option<PathBuf>,
+    /// TOML file mapping the capture's joints or markers to body landmarks (see README).
+    #[arg(long)]
+    pub mapping: Option<PathBuf>,
     /// Stereo layout: mono, sbs, sbs-half, tb, tb-half, frame-seq, anaglyph.
     #[arg(long, default_value = "sbs")]
     pub layout: Layout,
@@ -137,8 +141,8 @@ pub fn run(a: RenderArgs) -> anyhow::Result<()> {
     let model = Model::builtin()?;
     let motion = match (&a.motion, a.scene) {
         (Some(_), SceneKind::Calibration) => bail!("--scene calibration takes no motion"),
-        (Some(p), _) => load_motion(p)?,
-        (None, _) => dance::default_dance(&model)?,
+        (Some(p), _) => super::load(&model, p, a.mapping.as_deref())?.motion,
+        (None, _) => odori::pipeline::default_dance(&model)?,
     };
     let single = a
         .out
@@ -217,14 +221,6 @@ pub fn run(a: RenderArgs) -> anyhow::Result<()> {
         ctx.adapter_name()
     );
     Ok(())
-}
-
-fn load_motion(p: &Path) -> anyhow::Result<Motion> {
-    bail!(
-        "{}: capture files (BVH, C3D, CSV) are not read yet; run without a MOTION for the \
-         built-in dance",
-        p.display()
-    )
 }
 
 /// The floor point under the motion's mean waist position: where the stage is centred.

@@ -31,7 +31,12 @@ pub struct IkSolver {
 
 impl Default for IkSolver {
     fn default() -> Self {
-        IkSolver { damping: 0.003, smoothness: 1e-6, max_iterations: 40, tolerance: 1e-5 }
+        IkSolver {
+            damping: 0.003,
+            smoothness: 1e-6,
+            max_iterations: 40,
+            tolerance: 1e-5,
+        }
     }
 }
 
@@ -53,7 +58,12 @@ impl IkSolver {
         // affects[t][k]: joint k moves target t's link.
         let affects: Vec<Vec<bool>> = targets
             .iter()
-            .map(|t| joints.iter().map(|&j| model.is_ancestor(model.joints[j].link, t.link)).collect())
+            .map(|t| {
+                joints
+                    .iter()
+                    .map(|&j| model.is_ancestor(model.joints[j].link, t.link))
+                    .collect()
+            })
             .collect();
         let mut err = 0.0;
         for _ in 0..self.max_iterations {
@@ -97,7 +107,9 @@ impl IkSolver {
                     jte[a] -= mu * (pose.angles[j] - r[j]) as f64;
                 }
             }
-            let Some(step) = solve_linear(&mut jtj, &mut jte, n) else { break };
+            let Some(step) = solve_linear(&mut jtj, &mut jte, n) else {
+                break;
+            };
             let mut biggest = 0.0f32;
             for (k, &j) in joints.iter().enumerate() {
                 let jt = &model.joints[j];

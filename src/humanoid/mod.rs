@@ -6,6 +6,7 @@
 pub mod dance;
 pub mod design;
 mod error;
+pub mod export;
 pub mod fk;
 pub mod geometry;
 pub mod gltf_gen;

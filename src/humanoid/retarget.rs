@@ -63,8 +63,12 @@ const SEGMENTS: [(Landmark, Landmark); 14] = [
 ];
 
 /// End effectors whose residual is reported, with their landmark.
-pub const EFFECTORS: [(&str, Landmark); 4] =
-    [("left_hand", L::LeftWrist), ("right_hand", L::RightWrist), ("left_foot", L::LeftAnkle), ("right_foot", L::RightAnkle)];
+pub const EFFECTORS: [(&str, Landmark); 4] = [
+    ("left_hand", L::LeftWrist),
+    ("right_hand", L::RightWrist),
+    ("left_foot", L::LeftAnkle),
+    ("right_foot", L::RightAnkle),
+];
 
 /// Residuals of one frame, metres (absent where the capture lacks the landmark): the
 /// distance between the humanoid's wrist or ankle centre and the capture's, after scaling
@@ -113,7 +117,12 @@ fn stats(mut v: Vec<f32>) -> Option<ResidualStats> {
     }
     v.sort_by(f32::total_cmp);
     let q = |p: f32| v[((v.len() - 1) as f32 * p).round() as usize];
-    Some(ResidualStats { median_m: q(0.5), p95_m: q(0.95), max_m: v[v.len() - 1], frames: v.len() })
+    Some(ResidualStats {
+        median_m: q(0.5),
+        p95_m: q(0.95),
+        max_m: v[v.len() - 1],
+        frames: v.len(),
+    })
 }
 
 fn median(mut v: Vec<f32>) -> Option<f32> {
@@ -132,7 +141,12 @@ struct Chains {
 }
 
 fn chains(model: &Model) -> Result<Chains, HumanoidError> {
-    let ids = |names: &[&str]| names.iter().map(|n| model.joint_index(n)).collect::<Result<Vec<_>, _>>();
+    let ids = |names: &[&str]| {
+        names
+            .iter()
+            .map(|n| model.joint_index(n))
+            .collect::<Result<Vec<_>, _>>()
+    };
     let leg = |s: &str| {
         ids(&[
             &format!("{s}_hip_yaw"),
@@ -163,7 +177,11 @@ fn chains(model: &Model) -> Result<Chains, HumanoidError> {
 }
 
 /// Retargets a landmark track onto the humanoid.
-pub fn retarget(model: &Model, track: &LandmarkTrack, name: &str) -> Result<(Motion, RetargetReport), HumanoidError> {
+pub fn retarget(
+    model: &Model,
+    track: &LandmarkTrack,
+    name: &str,
+) -> Result<(Motion, RetargetReport), HumanoidError> {
     let rest = model.fk(&Pose::rest())?;
     let point = |lm: Landmark| -> Result<(usize, Vec3), HumanoidError> {
         let (link, p) = humanoid_point(lm);
@@ -174,8 +192,14 @@ pub fn retarget(model: &Model, track: &LandmarkTrack, name: &str) -> Result<(Mot
     // capture's direction with the humanoid's own length (per-segment ratios, medians over
     // the clip), so the limbs' shapes survive the change of proportions.
     let seg_len = |a: Landmark, b: Landmark| {
-        median(track.frames.iter().filter_map(|f| Some((*f.get(&a)? - *f.get(&b)?).length())).collect())
-            .filter(|m| *m > 1e-3)
+        median(
+            track
+                .frames
+                .iter()
+                .filter_map(|f| Some((*f.get(&a)? - *f.get(&b)?).length()))
+                .collect(),
+        )
+        .filter(|m| *m > 1e-3)
     };
     let mut ratio: BTreeMap<(Landmark, Landmark), f32> = BTreeMap::new();
     let mut seg_hum: BTreeMap<(Landmark, Landmark), f32> = BTreeMap::new();
@@ -187,8 +211,16 @@ pub fn retarget(model: &Model, track: &LandmarkTrack, name: &str) -> Result<(Mot
         }
     }
     let leg = |s: usize| {
-        let (h, k, a) = if s == 0 { (L::LeftHip, L::LeftKnee, L::LeftAnkle) } else { (L::RightHip, L::RightKnee, L::RightAnkle) };
-        Some((seg_len(h, k)? + seg_len(k, a)?, (rest_pos(h).ok()? - rest_pos(k).ok()?).length() + (rest_pos(k).ok()? - rest_pos(a).ok()?).length()))
+        let (h, k, a) = if s == 0 {
+            (L::LeftHip, L::LeftKnee, L::LeftAnkle)
+        } else {
+            (L::RightHip, L::RightKnee, L::RightAnkle)
+        };
+        Some((
+            seg_len(h, k)? + seg_len(k, a)?,
+            (rest_pos(h).ok()? - rest_pos(k).ok()?).length()
+                + (rest_pos(k).ok()? - rest_pos(a).ok()?).length(),
+        ))
     };
     let scale = match (leg(0), leg(1)) {
         (Some((s0, h0)), Some((s1, h1))) => (h0 + h1) / (s0 + s1),
@@ -213,11 +245,19 @@ pub fn retarget(model: &Model, track: &LandmarkTrack, name: &str) -> Result<(Mot
     let hip_drop = model.links[model.link_index("left_hip_yaw")?].offset.z;
     for (f, raw) in track.frames.iter().enumerate() {
         // The capture, scaled by the legs' ratio and put on the floor.
-        let lm: BTreeMap<Landmark, Vec3> =
-            raw.iter().map(|(k, p)| (*k, *p * scale + Vec3::Z * floor_shift)).collect();
+        let lm: BTreeMap<Landmark, Vec3> = raw
+            .iter()
+            .map(|(k, p)| (*k, *p * scale + Vec3::Z * floor_shift))
+            .collect();
         let get = |l: Landmark| lm.get(&l).copied();
         let mut pose = prev.clone().unwrap_or_else(Pose::rest);
-        let empty = FrameResidual { frame: f, left_hand: None, right_hand: None, left_foot: None, right_foot: None };
+        let empty = FrameResidual {
+            frame: f,
+            left_hand: None,
+            right_hand: None,
+            left_foot: None,
+            right_foot: None,
+        };
         // 1. The waist: origin above the hip centre, axes from the hips and the spine.
         let (Some(lh), Some(rh)) = (get(L::LeftHip), get(L::RightHip)) else {
             frames.push(pose.clone());
@@ -227,7 +267,9 @@ pub fn retarget(model: &Model, track: &LandmarkTrack, name: &str) -> Result<(Mot
         let centre = 0.5 * (lh + rh);
         // The trunk's lean is shared between the pelvis and the lumbar spine (lumbopelvic
         // rhythm): the waist takes half the angle between the vertical and the spine.
-        let spine = get(L::Spine).or(get(L::Neck)).map_or(Vec3::Z, |s| (s - centre).normalize_or(Vec3::Z));
+        let spine = get(L::Spine)
+            .or(get(L::Neck))
+            .map_or(Vec3::Z, |s| (s - centre).normalize_or(Vec3::Z));
         let up_hint = (spine + Vec3::Z).normalize_or(spine);
         let root_rot = frame_from(lh - rh, up_hint);
         pose.root_orientation = root_rot;
@@ -235,21 +277,37 @@ pub fn retarget(model: &Model, track: &LandmarkTrack, name: &str) -> Result<(Mot
         let reference = prev.as_ref().map(|p| p.angles.clone());
         // Targets of a chain: from the humanoid's solved chain root, each segment along the
         // capture's direction at the humanoid's length.
-        let chain_targets = |pose: &Pose, root: Landmark, chain: &[(Landmark, f32)]| -> Result<Vec<(Landmark, IkTarget)>, HumanoidError> {
+        let chain_targets = |pose: &Pose,
+                             root: Landmark,
+                             chain: &[(Landmark, f32)]|
+         -> Result<Vec<(Landmark, IkTarget)>, HumanoidError> {
             let links = model.fk(pose)?;
             let (rl, rp) = point(root)?;
             let mut anchor = links.point(rl, rp);
             let mut parent = root;
             let mut out = Vec::new();
             for &(l, w) in chain {
-                let (Some(a), Some(b)) = (get(parent), get(l)) else { break };
+                let (Some(a), Some(b)) = (get(parent), get(l)) else {
+                    break;
+                };
                 // The humanoid's own segment length: marker-based segment lengths change from
                 // frame to frame (skin moves), the humanoid's bones do not.
-                let len = seg_hum.get(&(parent, l)).copied().unwrap_or(scale * (b - a).length());
+                let len = seg_hum
+                    .get(&(parent, l))
+                    .copied()
+                    .unwrap_or(scale * (b - a).length());
                 let dir = (b - a).normalize_or_zero();
                 anchor += dir * len;
                 let (link, p) = point(l)?;
-                out.push((l, IkTarget { link, point: p, target: anchor, weight: w }));
+                out.push((
+                    l,
+                    IkTarget {
+                        link,
+                        point: p,
+                        target: anchor,
+                        weight: w,
+                    },
+                ));
                 parent = l;
             }
             Ok(out)
@@ -265,12 +323,26 @@ pub fn retarget(model: &Model, track: &LandmarkTrack, name: &str) -> Result<(Mot
             let guess = if ts.len() >= 2 {
                 let links = model.fk(&pose)?;
                 let (hl, hp) = point(hip)?;
-                Some(limb_guess(pose.root_orientation, links.point(hl, hp), ts[0].1.target, ts[1].1.target, Limb::Leg))
+                Some(limb_guess(
+                    pose.root_orientation,
+                    links.point(hl, hp),
+                    ts[0].1.target,
+                    ts[1].1.target,
+                    Limb::Leg,
+                ))
             } else {
                 None
             };
             goal.extend(ts.iter().map(|(l, t)| (*l, t.target)));
-            solve_limb(&solver, model, &mut pose, j, 4, &ts, guess, reference.as_deref())?;
+            solve_limb(
+                &solver,
+                model,
+                &mut pose,
+                j,
+                &ts,
+                guess,
+                reference.as_deref(),
+            )?;
         }
         // 3. Trunk (toward the capture's shoulder line and neck, scaled about the waist) and
         //    neck (toward the head).
@@ -295,21 +367,45 @@ pub fn retarget(model: &Model, track: &LandmarkTrack, name: &str) -> Result<(Mot
             let hum_neck = (rest_pos(L::Neck)? - model.links[0].offset).length();
             let src_neck = (n - centre).length().max(1e-3);
             let nt = waist + (n - centre) * (hum_neck / src_neck);
-            ts.push(IkTarget { link, point: p, target: nt, weight: 1.0 });
+            ts.push(IkTarget {
+                link,
+                point: p,
+                target: nt,
+                weight: 1.0,
+            });
             for sh in [L::LeftShoulder, L::RightShoulder] {
                 if let Some(x) = get(sh) {
                     let (link, p) = point(sh)?;
-                    ts.push(IkTarget { link, point: p, target: nt + (x - n) * trunk, weight: 0.5 });
+                    ts.push(IkTarget {
+                        link,
+                        point: p,
+                        target: nt + (x - n) * trunk,
+                        weight: 0.5,
+                    });
                 }
             }
         }
         solver.solve(model, &mut pose, &ch.chest, &ts, reference.as_deref())?;
-        let ts: Vec<IkTarget> = chain_targets(&pose, L::Neck, &[(L::Head, 1.0)])?.into_iter().map(|t| t.1).collect();
+        let ts: Vec<IkTarget> = chain_targets(&pose, L::Neck, &[(L::Head, 1.0)])?
+            .into_iter()
+            .map(|t| t.1)
+            .collect();
         solver.solve(model, &mut pose, &ch.neck, &ts, reference.as_deref())?;
         // 4. Arms, from the humanoid's shoulders.
         for (s, (shoulder, elbow, wrist, tip)) in [
-            (0, (L::LeftShoulder, L::LeftElbow, L::LeftWrist, L::LeftHandTip)),
-            (1, (L::RightShoulder, L::RightElbow, L::RightWrist, L::RightHandTip)),
+            (
+                0,
+                (L::LeftShoulder, L::LeftElbow, L::LeftWrist, L::LeftHandTip),
+            ),
+            (
+                1,
+                (
+                    L::RightShoulder,
+                    L::RightElbow,
+                    L::RightWrist,
+                    L::RightHandTip,
+                ),
+            ),
         ] {
             let ts = chain_targets(&pose, shoulder, &[(elbow, 0.3), (wrist, 1.0), (tip, 0.3)])?;
             let guess = if ts.len() >= 2 {
@@ -317,17 +413,33 @@ pub fn retarget(model: &Model, track: &LandmarkTrack, name: &str) -> Result<(Mot
                 let (sl, sp) = point(shoulder)?;
                 let parent = model.links[sl].parent.expect("shoulder has a parent");
                 let chest = Quat::from_mat3a(&links.0[parent].matrix3);
-                Some(limb_guess(chest, links.point(sl, sp), ts[0].1.target, ts[1].1.target, Limb::Arm))
+                Some(limb_guess(
+                    chest,
+                    links.point(sl, sp),
+                    ts[0].1.target,
+                    ts[1].1.target,
+                    Limb::Arm,
+                ))
             } else {
                 None
             };
             goal.extend(ts.iter().map(|(l, t)| (*l, t.target)));
-            solve_limb(&solver, model, &mut pose, &ch.arms[s], 4, &ts, guess, reference.as_deref())?;
+            solve_limb(
+                &solver,
+                model,
+                &mut pose,
+                &ch.arms[s],
+                &ts,
+                guess,
+                reference.as_deref(),
+            )?;
         }
         // Residuals at the end effectors, against the scaled capture.
         let links = model.fk(&pose)?;
         let res = |l: Landmark| -> Result<Option<f32>, HumanoidError> {
-            let Some(t) = goal.get(&l) else { return Ok(None) };
+            let Some(t) = goal.get(&l) else {
+                return Ok(None);
+            };
             let (link, p) = point(l)?;
             Ok(Some((links.point(link, p) - *t).length()))
         };
@@ -348,8 +460,12 @@ pub fn retarget(model: &Model, track: &LandmarkTrack, name: &str) -> Result<(Mot
         frames.push(pose);
     }
     let mut per_effector = BTreeMap::new();
-    let pick: [fn(&FrameResidual) -> Option<f32>; 4] =
-        [|r| r.left_hand, |r| r.right_hand, |r| r.left_foot, |r| r.right_foot];
+    let pick: [fn(&FrameResidual) -> Option<f32>; 4] = [
+        |r| r.left_hand,
+        |r| r.right_hand,
+        |r| r.left_foot,
+        |r| r.right_foot,
+    ];
     let mut pooled = Vec::new();
     for ((name, _), get) in EFFECTORS.iter().zip(pick) {
         let v: Vec<f32> = residuals.iter().filter_map(get).collect();
@@ -362,25 +478,37 @@ pub fn retarget(model: &Model, track: &LandmarkTrack, name: &str) -> Result<(Mot
         preset: track.preset.clone(),
         scale,
         floor_shift_m: floor_shift,
-        landmarks: track.sources.iter().map(|(k, v)| (k.name(), v.clone())).collect(),
+        landmarks: track
+            .sources
+            .iter()
+            .map(|(k, v)| (k.name(), v.clone()))
+            .collect(),
         per_effector,
         all: stats(pooled),
         uniform_scale: stats(world),
         frames: residuals,
     };
-    Ok((Motion { name: name.to_string(), frame_rate: track.frame_rate as f32, frames }, report))
+    Ok((
+        Motion {
+            name: name.to_string(),
+            frame_rate: track.frame_rate as f32,
+            frames,
+        },
+        report,
+    ))
 }
 
-/// Solves a limb in two stages: its first `split` joints (hip and knee, or shoulder and
+/// Solves a limb in two stages: its first `SPLIT` joints (hip and knee, or shoulder and
 /// elbow) for the first two targets (knee and ankle, elbow and wrist), then the distal joints
 /// for the rest (the toe, the hand tip), so an unreachable hand or foot orientation never
 /// pulls the wrist or ankle away from its place.
+const SPLIT: usize = 4;
+
 fn solve_limb(
     solver: &IkSolver,
     model: &Model,
     pose: &mut Pose,
     joints: &[usize],
-    split: usize,
     ts: &[(Landmark, IkTarget)],
     guess: Option<[f32; 4]>,
     reference: Option<&[f32]>,
@@ -391,22 +519,27 @@ fn solve_limb(
     // decomposition of the capture's directions; keep the better, so one bad frame never
     // traps the rest of the clip in a wrong local minimum.
     let warm = pose.clone();
-    let e_warm = solver.solve(model, pose, &joints[..split], &t[..k], reference)?;
+    let e_warm = solver.solve(model, pose, &joints[..SPLIT], &t[..k], reference)?;
     if let Some(guess) = guess {
         let mut alt = warm;
-        for (&j, v) in joints[..split].iter().zip(guess) {
+        for (&j, v) in joints[..SPLIT].iter().zip(guess) {
             alt.angles[j] = v.clamp(model.joints[j].lower, model.joints[j].upper);
         }
-        let e_alt = solver.solve(model, &mut alt, &joints[..split], &t[..k], reference)?;
+        let e_alt = solver.solve(model, &mut alt, &joints[..SPLIT], &t[..k], reference)?;
         if e_alt + 1e-4 < e_warm {
             *pose = alt;
         }
     }
-    solver.solve(model, pose, &joints[split..], &t[k..], reference)?;
+    solver.solve(model, pose, &joints[SPLIT..], &t[k..], reference)?;
     Ok(())
 }
 
-fn ratio_or(r: &BTreeMap<(Landmark, Landmark), f32>, a: Landmark, b: Landmark, default: f32) -> f32 {
+fn ratio_or(
+    r: &BTreeMap<(Landmark, Landmark), f32>,
+    a: Landmark,
+    b: Landmark,
+    default: f32,
+) -> f32 {
     r.get(&(a, b)).copied().unwrap_or(default)
 }
 
@@ -436,7 +569,11 @@ fn limb_guess(parent: Quat, root: Vec3, mid: Vec3, end: Vec3, limb: Limb) -> [f3
     let z = -d1;
     let bend = d2.reject_from(d1);
     let sign = if limb == Limb::Leg { -1.0 } else { 1.0 };
-    let x = if bend.length() > 1e-3 { sign * bend.normalize() } else { parent * Vec3::X };
+    let x = if bend.length() > 1e-3 {
+        sign * bend.normalize()
+    } else {
+        parent * Vec3::X
+    };
     let x = x.reject_from(z).normalize_or(Vec3::X);
     let seg = Quat::from_mat3(&Mat3::from_cols(x, z.cross(x), z));
     let rel = parent.inverse() * seg;

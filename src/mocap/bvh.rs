@@ -36,14 +36,22 @@ pub fn parse(bytes: &[u8], file: &Path) -> Result<SkeletonClip, MocapError> {
         return Err(err(Location::File, "the file is empty".into()));
     }
     let text = std::str::from_utf8(bytes).map_err(|e| {
-        err(Location::Byte(e.valid_up_to() as u64), "not a text file (invalid UTF-8): not BVH".into())
+        err(
+            Location::Byte(e.valid_up_to() as u64),
+            "not a text file (invalid UTF-8): not BVH".into(),
+        )
     })?;
     if let Some(i) = text.find('\0') {
-        return Err(err(Location::Byte(i as u64), "binary data (NUL byte): not BVH".into()));
+        return Err(err(
+            Location::Byte(i as u64),
+            "binary data (NUL byte): not BVH".into(),
+        ));
     }
     let lines: Vec<&str> = text.lines().collect();
     // The hierarchy runs up to the line that starts with MOTION.
-    let motion_line = lines.iter().position(|l| l.trim_start().to_ascii_uppercase().starts_with("MOTION"));
+    let motion_line = lines
+        .iter()
+        .position(|l| l.trim_start().to_ascii_uppercase().starts_with("MOTION"));
     let hier_end = motion_line.unwrap_or(lines.len());
     let mut items = Vec::new();
     for (i, l) in lines[..hier_end].iter().enumerate() {
@@ -54,7 +62,10 @@ pub fn parse(bytes: &[u8], file: &Path) -> Result<SkeletonClip, MocapError> {
     let mut tk = Tokens { items, pos: 0 };
     let (joints, channels) = parse_hierarchy(&mut tk, file)?;
     let motion_line = motion_line.ok_or_else(|| {
-        err(Location::Line(lines.len()), "no MOTION section: the file ends after the hierarchy".into())
+        err(
+            Location::Line(lines.len()),
+            "no MOTION section: the file ends after the hierarchy".into(),
+        )
     })?;
     let mut clip = SkeletonClip {
         source: file.to_path_buf(),
@@ -74,10 +85,20 @@ pub fn parse(bytes: &[u8], file: &Path) -> Result<SkeletonClip, MocapError> {
 
 fn parse_hierarchy(tk: &mut Tokens, file: &Path) -> Result<(Vec<SkelJoint>, usize), MocapError> {
     let err = |line, what: String| MocapError::parse(file, Location::Line(line), what);
-    let eof = |tk: &Tokens, what: &str| err(tk.last_line(), format!("unexpected end of the hierarchy: expected {what}"));
+    let eof = |tk: &Tokens, what: &str| {
+        err(
+            tk.last_line(),
+            format!("unexpected end of the hierarchy: expected {what}"),
+        )
+    };
     match tk.next() {
         Some((t, _)) if t.eq_ignore_ascii_case("HIERARCHY") => {}
-        Some((t, l)) => return Err(err(l, format!("expected HIERARCHY, found {t:?}: not a BVH file"))),
+        Some((t, l)) => {
+            return Err(err(
+                l,
+                format!("expected HIERARCHY, found {t:?}: not a BVH file"),
+            ))
+        }
         None => return Err(err(1, "expected HIERARCHY: not a BVH file".into())),
     }
     let mut joints: Vec<SkelJoint> = Vec::new();
@@ -98,7 +119,10 @@ fn parse_hierarchy(tk: &mut Tokens, file: &Path) -> Result<(Vec<SkelJoint>, usiz
                 if upper == "ROOT" {
                     roots += 1;
                     if roots > 1 || !stack.is_empty() {
-                        return Err(err(line, "a second ROOT: odori reads one skeleton per file".into()));
+                        return Err(err(
+                            line,
+                            "a second ROOT: odori reads one skeleton per file".into(),
+                        ));
                     }
                 } else if stack.is_empty() {
                     return Err(err(line, "JOINT outside the ROOT's braces".into()));
@@ -131,7 +155,10 @@ fn parse_hierarchy(tk: &mut Tokens, file: &Path) -> Result<(Vec<SkelJoint>, usiz
             "END" => {
                 let (site, _) = tk.next().ok_or_else(|| eof(tk, "Site"))?;
                 if !site.eq_ignore_ascii_case("SITE") {
-                    return Err(err(line, format!("expected 'End Site', found 'End {site}'")));
+                    return Err(err(
+                        line,
+                        format!("expected 'End Site', found 'End {site}'"),
+                    ));
                 }
                 let Some(Some(_)) = stack.last() else {
                     return Err(err(line, "End Site outside a joint".into()));
@@ -147,7 +174,11 @@ fn parse_hierarchy(tk: &mut Tokens, file: &Path) -> Result<(Vec<SkelJoint>, usiz
                 match stack.last() {
                     Some(Some(j)) => joints[*j].offset = v,
                     Some(None) => {
-                        let owner = stack.iter().rev().find_map(|s| *s).expect("End Site has an owner");
+                        let owner = stack
+                            .iter()
+                            .rev()
+                            .find_map(|s| *s)
+                            .expect("End Site has an owner");
                         joints[owner].end_site = Some(v);
                     }
                     None => return Err(err(line, "OFFSET outside a joint".into())),
@@ -162,15 +193,27 @@ fn parse_hierarchy(tk: &mut Tokens, file: &Path) -> Result<(Vec<SkelJoint>, usiz
                     .parse()
                     .map_err(|_| err(nl, format!("channel count {n:?} is not a whole number")))?;
                 if n > 6 {
-                    return Err(err(nl, format!("{n} channels on joint {:?}: at most 6", joints[j].name)));
+                    return Err(err(
+                        nl,
+                        format!("{n} channels on joint {:?}: at most 6", joints[j].name),
+                    ));
                 }
                 if !joints[j].channels.is_empty() {
-                    return Err(err(line, format!("joint {:?} has two CHANNELS lines", joints[j].name)));
+                    return Err(err(
+                        line,
+                        format!("joint {:?} has two CHANNELS lines", joints[j].name),
+                    ));
                 }
                 for _ in 0..n {
                     let (c, cl) = tk.next().ok_or_else(|| eof(tk, "a channel name"))?;
                     let ch = Channel::parse(c).ok_or_else(|| {
-                        err(cl, format!("{c:?} is not a channel (CHANNELS {n} on {:?} lists fewer names?)", joints[j].name))
+                        err(
+                            cl,
+                            format!(
+                                "{c:?} is not a channel (CHANNELS {n} on {:?} lists fewer names?)",
+                                joints[j].name
+                            ),
+                        )
                     })?;
                     joints[j].channels.push(ch);
                 }
@@ -207,25 +250,50 @@ fn parse_hierarchy(tk: &mut Tokens, file: &Path) -> Result<(Vec<SkelJoint>, usiz
 fn expect(tk: &mut Tokens, want: &str, file: &Path) -> Result<(), MocapError> {
     match tk.next() {
         Some((t, _)) if t == want => Ok(()),
-        Some((t, l)) => Err(MocapError::parse(file, Location::Line(l), format!("expected {want:?}, found {t:?}"))),
-        None => Err(MocapError::parse(file, Location::Line(tk.last_line()), format!("unexpected end: expected {want:?}"))),
+        Some((t, l)) => Err(MocapError::parse(
+            file,
+            Location::Line(l),
+            format!("expected {want:?}, found {t:?}"),
+        )),
+        None => Err(MocapError::parse(
+            file,
+            Location::Line(tk.last_line()),
+            format!("unexpected end: expected {want:?}"),
+        )),
     }
 }
 
 fn number(tk: &mut Tokens, file: &Path, what: &str) -> Result<f64, MocapError> {
-    let (t, l) = tk
-        .next()
-        .ok_or_else(|| MocapError::parse(file, Location::Line(tk.last_line()), format!("unexpected end: expected {what}")))?;
-    let v: f64 = t
-        .parse()
-        .map_err(|_| MocapError::parse(file, Location::Line(l), format!("expected {what}, found {t:?}")))?;
+    let (t, l) = tk.next().ok_or_else(|| {
+        MocapError::parse(
+            file,
+            Location::Line(tk.last_line()),
+            format!("unexpected end: expected {what}"),
+        )
+    })?;
+    let v: f64 = t.parse().map_err(|_| {
+        MocapError::parse(
+            file,
+            Location::Line(l),
+            format!("expected {what}, found {t:?}"),
+        )
+    })?;
     if !v.is_finite() {
-        return Err(MocapError::parse(file, Location::Line(l), format!("{what} {t:?} is not a finite number")));
+        return Err(MocapError::parse(
+            file,
+            Location::Line(l),
+            format!("{what} {t:?} is not a finite number"),
+        ));
     }
     Ok(v)
 }
 
-fn parse_motion(lines: &[&str], start: usize, channels: usize, clip: &mut SkeletonClip) -> Result<(), MocapError> {
+fn parse_motion(
+    lines: &[&str],
+    start: usize,
+    channels: usize,
+    clip: &mut SkeletonClip,
+) -> Result<(), MocapError> {
     let file = clip.source.clone();
     let err = |line: usize, what: String| MocapError::parse(&file, Location::Line(line + 1), what);
     let mut i = start + 1;
@@ -233,10 +301,19 @@ fn parse_motion(lines: &[&str], start: usize, channels: usize, clip: &mut Skelet
         while *i < lines.len() && lines[*i].trim().is_empty() {
             *i += 1;
         }
-        let l = lines.get(*i).ok_or_else(|| err(*i, format!("the file ends before '{key}'")))?;
+        let l = lines
+            .get(*i)
+            .ok_or_else(|| err(*i, format!("the file ends before '{key}'")))?;
         let t = l.trim();
-        let (k, v) = t.split_once(':').ok_or_else(|| err(*i, format!("expected '{key}: …', found {t:?}")))?;
-        let norm = |s: &str| s.split_whitespace().collect::<Vec<_>>().join(" ").to_ascii_lowercase();
+        let (k, v) = t
+            .split_once(':')
+            .ok_or_else(|| err(*i, format!("expected '{key}: …', found {t:?}")))?;
+        let norm = |s: &str| {
+            s.split_whitespace()
+                .collect::<Vec<_>>()
+                .join(" ")
+                .to_ascii_lowercase()
+        };
         if norm(k) != key.to_ascii_lowercase() {
             return Err(err(*i, format!("expected '{key}: …', found {t:?}")));
         }
@@ -244,18 +321,27 @@ fn parse_motion(lines: &[&str], start: usize, channels: usize, clip: &mut Skelet
         Ok(v.trim().to_string())
     };
     let frames_text = header(&mut i, "Frames")?;
-    let declared: u64 = frames_text
-        .parse()
-        .map_err(|_| err(i - 1, format!("frame count {frames_text:?} is not a whole number")))?;
+    let declared: u64 = frames_text.parse().map_err(|_| {
+        err(
+            i - 1,
+            format!("frame count {frames_text:?} is not a whole number"),
+        )
+    })?;
     let time_text = header(&mut i, "Frame Time")?;
     let frame_time: f64 = time_text
         .parse()
         .map_err(|_| err(i - 1, format!("frame time {time_text:?} is not a number")))?;
     if !frame_time.is_finite() || frame_time <= 0.0 {
-        return Err(err(i - 1, format!("frame time {time_text} s must be a positive number")));
+        return Err(err(
+            i - 1,
+            format!("frame time {time_text} s must be a positive number"),
+        ));
     }
     if frame_time < 1e-5 {
-        return Err(err(i - 1, format!("frame time {time_text} s means over 100 000 frames/s")));
+        return Err(err(
+            i - 1,
+            format!("frame time {time_text} s means over 100 000 frames/s"),
+        ));
     }
     clip.frame_time = frame_time;
     clip.declared_frames = declared;
@@ -269,10 +355,19 @@ fn parse_motion(lines: &[&str], start: usize, channels: usize, clip: &mut Skelet
         let mut row = Vec::with_capacity(channels);
         for (c, tok) in t.split_whitespace().enumerate() {
             let v: f64 = tok.parse().map_err(|_| {
-                err(k, format!("frame {frame}, value {}: {tok:?} is not a number", c + 1))
+                err(
+                    k,
+                    format!("frame {frame}, value {}: {tok:?} is not a number", c + 1),
+                )
             })?;
             if !v.is_finite() {
-                return Err(err(k, format!("frame {frame}, value {}: {tok:?} is not a finite number", c + 1)));
+                return Err(err(
+                    k,
+                    format!(
+                        "frame {frame}, value {}: {tok:?} is not a finite number",
+                        c + 1
+                    ),
+                ));
             }
             if row.len() == channels {
                 row.push(v); // counted below
@@ -282,12 +377,20 @@ fn parse_motion(lines: &[&str], start: usize, channels: usize, clip: &mut Skelet
         }
         if row.len() != channels {
             let found = t.split_whitespace().count();
-            return Err(err(k, format!("frame {frame}: {found} values, but the hierarchy declares {channels} channels")));
+            return Err(err(
+                k,
+                format!(
+                    "frame {frame}: {found} values, but the hierarchy declares {channels} channels"
+                ),
+            ));
         }
         clip.frames.push(row);
     }
     if clip.frames.is_empty() {
-        return Err(err(lines.len().saturating_sub(1), format!("no frames (the header declares {declared})")));
+        return Err(err(
+            lines.len().saturating_sub(1),
+            format!("no frames (the header declares {declared})"),
+        ));
     }
     if clip.frames.len() as u64 != declared {
         clip.warnings.push(format!(
@@ -301,7 +404,10 @@ fn parse_motion(lines: &[&str], start: usize, channels: usize, clip: &mut Skelet
 
 /// Reads a BVH file.
 pub fn read(path: &Path) -> Result<SkeletonClip, MocapError> {
-    let bytes = std::fs::read(path).map_err(|source| MocapError::Io { file: path.to_path_buf(), source })?;
+    let bytes = std::fs::read(path).map_err(|source| MocapError::Io {
+        file: path.to_path_buf(),
+        source,
+    })?;
     parse(&bytes, path)
 }
 
@@ -309,7 +415,13 @@ pub fn read(path: &Path) -> Result<SkeletonClip, MocapError> {
 /// shortest round-trip form, so reading the text back gives the same numbers exactly.
 pub fn write(clip: &SkeletonClip) -> String {
     let mut s = String::from("HIERARCHY\n");
-    let children = |p: usize| clip.joints.iter().enumerate().filter(move |(_, j)| j.parent == Some(p)).map(|(i, _)| i);
+    let children = |p: usize| {
+        clip.joints
+            .iter()
+            .enumerate()
+            .filter(move |(_, j)| j.parent == Some(p))
+            .map(|(i, _)| i)
+    };
     // Iterative depth-first walk: (joint, depth, opened?).
     let mut stack: Vec<(usize, usize, bool)> = clip
         .joints
@@ -323,14 +435,26 @@ pub fn write(clip: &SkeletonClip) -> String {
         let joint = &clip.joints[j];
         if opened {
             if let Some(e) = joint.end_site {
-                let _ = writeln!(s, "{pad}  End Site\n{pad}  {{\n{pad}    OFFSET {} {} {}\n{pad}  }}", e[0], e[1], e[2]);
+                let _ = writeln!(
+                    s,
+                    "{pad}  End Site\n{pad}  {{\n{pad}    OFFSET {} {} {}\n{pad}  }}",
+                    e[0], e[1], e[2]
+                );
             }
             let _ = writeln!(s, "{pad}}}");
             continue;
         }
-        let kw = if joint.parent.is_none() { "ROOT" } else { "JOINT" };
+        let kw = if joint.parent.is_none() {
+            "ROOT"
+        } else {
+            "JOINT"
+        };
         let o = joint.offset;
-        let _ = writeln!(s, "{pad}{kw} {}\n{pad}{{\n{pad}  OFFSET {} {} {}", joint.name, o[0], o[1], o[2]);
+        let _ = writeln!(
+            s,
+            "{pad}{kw} {}\n{pad}{{\n{pad}  OFFSET {} {} {}",
+            joint.name, o[0], o[1], o[2]
+        );
         if !joint.channels.is_empty() {
             let names: Vec<&str> = joint.channels.iter().map(|c| c.name()).collect();
             let _ = writeln!(s, "{pad}  CHANNELS {} {}", names.len(), names.join(" "));
@@ -341,7 +465,12 @@ pub fn write(clip: &SkeletonClip) -> String {
             stack.push((k, depth + 1, false));
         }
     }
-    let _ = writeln!(s, "MOTION\nFrames: {}\nFrame Time: {}", clip.frames.len(), clip.frame_time);
+    let _ = writeln!(
+        s,
+        "MOTION\nFrames: {}\nFrame Time: {}",
+        clip.frames.len(),
+        clip.frame_time
+    );
     for row in &clip.frames {
         let vals: Vec<String> = row.iter().map(|v| v.to_string()).collect();
         s.push_str(&vals.join(" "));

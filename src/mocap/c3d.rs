@@ -10,7 +10,10 @@ use std::path::Path;
 
 /// Reads a C3D file.
 pub fn read(path: &Path) -> Result<MarkerClip, MocapError> {
-    let bytes = std::fs::read(path).map_err(|source| MocapError::Io { file: path.to_path_buf(), source })?;
+    let bytes = std::fs::read(path).map_err(|source| MocapError::Io {
+        file: path.to_path_buf(),
+        source,
+    })?;
     parse(&bytes, path)
 }
 
@@ -21,15 +24,24 @@ pub fn parse(bytes: &[u8], file: &Path) -> Result<MarkerClip, MocapError> {
         return Err(err(Location::File, "the file is empty".into()));
     }
     if bytes.len() < 512 || bytes[1] != 0x50 {
-        return Err(err(Location::Byte(1), "no C3D header (byte 2 must be 0x50): not a C3D file".into()));
+        return Err(err(
+            Location::Byte(1),
+            "no C3D header (byte 2 must be 0x50): not a C3D file".into(),
+        ));
     }
     // c3dio is careful, but a parser of binary input from the wild is exactly where a panic
     // would hurt; contain one as an error.
-    let parsed = std::panic::catch_unwind(|| c3dio::C3d::from_bytes(bytes));
+    let parsed =
+        std::panic::catch_unwind(|| c3dio::C3d::from_bytes(bytes).map_err(|e| format!("{e:?}")));
     let c3d = match parsed {
         Ok(Ok(c)) => c,
-        Ok(Err(e)) => return Err(err(Location::File, format!("invalid C3D: {e:?}"))),
-        Err(_) => return Err(err(Location::File, "invalid C3D (the reader gave up on its structure)".into())),
+        Ok(Err(e)) => return Err(err(Location::File, format!("invalid C3D: {e}"))),
+        Err(_) => {
+            return Err(err(
+                Location::File,
+                "invalid C3D (the reader gave up on its structure)".into(),
+            ))
+        }
     };
     let p = &c3d.points;
     let (rows, cols) = (p.rows(), p.cols());
@@ -38,18 +50,31 @@ pub fn parse(bytes: &[u8], file: &Path) -> Result<MarkerClip, MocapError> {
     }
     let rate = p.frame_rate as f64;
     if !rate.is_finite() || rate <= 0.0 {
-        return Err(err(Location::Byte(20), format!("point rate {rate} Hz must be positive")));
+        return Err(err(
+            Location::Byte(20),
+            format!("point rate {rate} Hz must be positive"),
+        ));
     }
-    let unit: String = p.units.iter().collect::<String>().trim().to_ascii_lowercase();
+    let unit: String = p
+        .units
+        .iter()
+        .collect::<String>()
+        .trim()
+        .to_ascii_lowercase();
     let (to_m, unit_name) = match unit.as_str() {
         "mm" | "" => (0.001, "millimetres"),
         "cm" => (0.01, "centimetres"),
         "m" => (1.0, "metres"),
         "in" | "inch" => (0.0254, "inches"),
-        other => return Err(err(Location::File, format!("POINT:UNITS {other:?} is not a length unit odori knows"))),
+        other => {
+            return Err(err(
+                Location::File,
+                format!("POINT:UNITS {other:?} is not a length unit odori knows"),
+            ))
+        }
     };
     let mut labels: Vec<String> = p.labels.iter().map(|l| l.trim().to_string()).collect();
-    labels.resize_with(cols, || String::new());
+    labels.resize_with(cols, String::new);
     for (i, l) in labels.iter_mut().enumerate() {
         if l.is_empty() {
             *l = format!("point{i}");
@@ -83,9 +108,21 @@ pub fn parse(bytes: &[u8], file: &Path) -> Result<MarkerClip, MocapError> {
     }
     let (gaps, never_seen) = fill_gaps(&mut frames, &measured, cols);
     let residuals = Some(
-        residual_sum.iter().zip(&residual_n).map(|(s, &n)| if n > 0 { (s / n as f64) as f32 } else { f32::NAN }).collect(),
+        residual_sum
+            .iter()
+            .zip(&residual_n)
+            .map(|(s, &n)| {
+                if n > 0 {
+                    (s / n as f64) as f32
+                } else {
+                    f32::NAN
+                }
+            })
+            .collect(),
     );
-    let mut conversions = vec![format!("units: {unit_name} (POINT:UNITS {unit:?}) → metres")];
+    let mut conversions = vec![format!(
+        "units: {unit_name} (POINT:UNITS {unit:?}) → metres"
+    )];
     conversions.push("axes: Z up (C3D lab frame, kept)".into());
     let mut warnings = Vec::new();
     if !never_seen.is_empty() {

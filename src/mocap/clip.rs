@@ -186,10 +186,15 @@ pub struct MarkerClip {
 
 impl MarkerClip {
     pub fn marker(&self, name: &str) -> Option<usize> {
-        self.labels.iter().position(|l| l.eq_ignore_ascii_case(name))
+        self.labels
+            .iter()
+            .position(|l| l.eq_ignore_ascii_case(name))
     }
 
     pub fn marker_count(&self) -> usize {
-        self.kinds.iter().filter(|k| **k == PointKind::Marker).count()
+        self.kinds
+            .iter()
+            .filter(|k| **k == PointKind::Marker)
+            .count()
     }
 }

@@ -9,7 +9,10 @@ use glam::Vec3;
 use std::path::Path;
 
 pub fn read(path: &Path) -> Result<MarkerClip, MocapError> {
-    let bytes = std::fs::read(path).map_err(|source| MocapError::Io { file: path.to_path_buf(), source })?;
+    let bytes = std::fs::read(path).map_err(|source| MocapError::Io {
+        file: path.to_path_buf(),
+        source,
+    })?;
     parse(&bytes, path)
 }
 
@@ -19,9 +22,17 @@ pub fn parse(bytes: &[u8], file: &Path) -> Result<MarkerClip, MocapError> {
         return Err(MocapError::parse(file, Location::File, "the file is empty"));
     }
     let text = std::str::from_utf8(bytes).map_err(|e| {
-        MocapError::parse(file, Location::Byte(e.valid_up_to() as u64), "not a text file (invalid UTF-8): not CSV")
+        MocapError::parse(
+            file,
+            Location::Byte(e.valid_up_to() as u64),
+            "not a text file (invalid UTF-8): not CSV",
+        )
     })?;
-    let mut lines = text.lines().enumerate().filter(|(_, l)| !l.trim().is_empty()).peekable();
+    let mut lines = text
+        .lines()
+        .enumerate()
+        .filter(|(_, l)| !l.trim().is_empty())
+        .peekable();
     let mut to_m: Option<f32> = None;
     let mut y_up = false;
     if let Some((_, l)) = lines.peek() {
@@ -33,7 +44,9 @@ pub fn parse(bytes: &[u8], file: &Path) -> Result<MarkerClip, MocapError> {
                             "m" => 1.0,
                             "cm" => 0.01,
                             "mm" => 0.001,
-                            other => return Err(err(1, format!("units={other}: expected m, cm or mm"))),
+                            other => {
+                                return Err(err(1, format!("units={other}: expected m, cm or mm")))
+                            }
                         })
                     }
                     Some(("up", a)) => y_up = a.eq_ignore_ascii_case("y"),
@@ -45,19 +58,39 @@ pub fn parse(bytes: &[u8], file: &Path) -> Result<MarkerClip, MocapError> {
     }
     let (hl, header) = lines.next().ok_or_else(|| err(1, "no header row".into()))?;
     let cols: Vec<&str> = header.split(',').map(|c| c.trim()).collect();
-    if cols.len() < 4 || (cols.len() - 1) % 3 != 0 {
-        return Err(err(hl + 1, format!("{} columns: expected time then NAME_x,NAME_y,NAME_z triples", cols.len())));
+    if cols.len() < 4 || !(cols.len() - 1).is_multiple_of(3) {
+        return Err(err(
+            hl + 1,
+            format!(
+                "{} columns: expected time then NAME_x,NAME_y,NAME_z triples",
+                cols.len()
+            ),
+        ));
     }
     let mut labels = Vec::new();
     for (k, tri) in cols[1..].chunks(3).enumerate() {
-        let name = tri[0].strip_suffix("_x").or_else(|| tri[0].strip_suffix("_X"));
+        let name = tri[0]
+            .strip_suffix("_x")
+            .or_else(|| tri[0].strip_suffix("_X"));
         let ok = name.is_some_and(|n| {
             !n.is_empty()
-                && [format!("{n}_y"), format!("{n}_Y")].iter().any(|y| y == tri[1])
-                && [format!("{n}_z"), format!("{n}_Z")].iter().any(|z| z == tri[2])
+                && [format!("{n}_y"), format!("{n}_Y")]
+                    .iter()
+                    .any(|y| y == tri[1])
+                && [format!("{n}_z"), format!("{n}_Z")]
+                    .iter()
+                    .any(|z| z == tri[2])
         });
         if !ok {
-            return Err(err(hl + 1, format!("columns {}–{} {:?}: expected NAME_x, NAME_y, NAME_z", 2 + 3 * k, 4 + 3 * k, tri)));
+            return Err(err(
+                hl + 1,
+                format!(
+                    "columns {}–{} {:?}: expected NAME_x, NAME_y, NAME_z",
+                    2 + 3 * k,
+                    4 + 3 * k,
+                    tri
+                ),
+            ));
         }
         labels.push(name.unwrap_or_default().to_string());
     }
@@ -69,15 +102,27 @@ pub fn parse(bytes: &[u8], file: &Path) -> Result<MarkerClip, MocapError> {
         let line = li + 1;
         let cells: Vec<&str> = l.split(',').map(|c| c.trim()).collect();
         if cells.len() != cols.len() {
-            return Err(err(line, format!("{} cells, but the header has {} columns", cells.len(), cols.len())));
+            return Err(err(
+                line,
+                format!(
+                    "{} cells, but the header has {} columns",
+                    cells.len(),
+                    cols.len()
+                ),
+            ));
         }
-        let t: f64 = cells[0].parse().map_err(|_| err(line, format!("time {:?} is not a number", cells[0])))?;
+        let t: f64 = cells[0]
+            .parse()
+            .map_err(|_| err(line, format!("time {:?} is not a number", cells[0])))?;
         if !t.is_finite() {
             return Err(err(line, format!("time {:?} is not finite", cells[0])));
         }
         if let Some(&prev) = times.last() {
             if t <= prev {
-                return Err(err(line, format!("time {t} does not increase (previous {prev})")));
+                return Err(err(
+                    line,
+                    format!("time {t} does not increase (previous {prev})"),
+                ));
             }
         }
         let mut row = vec![Vec3::ZERO; n];
@@ -91,13 +136,25 @@ pub fn parse(bytes: &[u8], file: &Path) -> Result<MarkerClip, MocapError> {
                     gap = true;
                     continue;
                 }
-                *slot = cell.parse().map_err(|_| err(line, format!("{}: {cell:?} is not a number", cols[1 + 3 * m + c])))?;
+                *slot = cell.parse().map_err(|_| {
+                    err(
+                        line,
+                        format!("{}: {cell:?} is not a number", cols[1 + 3 * m + c]),
+                    )
+                })?;
                 if !slot.is_finite() {
-                    return Err(err(line, format!("{}: {cell:?} is not finite", cols[1 + 3 * m + c])));
+                    return Err(err(
+                        line,
+                        format!("{}: {cell:?} is not finite", cols[1 + 3 * m + c]),
+                    ));
                 }
             }
             if !gap {
-                row[m] = if y_up { Vec3::new(v[2], v[0], v[1]) } else { Vec3::from(v) };
+                row[m] = if y_up {
+                    Vec3::new(v[2], v[0], v[1])
+                } else {
+                    Vec3::from(v)
+                };
                 ok[m] = true;
             }
         }
@@ -106,7 +163,14 @@ pub fn parse(bytes: &[u8], file: &Path) -> Result<MarkerClip, MocapError> {
         measured.push(ok);
     }
     if frames.len() < 2 {
-        return Err(MocapError::parse(file, Location::File, format!("{} data rows: at least 2 are needed for a rate", frames.len())));
+        return Err(MocapError::parse(
+            file,
+            Location::File,
+            format!(
+                "{} data rows: at least 2 are needed for a rate",
+                frames.len()
+            ),
+        ));
     }
     let span = times[times.len() - 1] - times[0];
     let rate = (frames.len() - 1) as f64 / span;
@@ -117,9 +181,17 @@ pub fn parse(bytes: &[u8], file: &Path) -> Result<MarkerClip, MocapError> {
             s
         }
         None => {
-            let zmax = frames.iter().flatten().zip(measured.iter().flatten()).filter(|(_, &ok)| ok).map(|(p, _)| p.z.abs()).fold(0.0f32, f32::max);
+            let zmax = frames
+                .iter()
+                .flatten()
+                .zip(measured.iter().flatten())
+                .filter(|(_, &ok)| ok)
+                .map(|(p, _)| p.z.abs())
+                .fold(0.0f32, f32::max);
             if zmax > 20.0 {
-                conversions.push(format!("units: millimetres (largest height {zmax:.0}) → metres"));
+                conversions.push(format!(
+                    "units: millimetres (largest height {zmax:.0}) → metres"
+                ));
                 0.001
             } else {
                 conversions.push("units: metres (assumed)".into());
@@ -127,7 +199,11 @@ pub fn parse(bytes: &[u8], file: &Path) -> Result<MarkerClip, MocapError> {
             }
         }
     };
-    conversions.push(if y_up { "axes: Y up → Z up".into() } else { "axes: Z up (kept)".into() });
+    conversions.push(if y_up {
+        "axes: Y up → Z up".into()
+    } else {
+        "axes: Z up (kept)".into()
+    });
     for row in &mut frames {
         for p in row.iter_mut() {
             *p *= scale;

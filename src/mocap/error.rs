@@ -36,7 +36,11 @@ pub enum MocapError {
         source: std::io::Error,
     },
     #[error("{file}: {at}: {what}")]
-    Parse { file: PathBuf, at: Location, what: String },
+    Parse {
+        file: PathBuf,
+        at: Location,
+        what: String,
+    },
     #[error("{file}: unknown capture format (expected .bvh, .c3d or .csv)")]
     UnknownFormat { file: PathBuf },
     #[error("{file}: cannot map the capture onto the humanoid: {what}")]
@@ -45,6 +49,10 @@ pub enum MocapError {
 
 impl MocapError {
     pub(crate) fn parse(file: &std::path::Path, at: Location, what: impl Into<String>) -> Self {
-        MocapError::Parse { file: file.to_path_buf(), at, what: what.into() }
+        MocapError::Parse {
+            file: file.to_path_buf(),
+            at,
+            what: what.into(),
+        }
     }
 }

@@ -11,7 +11,9 @@ use glam::Vec3;
 use std::collections::BTreeMap;
 
 /// Body landmarks, the common language between captures and the humanoid.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, serde::Serialize, serde::Deserialize)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, serde::Serialize, serde::Deserialize,
+)]
 #[serde(rename_all = "snake_case")]
 pub enum Landmark {
     LeftHip,
@@ -59,7 +61,10 @@ pub const ALL_LANDMARKS: [Landmark; 19] = [
 
 impl Landmark {
     pub fn name(self) -> String {
-        serde_json::to_value(self).ok().and_then(|v| v.as_str().map(String::from)).unwrap_or_default()
+        serde_json::to_value(self)
+            .ok()
+            .and_then(|v| v.as_str().map(String::from))
+            .unwrap_or_default()
     }
 }
 
@@ -243,9 +248,15 @@ impl OneOrMany {
 impl MappingFile {
     /// Reads a TOML mapping file; errors name the file and line.
     pub fn read(path: &std::path::Path) -> Result<MappingFile, MocapError> {
-        let text = std::fs::read_to_string(path).map_err(|source| MocapError::Io { file: path.to_path_buf(), source })?;
+        let text = std::fs::read_to_string(path).map_err(|source| MocapError::Io {
+            file: path.to_path_buf(),
+            source,
+        })?;
         toml::from_str(&text).map_err(|e| {
-            let line = e.span().map(|s| text[..s.start].lines().count().max(1)).unwrap_or(1);
+            let line = e
+                .span()
+                .map(|s| text[..s.start].matches('\n').count() + 1)
+                .unwrap_or(1);
             MocapError::parse(path, super::Location::Line(line), e.message().to_string())
         })
     }
@@ -262,16 +273,25 @@ fn find_skel(clip: &SkeletonClip, want: &str) -> Option<(usize, bool)> {
         Some(n) => (n, true),
         None => (want, false),
     };
-    let j = clip.joints.iter().position(|j| strip_prefix(&j.name).eq_ignore_ascii_case(name))?;
+    let j = clip
+        .joints
+        .iter()
+        .position(|j| strip_prefix(&j.name).eq_ignore_ascii_case(name))?;
     if end && clip.joints[j].end_site.is_none() {
         return None;
     }
     Some((j, end))
 }
 
+/// A landmark taken from a joint (or its End Site when the flag is set), with the name used.
+type Chosen = (Landmark, usize, bool, String);
+
 /// Maps a skeleton onto landmarks with the best-matching preset, or with `file`.
-pub fn skeleton_landmarks(clip: &SkeletonClip, file: Option<&MappingFile>) -> Result<LandmarkTrack, MocapError> {
-    let mut chosen: Vec<(Landmark, usize, bool, String)> = Vec::new();
+pub fn skeleton_landmarks(
+    clip: &SkeletonClip,
+    file: Option<&MappingFile>,
+) -> Result<LandmarkTrack, MocapError> {
+    let mut chosen: Vec<Chosen> = Vec::new();
     let preset_name;
     if let Some(f) = file {
         preset_name = "mapping file".to_string();
@@ -280,18 +300,23 @@ pub fn skeleton_landmarks(clip: &SkeletonClip, file: Option<&MappingFile>) -> Re
             let want = n.first().cloned().unwrap_or_default();
             let (j, end) = find_skel(clip, &want).ok_or_else(|| MocapError::Mapping {
                 file: clip.source.clone(),
-                what: format!("the mapping file names {want:?} for {} but the skeleton has no such joint", lm.name()),
+                what: format!(
+                    "the mapping file names {want:?} for {} but the skeleton has no such joint",
+                    lm.name()
+                ),
             })?;
             chosen.push((*lm, j, end, want));
         }
     } else {
-        let mut best: Option<(&SkelPreset, Vec<(Landmark, usize, bool, String)>)> = None;
+        let mut best: Option<(&SkelPreset, Vec<Chosen>)> = None;
         for p in &SKELETON_PRESETS {
             let found: Vec<_> = p
                 .entries
                 .iter()
                 .filter_map(|(lm, names)| {
-                    names.iter().find_map(|n| find_skel(clip, n).map(|(j, e)| (*lm, j, e, n.to_string())))
+                    names
+                        .iter()
+                        .find_map(|n| find_skel(clip, n).map(|(j, e)| (*lm, j, e, n.to_string())))
                 })
                 .collect();
             if best.as_ref().is_none_or(|(_, b)| found.len() > b.len()) {
@@ -303,7 +328,11 @@ pub fn skeleton_landmarks(clip: &SkeletonClip, file: Option<&MappingFile>) -> Re
         chosen = found;
     }
     let have: Vec<Landmark> = chosen.iter().map(|c| c.0).collect();
-    let missing: Vec<String> = REQUIRED.iter().filter(|l| !have.contains(l)).map(|l| l.name()).collect();
+    let missing: Vec<String> = REQUIRED
+        .iter()
+        .filter(|l| !have.contains(l))
+        .map(|l| l.name())
+        .collect();
     if !missing.is_empty() {
         let joints: Vec<&str> = clip.joints.iter().map(|j| j.name.as_str()).collect();
         return Err(MocapError::Mapping {
@@ -344,16 +373,31 @@ struct MarkerRule {
 }
 
 const fn rule(landmark: Landmark, alternatives: &'static [&'static [&'static str]]) -> MarkerRule {
-    MarkerRule { landmark, alternatives }
+    MarkerRule {
+        landmark,
+        alternatives,
+    }
 }
 
 /// Vicon Plug-in Gait (LASI, RASI, LKNE, LANK, LTOE, LSHO, LELB, LWRA, LFIN, …) and the
 /// anatomical set with medial markers (LASIS, LLEK/LMEK, LLM/LMM, LMT2) that gait labs use.
 const MARKER_RULES: [MarkerRule; 17] = [
-    rule(L::LeftKnee, &[&["LLEK", "LMEK"], &["LKNE", "LKNM"], &["LKNE"]]),
-    rule(L::RightKnee, &[&["RLEK", "RMEK"], &["RKNE", "RKNM"], &["RKNE"]]),
-    rule(L::LeftAnkle, &[&["LLM", "LMM"], &["LANK", "LMED"], &["LANK"]]),
-    rule(L::RightAnkle, &[&["RLM", "RMM"], &["RANK", "RMED"], &["RANK"]]),
+    rule(
+        L::LeftKnee,
+        &[&["LLEK", "LMEK"], &["LKNE", "LKNM"], &["LKNE"]],
+    ),
+    rule(
+        L::RightKnee,
+        &[&["RLEK", "RMEK"], &["RKNE", "RKNM"], &["RKNE"]],
+    ),
+    rule(
+        L::LeftAnkle,
+        &[&["LLM", "LMM"], &["LANK", "LMED"], &["LANK"]],
+    ),
+    rule(
+        L::RightAnkle,
+        &[&["RLM", "RMM"], &["RANK", "RMED"], &["RANK"]],
+    ),
     rule(L::LeftToe, &[&["LMT2"], &["LTOE"]]),
     rule(L::RightToe, &[&["RMT2"], &["RTOE"]]),
     rule(L::Neck, &[&["C7", "CLAV"], &["C7", "JN"], &["C7"]]),
@@ -370,12 +414,18 @@ const MARKER_RULES: [MarkerRule; 17] = [
 ];
 
 /// Pelvis markers, as alternatives: ASIS left/right, PSIS left/right.
-const PELVIS: [[&str; 4]; 2] = [["LASI", "RASI", "LPSI", "RPSI"], ["LASIS", "RASIS", "LPSIS", "RPSIS"]];
+const PELVIS: [[&str; 4]; 2] = [
+    ["LASI", "RASI", "LPSI", "RPSI"],
+    ["LASIS", "RASIS", "LPSIS", "RPSIS"],
+];
 
 /// Maps markers onto landmarks. Hip joint centres are estimated from the pelvis markers by
 /// Bell's regression (posterior 19 %, inferior 30 %, lateral 36 % of the inter-ASIS width);
 /// a lone lateral knee or ankle marker is moved 5 cm / 3.5 cm medially toward the other side.
-pub fn marker_landmarks(clip: &MarkerClip, file: Option<&MappingFile>) -> Result<LandmarkTrack, MocapError> {
+pub fn marker_landmarks(
+    clip: &MarkerClip,
+    file: Option<&MappingFile>,
+) -> Result<LandmarkTrack, MocapError> {
     let idx = |n: &str| clip.marker(n).filter(|m| !clip.never_seen.contains(m));
     let mut sources = BTreeMap::new();
     let mut rules: Vec<(Landmark, Vec<usize>, bool)> = Vec::new(); // (landmark, markers, lone lateral)
@@ -385,7 +435,10 @@ pub fn marker_landmarks(clip: &MarkerClip, file: Option<&MappingFile>) -> Result
             for n in names.names() {
                 ms.push(idx(&n).ok_or_else(|| MocapError::Mapping {
                     file: clip.source.clone(),
-                    what: format!("the mapping file names marker {n:?} for {}, which the file lacks", lm.name()),
+                    what: format!(
+                        "the mapping file names marker {n:?} for {}, which the file lacks",
+                        lm.name()
+                    ),
                 })?);
             }
             sources.insert(*lm, names.names().join("+"));
@@ -396,7 +449,11 @@ pub fn marker_landmarks(clip: &MarkerClip, file: Option<&MappingFile>) -> Result
             for alt in r.alternatives {
                 let ms: Option<Vec<usize>> = alt.iter().map(|n| idx(n)).collect();
                 if let Some(ms) = ms {
-                    let lone = ms.len() == 1 && matches!(r.landmark, L::LeftKnee | L::RightKnee | L::LeftAnkle | L::RightAnkle);
+                    let lone = ms.len() == 1
+                        && matches!(
+                            r.landmark,
+                            L::LeftKnee | L::RightKnee | L::LeftAnkle | L::RightAnkle
+                        );
                     sources.insert(r.landmark, alt.join("+"));
                     rules.push((r.landmark, ms, lone));
                     break;
@@ -404,8 +461,14 @@ pub fn marker_landmarks(clip: &MarkerClip, file: Option<&MappingFile>) -> Result
             }
         }
     }
-    let pelvis = PELVIS.iter().find_map(|set| set.iter().map(|n| idx(n)).collect::<Option<Vec<usize>>>().map(|v| (set, v)));
-    let has_hips = rules.iter().any(|r| r.0 == L::LeftHip) && rules.iter().any(|r| r.0 == L::RightHip);
+    let pelvis = PELVIS.iter().find_map(|set| {
+        set.iter()
+            .map(|n| idx(n))
+            .collect::<Option<Vec<usize>>>()
+            .map(|v| (set, v))
+    });
+    let has_hips =
+        rules.iter().any(|r| r.0 == L::LeftHip) && rules.iter().any(|r| r.0 == L::RightHip);
     if pelvis.is_none() && !has_hips {
         let names: Vec<&str> = clip.labels.iter().map(|s| s.as_str()).collect();
         return Err(MocapError::Mapping {
@@ -419,16 +482,33 @@ pub fn marker_landmarks(clip: &MarkerClip, file: Option<&MappingFile>) -> Result
     }
     if let Some((set, _)) = &pelvis {
         if !has_hips {
-            sources.insert(L::LeftHip, format!("Bell regression from {}", set.join(", ")));
-            sources.insert(L::RightHip, format!("Bell regression from {}", set.join(", ")));
+            sources.insert(
+                L::LeftHip,
+                format!("Bell regression from {}", set.join(", ")),
+            );
+            sources.insert(
+                L::RightHip,
+                format!("Bell regression from {}", set.join(", ")),
+            );
         }
     }
-    let have: Vec<Landmark> = rules.iter().map(|r| r.0).chain(pelvis.iter().flat_map(|_| [L::LeftHip, L::RightHip])).collect();
-    let missing: Vec<String> = REQUIRED.iter().filter(|l| !have.contains(l)).map(|l| l.name()).collect();
+    let have: Vec<Landmark> = rules
+        .iter()
+        .map(|r| r.0)
+        .chain(pelvis.iter().flat_map(|_| [L::LeftHip, L::RightHip]))
+        .collect();
+    let missing: Vec<String> = REQUIRED
+        .iter()
+        .filter(|l| !have.contains(l))
+        .map(|l| l.name())
+        .collect();
     if !missing.is_empty() {
         return Err(MocapError::Mapping {
             file: clip.source.clone(),
-            what: format!("could not find markers for {}; pass a mapping file with --mapping", missing.join(", ")),
+            what: format!(
+                "could not find markers for {}; pass a mapping file with --mapping",
+                missing.join(", ")
+            ),
         });
     }
     let mut frames = Vec::with_capacity(clip.frames.len());
@@ -453,14 +533,23 @@ pub fn marker_landmarks(clip: &MarkerClip, file: Option<&MappingFile>) -> Result
                 L::LeftKnee | L::LeftAnkle => (mid_r - mid_l).normalize_or_zero(),
                 _ => (mid_l - mid_r).normalize_or_zero(),
             };
-            let d = if matches!(lm, L::LeftKnee | L::RightKnee) { 0.05 } else { 0.035 };
+            let d = if matches!(lm, L::LeftKnee | L::RightKnee) {
+                0.05
+            } else {
+                0.035
+            };
             if let Some(p) = m.get_mut(lm) {
                 *p += medial * d;
             }
         }
         frames.push(m);
     }
-    Ok(LandmarkTrack { frame_rate: clip.frame_rate, frames, preset: "Vicon Plug-in Gait / anatomical markers".into(), sources })
+    Ok(LandmarkTrack {
+        frame_rate: clip.frame_rate,
+        frames,
+        preset: "Vicon Plug-in Gait / anatomical markers".into(),
+        sources,
+    })
 }
 
 /// Hip joint centres from the pelvis markers (Bell, Pedersen & Brand 1990).

@@ -9,7 +9,11 @@ use glam::Vec3;
 pub const FILL_METHOD: &str = "linear interpolation between measured neighbours; held at the ends";
 
 /// Finds the gaps in `measured` (frames × markers) and fills `frames` in place.
-pub fn fill_gaps(frames: &mut [Vec<Vec3>], measured: &[Vec<bool>], markers: usize) -> (Vec<Gap>, Vec<usize>) {
+pub fn fill_gaps(
+    frames: &mut [Vec<Vec3>],
+    measured: &[Vec<bool>],
+    markers: usize,
+) -> (Vec<Gap>, Vec<usize>) {
     let n = frames.len();
     let mut gaps = Vec::new();
     let mut never = Vec::new();
@@ -29,7 +33,11 @@ pub fn fill_gaps(frames: &mut [Vec<Vec3>], measured: &[Vec<bool>], markers: usiz
             while f < n && !measured[f][m] {
                 f += 1;
             }
-            gaps.push(Gap { marker: m, start, len: f - start });
+            gaps.push(Gap {
+                marker: m,
+                start,
+                len: f - start,
+            });
             let before = start.checked_sub(1).map(|b| frames[b][m]);
             let after = (f < n).then(|| frames[f][m]);
             for (k, slot) in (start..f).enumerate() {
@@ -49,8 +57,12 @@ pub fn fill_gaps(frames: &mut [Vec<Vec3>], measured: &[Vec<bool>], markers: usiz
 /// model outputs (joint angles, forces, moments, powers) are not markers.
 pub fn kind_of(label: &str, listed_outputs: &[String]) -> PointKind {
     let l = label.to_ascii_lowercase();
-    let suffixes = ["angles", "angle", "force", "forces", "moment", "moments", "power", "powers", "grf"];
-    if listed_outputs.iter().any(|o| o.eq_ignore_ascii_case(label)) || suffixes.iter().any(|s| l.ends_with(s)) {
+    let suffixes = [
+        "angles", "angle", "force", "forces", "moment", "moments", "power", "powers", "grf",
+    ];
+    if listed_outputs.iter().any(|o| o.eq_ignore_ascii_case(label))
+        || suffixes.iter().any(|s| l.ends_with(s))
+    {
         PointKind::ModelOutput
     } else {
         PointKind::Marker

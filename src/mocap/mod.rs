@@ -49,19 +49,30 @@ impl Capture {
 
 /// Reads a capture file, choosing the reader by extension (or content, for C3D).
 pub fn load(path: &Path) -> Result<Capture, MocapError> {
-    let bytes = std::fs::read(path).map_err(|source| MocapError::Io { file: path.to_path_buf(), source })?;
+    let bytes = std::fs::read(path).map_err(|source| MocapError::Io {
+        file: path.to_path_buf(),
+        source,
+    })?;
     load_bytes(&bytes, path)
 }
 
 /// As [`load`], from bytes already read; `path` names the file and gives the extension.
 pub fn load_bytes(bytes: &[u8], path: &Path) -> Result<Capture, MocapError> {
-    let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("").to_ascii_lowercase();
+    let ext = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .unwrap_or("")
+        .to_ascii_lowercase();
     match ext.as_str() {
         "bvh" => bvh::parse(bytes, path).map(Capture::Skeleton),
         "c3d" => c3d::parse(bytes, path).map(Capture::Markers),
         "csv" => csv::parse(bytes, path).map(Capture::Markers),
-        _ if bytes.len() >= 512 && bytes[1] == 0x50 => c3d::parse(bytes, path).map(Capture::Markers),
+        _ if bytes.len() >= 512 && bytes[1] == 0x50 => {
+            c3d::parse(bytes, path).map(Capture::Markers)
+        }
         _ if bytes.starts_with(b"HIERARCHY") => bvh::parse(bytes, path).map(Capture::Skeleton),
-        _ => Err(MocapError::UnknownFormat { file: path.to_path_buf() }),
+        _ => Err(MocapError::UnknownFormat {
+            file: path.to_path_buf(),
+        }),
     }
 }

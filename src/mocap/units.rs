@@ -37,9 +37,17 @@ pub fn normalise_skeleton(clip: &mut SkeletonClip) {
     rest.to_metres = 1.0;
     rest.axes = Axes::z_up();
     let (pos, ends) = rest.positions(0);
-    let all: Vec<Vec3> = pos.iter().copied().chain(ends.iter().flatten().copied()).collect();
-    let lo = all.iter().fold(Vec3::splat(f32::INFINITY), |a, p| a.min(*p));
-    let hi = all.iter().fold(Vec3::splat(f32::NEG_INFINITY), |a, p| a.max(*p));
+    let all: Vec<Vec3> = pos
+        .iter()
+        .copied()
+        .chain(ends.iter().flatten().copied())
+        .collect();
+    let lo = all
+        .iter()
+        .fold(Vec3::splat(f32::INFINITY), |a, p| a.min(*p));
+    let hi = all
+        .iter()
+        .fold(Vec3::splat(f32::NEG_INFINITY), |a, p| a.max(*p));
     let ext = hi - lo;
     // BVH is Y-up by convention; accept Z-up when the skeleton is clearly taller along z
     // (a T-pose is wider along x than tall, so x never decides).

@@ -1,0 +1,118 @@
+use odori::mocap::{self, markers, Capture, PointKind};
+use serde_json::json;
+use std::path::PathBuf;
+
+#[derive(clap::Args, Debug)]
+pub struct InfoArgs {
+    /// A capture file (BVH, C3D or CSV).
+    pub file: PathBuf,
+    /// Print JSON instead of text.
+    #[arg(long)]
+    pub json: bool,
+}
+
+pub fn run(a: InfoArgs) -> anyhow::Result<()> {
+    let cap = mocap::load(&a.file)?;
+    let v = describe(&cap);
+    if a.json {
+        println!("{}", serde_json::to_string_pretty(&v)?);
+        return Ok(());
+    }
+    println!("{}", a.file.display());
+    println!("  format:      {}", v["format"].as_str().unwrap_or(""));
+    println!(
+        "  frames:      {} at {:.3} frames/s ({:.2} s)",
+        v["frames"],
+        v["frame_rate"].as_f64().unwrap_or(0.0),
+        v["duration_s"].as_f64().unwrap_or(0.0)
+    );
+    match &cap {
+        Capture::Skeleton(c) => {
+            println!(
+                "  joints:      {} ({} channels)",
+                c.joints.len(),
+                c.channel_count()
+            );
+            let names: Vec<&str> = c.joints.iter().map(|j| j.name.as_str()).collect();
+            println!("               {}", names.join(" "));
+            if c.declared_frames != c.frames.len() as u64 {
+                println!("  declared:    {} frames in the header", c.declared_frames);
+            }
+        }
+        Capture::Markers(m) => {
+            println!(
+                "  markers:     {} (+ {} model outputs)",
+                m.marker_count(),
+                m.labels.len() - m.marker_count()
+            );
+            let names: Vec<&str> = m
+                .labels
+                .iter()
+                .zip(&m.kinds)
+                .filter(|(_, k)| **k == PointKind::Marker)
+                .map(|(l, _)| l.as_str())
+                .collect();
+            println!("               {}", names.join(" "));
+            let (n, samples, longest) = markers::gap_summary(m);
+            println!(
+                "  gaps:        {n} gaps, {samples} samples filled, longest {longest} frames ({})",
+                m.fill_method
+            );
+            for g in v["gaps_by_point"].as_array().into_iter().flatten() {
+                println!(
+                    "               {}: {} gaps, {} samples",
+                    g["point"].as_str().unwrap_or(""),
+                    g["gaps"],
+                    g["samples"]
+                );
+            }
+        }
+    }
+    for c in v["conversions"].as_array().into_iter().flatten() {
+        println!("  converted:   {}", c.as_str().unwrap_or(""));
+    }
+    for w in v["warnings"].as_array().into_iter().flatten() {
+        println!("  warning:     {}", w.as_str().unwrap_or(""));
+    }
+    Ok(())
+}
+
+/// The facts `odori info` shows, as JSON.
+pub fn describe(cap: &Capture) -> serde_json::Value {
+    match cap {
+        Capture::Skeleton(c) => json!({
+            "format": "BVH (skeletal)",
+            "frames": c.frames.len(),
+            "declared_frames": c.declared_frames,
+            "frame_rate": c.frame_rate(),
+            "duration_s": c.frames.len() as f64 * c.frame_time,
+            "joints": c.joints.iter().map(|j| &j.name).collect::<Vec<_>>(),
+            "channels": c.channel_count(),
+            "to_metres": c.to_metres,
+            "conversions": c.conversions,
+            "warnings": c.warnings,
+        }),
+        Capture::Markers(m) => {
+            let mut by: std::collections::BTreeMap<&str, (usize, usize)> = Default::default();
+            for g in &m.gaps {
+                let e = by.entry(m.labels[g.marker].as_str()).or_default();
+                e.0 += 1;
+                e.1 += g.len;
+            }
+            let (n, samples, longest) = markers::gap_summary(m);
+            json!({
+                "format": if m.source.extension().is_some_and(|e| e.eq_ignore_ascii_case("c3d")) { "C3D (markers)" } else { "CSV (markers)" },
+                "frames": m.frames.len(),
+                "frame_rate": m.frame_rate,
+                "duration_s": m.frames.len() as f64 / m.frame_rate,
+                "markers": m.labels.iter().zip(&m.kinds).filter(|(_, k)| **k == PointKind::Marker).map(|(l, _)| l).collect::<Vec<_>>(),
+                "model_outputs": m.labels.iter().zip(&m.kinds).filter(|(_, k)| **k == PointKind::ModelOutput).map(|(l, _)| l).collect::<Vec<_>>(),
+                "gaps": { "count": n, "samples": samples, "longest_frames": longest, "fill": m.fill_method },
+                "gaps_by_point": by.iter().map(|(k, (g, s))| json!({"point": k, "gaps": g, "samples": s})).collect::<Vec<_>>(),
+                "never_measured": m.never_seen.iter().map(|&i| &m.labels[i]).collect::<Vec<_>>(),
+                "conversions": m.conversions,
+                "warnings": m.warnings,
+            })
+        }
+    }
+}
