@@ -112,6 +112,8 @@ fn root_pose_moves_everything() {
 fn limits_clamp_and_errors_name_the_joint() {
     let m = model();
     let knee = m.joint_index("left_knee_pitch").unwrap();
+    let lower = m.joints[knee].lower;
+    assert!((-0.2..=0.0).contains(&lower), "knee lower limit {lower}");
     let mut a = vec![0.0; 31];
     a[knee] = -0.5;
     let e = m.check_angles(&a).unwrap_err();
@@ -123,14 +125,14 @@ fn limits_clamp_and_errors_name_the_joint() {
             max,
         } => {
             assert_eq!(joint, "left_knee_pitch");
-            assert_eq!((*value, *min), (-0.5, 0.0));
+            assert_eq!((*value, *min), (-0.5, lower));
             assert!(*max > 2.0);
         }
         other => panic!("{other}"),
     }
     assert!(e.to_string().contains("left_knee_pitch") && e.to_string().contains("-0.5"));
     assert_eq!(m.clamp_angles(&mut a).unwrap(), 1);
-    assert_eq!(a[knee], 0.0);
+    assert_eq!(a[knee], lower);
     m.check_angles(&a).unwrap();
 
     a[3] = f32::NAN;

@@ -11,7 +11,8 @@ use std::time::Instant;
 
 #[derive(clap::Args, Debug)]
 pub struct BenchArgs {
-    /// What to measure: `render` (stereo pairs per second).
+    /// What to measure: `render` (stereo pairs per second), `parse` (capture files, MB/s)
+    /// or `retarget` (frames per second onto the humanoid).
     pub what: String,
     /// Stereo pairs to time per size (after a warm-up of 3).
     #[arg(long, default_value_t = 60)]
@@ -24,7 +25,9 @@ pub struct BenchArgs {
 pub fn run(a: BenchArgs) -> anyhow::Result<()> {
     match a.what.as_str() {
         "render" => render(&a),
-        other => bail!("unknown benchmark {other:?} (known: render)"),
+        "parse" => parse(),
+        "retarget" => retarget(),
+        other => bail!("unknown benchmark {other:?} (known: render, parse, retarget)"),
     }
 }
 
@@ -63,6 +66,86 @@ fn render(a: &BenchArgs) -> anyhow::Result<()> {
         println!(
             "| {w}×{h} | {odori:.1} | {floor:.1} | {:.2} | {triangles} |",
             odori / floor
+        );
+    }
+    Ok(())
+}
+
+/// The real capture files shipped for the tests.
+fn capture_files() -> Vec<std::path::PathBuf> {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data");
+    [
+        "cmu_05_02_pirouette.bvh",
+        "01_01.bvh",
+        "test_mocapbank.bvh",
+        "treadmill_events.c3d",
+    ]
+    .iter()
+    .map(|f| dir.join(f))
+    .collect()
+}
+
+/// Runs `f` repeatedly for at least a second (after one warm-up) and returns seconds per run.
+fn time_it(mut f: impl FnMut() -> anyhow::Result<()>) -> anyhow::Result<f64> {
+    f()?;
+    let t0 = Instant::now();
+    let mut n = 0u32;
+    while t0.elapsed().as_secs_f64() < 1.0 {
+        f()?;
+        n += 1;
+    }
+    Ok(t0.elapsed().as_secs_f64() / n as f64)
+}
+
+fn parse() -> anyhow::Result<()> {
+    println!("| file | size | parse MB/s | frames/s parsed |");
+    println!("|---|---|---|---|");
+    for path in capture_files() {
+        let bytes = std::fs::read(&path)?;
+        let mut frames = 0;
+        let s = time_it(|| {
+            let cap = odori::mocap::load_bytes(&bytes, &path)?;
+            frames = cap.frames();
+            std::hint::black_box(&cap);
+            Ok(())
+        })?;
+        println!(
+            "| {} | {:.2} MB | {:.1} | {:.0} |",
+            path.file_name().unwrap_or_default().to_string_lossy(),
+            bytes.len() as f64 / 1e6,
+            bytes.len() as f64 / 1e6 / s,
+            frames as f64 / s
+        );
+    }
+    Ok(())
+}
+
+fn retarget() -> anyhow::Result<()> {
+    let model = Model::builtin()?;
+    println!("| file | input | frames | retarget frames/s (landmarks + IK) |");
+    println!("|---|---|---|---|");
+    for path in capture_files() {
+        let cap = odori::mocap::load(&path)?;
+        let (kind, track) = match &cap {
+            odori::mocap::Capture::Skeleton(c) => (
+                "skeleton",
+                odori::mocap::mapping::skeleton_landmarks(c, None)?,
+            ),
+            odori::mocap::Capture::Markers(m) => {
+                ("markers", odori::mocap::mapping::marker_landmarks(m, None)?)
+            }
+        };
+        let s = time_it(|| {
+            std::hint::black_box(odori::humanoid::retarget::retarget(
+                &model, &track, "bench",
+            )?);
+            Ok(())
+        })?;
+        println!(
+            "| {} | {kind} | {} | {:.0} |",
+            path.file_name().unwrap_or_default().to_string_lossy(),
+            track.frames.len(),
+            track.frames.len() as f64 / s
         );
     }
     Ok(())

@@ -15,7 +15,8 @@
 //! The limits are those of a trained dancer, not of an average adult or of a robot: hip
 //! external rotation (turn-out) to 69°, abduction to 80° and adduction to 40° (crossed
 //! positions), flexion to 137°, pointed feet to
-//! 74° of plantar flexion. A robot's tighter limits are the balance filter's business.
+//! 74° of plantar flexion, knees and elbows that hyperextend by 6° (common, and seen in
+//! every capture at heel strike). A robot's tighter limits are the balance filter's business.
 
 use glam::Vec3;
 
@@ -151,7 +152,7 @@ macro_rules! leg {
                 parent: concat!($s, "_hip_pitch"),
                 offset: Vec3::new(0.0, 0.0, -THIGH),
                 axis: Y,
-                lower: 0.0,
+                lower: -0.1,
                 upper: 2.6,
                 mass: 0.0433 * M,
                 com: Vec3::new(0.0, 0.0, -0.44 * SHANK),
@@ -240,7 +241,7 @@ macro_rules! arm {
                 offset: Vec3::new(0.0, 0.0, -UPPER_ARM),
                 axis: Y,
                 lower: -2.6,
-                upper: 0.0,
+                upper: 0.1,
                 mass: 0.0162 * M,
                 com: Vec3::new(0.0, 0.0, -0.43 * FOREARM),
                 shape: Shape::Capsule {

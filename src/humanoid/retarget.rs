@@ -569,11 +569,10 @@ fn limb_guess(parent: Quat, root: Vec3, mid: Vec3, end: Vec3, limb: Limb) -> [f3
     let z = -d1;
     let bend = d2.reject_from(d1);
     let sign = if limb == Limb::Leg { -1.0 } else { 1.0 };
-    let x = if bend.length() > 1e-3 {
-        sign * bend.normalize()
-    } else {
-        parent * Vec3::X
-    };
+    // A nearly straight limb has no bending plane: its direction is noise. Below about 15°
+    // of bend, lean on the parent's forward axis instead.
+    let w = ((bend.length() - 0.05) / 0.2).clamp(0.0, 1.0);
+    let x = sign * bend.normalize_or_zero() * w + parent * Vec3::X * (1.0 - w);
     let x = x.reject_from(z).normalize_or(Vec3::X);
     let seg = Quat::from_mat3(&Mat3::from_cols(x, z.cross(x), z));
     let rel = parent.inverse() * seg;
