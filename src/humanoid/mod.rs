@@ -11,6 +11,7 @@ pub mod fk;
 pub mod geometry;
 pub mod gltf_gen;
 pub mod ik;
+mod limb;
 mod model;
 mod motion;
 pub mod retarget;

@@ -7,11 +7,12 @@
 //! ankles) is reported per frame.
 
 use super::ik::{IkSolver, IkTarget};
+use super::limb::{frame_from, limb_guess, solve_limb, Limb};
 use super::model::Model;
 use super::motion::{Motion, Pose};
 use super::HumanoidError;
 use crate::mocap::mapping::{Landmark, LandmarkTrack};
-use glam::{EulerRot, Mat3, Quat, Vec3};
+use glam::{EulerRot, Quat, Vec3};
 use serde::Serialize;
 use std::collections::BTreeMap;
 
@@ -313,22 +314,28 @@ pub fn retarget(
             Ok(out)
         };
         let mut goal: BTreeMap<Landmark, Vec3> = BTreeMap::new();
-        // 2. Legs.
-        for (s, (hip, knee, ankle, toe)) in [
-            (0, (L::LeftHip, L::LeftKnee, L::LeftAnkle, L::LeftToe)),
-            (1, (L::RightHip, L::RightKnee, L::RightAnkle, L::RightToe)),
-        ] {
-            let j = &ch.legs[s];
-            let ts = chain_targets(&pose, hip, &[(knee, 0.3), (ankle, 1.0), (toe, 0.4)])?;
+        // One limb: targets from its solved root, a decomposed first guess, the solve.
+        let limb = |pose: &mut Pose,
+                    goal: &mut BTreeMap<Landmark, Vec3>,
+                    kind: Limb,
+                    root: Landmark,
+                    chain: [(Landmark, f32); 3],
+                    joints: &[usize]|
+         -> Result<(), HumanoidError> {
+            let ts = chain_targets(pose, root, &chain)?;
             let guess = if ts.len() >= 2 {
-                let links = model.fk(&pose)?;
-                let (hl, hp) = point(hip)?;
+                let links = model.fk(pose)?;
+                let (rl, rp) = point(root)?;
+                let parent = model.links[rl]
+                    .parent
+                    .expect("a limb's root link has a parent");
+                let parent_rot = Quat::from_mat3a(&links.0[parent].matrix3);
                 Some(limb_guess(
-                    pose.root_orientation,
-                    links.point(hl, hp),
+                    parent_rot,
+                    links.point(rl, rp),
                     ts[0].1.target,
                     ts[1].1.target,
-                    Limb::Leg,
+                    kind,
                 ))
             } else {
                 None
@@ -337,13 +344,34 @@ pub fn retarget(
             solve_limb(
                 &solver,
                 model,
-                &mut pose,
-                j,
+                pose,
+                joints,
                 &ts,
                 guess,
                 reference.as_deref(),
-            )?;
-        }
+            )
+        };
+        // 2. Legs.
+        limb(
+            &mut pose,
+            &mut goal,
+            Limb::Leg,
+            L::LeftHip,
+            [(L::LeftKnee, 0.3), (L::LeftAnkle, 1.0), (L::LeftToe, 0.4)],
+            &ch.legs[0],
+        )?;
+        limb(
+            &mut pose,
+            &mut goal,
+            Limb::Leg,
+            L::RightHip,
+            [
+                (L::RightKnee, 0.3),
+                (L::RightAnkle, 1.0),
+                (L::RightToe, 0.4),
+            ],
+            &ch.legs[1],
+        )?;
         // 3. Trunk (toward the capture's shoulder line and neck, scaled about the waist) and
         //    neck (toward the head).
         let trunk = ratio_or(&ratio, L::Neck, L::LeftShoulder, scale);
@@ -392,48 +420,30 @@ pub fn retarget(
             .collect();
         solver.solve(model, &mut pose, &ch.neck, &ts, reference.as_deref())?;
         // 4. Arms, from the humanoid's shoulders.
-        for (s, (shoulder, elbow, wrist, tip)) in [
-            (
-                0,
-                (L::LeftShoulder, L::LeftElbow, L::LeftWrist, L::LeftHandTip),
-            ),
-            (
-                1,
-                (
-                    L::RightShoulder,
-                    L::RightElbow,
-                    L::RightWrist,
-                    L::RightHandTip,
-                ),
-            ),
-        ] {
-            let ts = chain_targets(&pose, shoulder, &[(elbow, 0.3), (wrist, 1.0), (tip, 0.3)])?;
-            let guess = if ts.len() >= 2 {
-                let links = model.fk(&pose)?;
-                let (sl, sp) = point(shoulder)?;
-                let parent = model.links[sl].parent.expect("shoulder has a parent");
-                let chest = Quat::from_mat3a(&links.0[parent].matrix3);
-                Some(limb_guess(
-                    chest,
-                    links.point(sl, sp),
-                    ts[0].1.target,
-                    ts[1].1.target,
-                    Limb::Arm,
-                ))
-            } else {
-                None
-            };
-            goal.extend(ts.iter().map(|(l, t)| (*l, t.target)));
-            solve_limb(
-                &solver,
-                model,
-                &mut pose,
-                &ch.arms[s],
-                &ts,
-                guess,
-                reference.as_deref(),
-            )?;
-        }
+        limb(
+            &mut pose,
+            &mut goal,
+            Limb::Arm,
+            L::LeftShoulder,
+            [
+                (L::LeftElbow, 0.3),
+                (L::LeftWrist, 1.0),
+                (L::LeftHandTip, 0.3),
+            ],
+            &ch.arms[0],
+        )?;
+        limb(
+            &mut pose,
+            &mut goal,
+            Limb::Arm,
+            L::RightShoulder,
+            [
+                (L::RightElbow, 0.3),
+                (L::RightWrist, 1.0),
+                (L::RightHandTip, 0.3),
+            ],
+            &ch.arms[1],
+        )?;
         // Residuals at the end effectors, against the scaled capture.
         let links = model.fk(&pose)?;
         let res = |l: Landmark| -> Result<Option<f32>, HumanoidError> {
@@ -498,42 +508,6 @@ pub fn retarget(
     ))
 }
 
-/// Solves a limb in two stages: its first `SPLIT` joints (hip and knee, or shoulder and
-/// elbow) for the first two targets (knee and ankle, elbow and wrist), then the distal joints
-/// for the rest (the toe, the hand tip), so an unreachable hand or foot orientation never
-/// pulls the wrist or ankle away from its place.
-const SPLIT: usize = 4;
-
-fn solve_limb(
-    solver: &IkSolver,
-    model: &Model,
-    pose: &mut Pose,
-    joints: &[usize],
-    ts: &[(Landmark, IkTarget)],
-    guess: Option<[f32; 4]>,
-    reference: Option<&[f32]>,
-) -> Result<(), HumanoidError> {
-    let t: Vec<IkTarget> = ts.iter().map(|t| t.1).collect();
-    let k = t.len().min(2);
-    // Two starts for the proximal joints: the warm start (previous frame) and the
-    // decomposition of the capture's directions; keep the better, so one bad frame never
-    // traps the rest of the clip in a wrong local minimum.
-    let warm = pose.clone();
-    let e_warm = solver.solve(model, pose, &joints[..SPLIT], &t[..k], reference)?;
-    if let Some(guess) = guess {
-        let mut alt = warm;
-        for (&j, v) in joints[..SPLIT].iter().zip(guess) {
-            alt.angles[j] = v.clamp(model.joints[j].lower, model.joints[j].upper);
-        }
-        let e_alt = solver.solve(model, &mut alt, &joints[..SPLIT], &t[..k], reference)?;
-        if e_alt + 1e-4 < e_warm {
-            *pose = alt;
-        }
-    }
-    solver.solve(model, pose, &joints[SPLIT..], &t[k..], reference)?;
-    Ok(())
-}
-
 fn ratio_or(
     r: &BTreeMap<(Landmark, Landmark), f32>,
     a: Landmark,
@@ -541,50 +515,4 @@ fn ratio_or(
     default: f32,
 ) -> f32 {
     r.get(&(a, b)).copied().unwrap_or(default)
-}
-
-/// A rotation whose y axis is along `left` and z axis as close to `up` as possible.
-fn frame_from(left: Vec3, up: Vec3) -> Quat {
-    let y = left.normalize_or(Vec3::Y);
-    let z = up.reject_from(y).normalize_or(Vec3::Z);
-    let x = y.cross(z);
-    Quat::from_mat3(&Mat3::from_cols(x, y, z)).normalize()
-}
-
-#[derive(Clone, Copy, PartialEq)]
-enum Limb {
-    Leg,
-    Arm,
-}
-
-/// The capture's limb rotation decomposed onto the humanoid's joint axes. The proximal
-/// segment's frame comes from its direction (rest: straight down) and the bending plane:
-/// a knee flexes the shank backward (−x) about the thigh's y axis, an elbow the forearm
-/// forward (+x). Relative to the parent link, that frame is split into hip yaw–roll–pitch
-/// (Rz·Rx·Ry) or shoulder pitch–roll–yaw (Ry·Rx·Rz); the hinge angle is the angle between
-/// the two segments (positive knee, negative elbow).
-fn limb_guess(parent: Quat, root: Vec3, mid: Vec3, end: Vec3, limb: Limb) -> [f32; 4] {
-    let d1 = (mid - root).normalize_or(Vec3::NEG_Z);
-    let d2 = (end - mid).normalize_or(d1);
-    let z = -d1;
-    let bend = d2.reject_from(d1);
-    let sign = if limb == Limb::Leg { -1.0 } else { 1.0 };
-    // A nearly straight limb has no bending plane: its direction is noise. Below about 15°
-    // of bend, lean on the parent's forward axis instead.
-    let w = ((bend.length() - 0.05) / 0.2).clamp(0.0, 1.0);
-    let x = sign * bend.normalize_or_zero() * w + parent * Vec3::X * (1.0 - w);
-    let x = x.reject_from(z).normalize_or(Vec3::X);
-    let seg = Quat::from_mat3(&Mat3::from_cols(x, z.cross(x), z));
-    let rel = parent.inverse() * seg;
-    let hinge = d1.angle_between(d2);
-    match limb {
-        Limb::Leg => {
-            let (yaw, roll, pitch) = rel.to_euler(EulerRot::ZXY);
-            [yaw, roll, pitch, hinge]
-        }
-        Limb::Arm => {
-            let (pitch, roll, yaw) = rel.to_euler(EulerRot::YXZ);
-            [pitch, roll, yaw, -hinge]
-        }
-    }
 }

@@ -404,10 +404,7 @@ fn parse_motion(
 
 /// Reads a BVH file.
 pub fn read(path: &Path) -> Result<SkeletonClip, MocapError> {
-    let bytes = std::fs::read(path).map_err(|source| MocapError::Io {
-        file: path.to_path_buf(),
-        source,
-    })?;
+    let bytes = super::read_file(path)?;
     parse(&bytes, path)
 }
 

@@ -10,10 +10,7 @@ use std::path::Path;
 
 /// Reads a C3D file.
 pub fn read(path: &Path) -> Result<MarkerClip, MocapError> {
-    let bytes = std::fs::read(path).map_err(|source| MocapError::Io {
-        file: path.to_path_buf(),
-        source,
-    })?;
+    let bytes = super::read_file(path)?;
     parse(&bytes, path)
 }
 

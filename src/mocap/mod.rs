@@ -49,10 +49,7 @@ impl Capture {
 
 /// Reads a capture file, choosing the reader by extension (or content, for C3D).
 pub fn load(path: &Path) -> Result<Capture, MocapError> {
-    let bytes = std::fs::read(path).map_err(|source| MocapError::Io {
-        file: path.to_path_buf(),
-        source,
-    })?;
+    let bytes = read_file(path)?;
     load_bytes(&bytes, path)
 }
 
@@ -75,4 +72,12 @@ pub fn load_bytes(bytes: &[u8], path: &Path) -> Result<Capture, MocapError> {
             file: path.to_path_buf(),
         }),
     }
+}
+
+/// Reads a whole file; the error names it.
+pub(crate) fn read_file(path: &Path) -> Result<Vec<u8>, MocapError> {
+    std::fs::read(path).map_err(|source| MocapError::Io {
+        file: path.to_path_buf(),
+        source,
+    })
 }
