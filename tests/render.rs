@@ -126,6 +126,7 @@ fn calibration_parallax_matches_the_formula() {
             p.z
         );
         let vertical = right[k].1 - left[k].1;
+        println!("sphere {k} z={}: measured {measured:.3} px, formula {expected:.3} px, vertical {vertical:.4} px", p.z);
         assert!(
             vertical.abs() < 0.05,
             "sphere {k}: vertical parallax {vertical:.3} px"

@@ -178,6 +178,7 @@ pub fn run(a: RenderArgs) -> anyhow::Result<()> {
     let placement = StagePlacement {
         centre: mean_floor_point(&motion),
         depth: a.stage_depth,
+        yaw: -mean_heading(&motion),
         ..StagePlacement::behind_screen(rig.screen_height)
     };
     let bar = progress(total as u64);
@@ -231,6 +232,21 @@ pub fn mean_floor_point(m: &Motion) -> glam::Vec3 {
     let s: glam::Vec3 = m.frames.iter().map(|p| p.root_position).sum();
     let c = s / m.len() as f32;
     glam::Vec3::new(c.x, c.y, 0.0)
+}
+
+/// The motion's mean facing direction (radians about the vertical, 0 = +x): the stage is
+/// turned so that the dancer faces the audience on average, whatever the capture's axes.
+pub fn mean_heading(m: &Motion) -> f32 {
+    let f: glam::Vec3 = m
+        .frames
+        .iter()
+        .map(|p| (p.root_orientation * glam::Vec3::X).with_z(0.0))
+        .sum();
+    if f.length() < 1e-6 {
+        0.0
+    } else {
+        f.y.atan2(f.x)
+    }
 }
 
 fn warn_aspect(rig: &StereoRig, w: u32, h: u32) {
