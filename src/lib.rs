@@ -1,5 +1,6 @@
 #![doc = include_str!("../README.md")]
 
+pub mod analysis;
 pub mod humanoid;
 pub mod mocap;
 pub mod output;

@@ -1,5 +1,6 @@
 //! Subcommands of the `odori` binary.
 
+mod analyze;
 mod bench;
 mod convert;
 mod info;
@@ -24,6 +25,8 @@ pub enum Command {
     Info(info::InfoArgs),
     /// Convert a capture to a humanoid motion (.bvh on the humanoid's skeleton, or .csv).
     Convert(convert::ConvertArgs),
+    /// Find the motion primitives of a capture and write them as a library.
+    Analyze(analyze::AnalyzeArgs),
     /// Write the humanoid's glTF model (models/humanoid31.gltf + .bin) from its design table.
     Model(model::ModelArgs),
     /// Measure the program's speed.
@@ -35,6 +38,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Some(Command::Render(a)) => render::run(a),
         Some(Command::Model(a)) => model::run(a),
         Some(Command::Info(a)) => info::run(a),
+        Some(Command::Analyze(a)) => analyze::run(a),
         Some(Command::Convert(a)) => convert::run(a),
         Some(Command::Bench(a)) => bench::run(a),
         None => {

@@ -1,0 +1,140 @@
+//! SPEC §2.1–2: body-centred frames. Origin between the waist points, e_z vertical, e_y
+//! along the horizontal waist line for the left limbs and its negation for the right; e_x
+//! forward for both. The right frame is the mirror image of the left, so a right-limb
+//! movement and the mirrored left-limb movement have the same coordinates — which is what
+//! lets mirror-symmetric movements share a label.
+
+use glam::DVec3;
+
+/// The four end effectors, in this order everywhere.
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, serde::Serialize, serde::Deserialize,
+)]
+#[serde(rename_all = "snake_case")]
+pub enum Effector {
+    LeftHand,
+    RightHand,
+    LeftFoot,
+    RightFoot,
+}
+
+pub const EFFECTORS: [Effector; 4] = [
+    Effector::LeftHand,
+    Effector::RightHand,
+    Effector::LeftFoot,
+    Effector::RightFoot,
+];
+
+impl Effector {
+    pub fn name(self) -> &'static str {
+        match self {
+            Effector::LeftHand => "left_hand",
+            Effector::RightHand => "right_hand",
+            Effector::LeftFoot => "left_foot",
+            Effector::RightFoot => "right_foot",
+        }
+    }
+
+    pub fn is_left(self) -> bool {
+        matches!(self, Effector::LeftHand | Effector::LeftFoot)
+    }
+
+    pub fn is_hand(self) -> bool {
+        matches!(self, Effector::LeftHand | Effector::RightHand)
+    }
+}
+
+/// World positions per frame of the two waist points and the four end effectors.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BodyPoints {
+    pub frame_rate: f64,
+    pub left_waist: Vec<DVec3>,
+    pub right_waist: Vec<DVec3>,
+    /// Indexed like [`EFFECTORS`].
+    pub effectors: [Vec<DVec3>; 4],
+}
+
+impl BodyPoints {
+    pub fn len(&self) -> usize {
+        self.left_waist.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.left_waist.is_empty()
+    }
+}
+
+/// Each effector's trajectory in its limb's body-centred frame.
+pub fn to_body_frames(p: &BodyPoints) -> [Vec<DVec3>; 4] {
+    let n = p.len();
+    let mut out: [Vec<DVec3>; 4] = Default::default();
+    let mut last_y = DVec3::Y;
+    for f in 0..n {
+        let (l, r) = (p.left_waist[f], p.right_waist[f]);
+        let o = 0.5 * (l + r);
+        let ez = DVec3::Z;
+        let across = (l - r).reject_from_normalized(ez);
+        // Waist points on top of each other (never in a person): keep the last direction.
+        let ey = if across.length() > 1e-6 {
+            across.normalize()
+        } else {
+            last_y
+        };
+        last_y = ey;
+        let ex = ey.cross(ez);
+        for (k, e) in EFFECTORS.iter().enumerate() {
+            let d = p.effectors[k][f] - o;
+            let y = if e.is_left() { ey } else { -ey };
+            out[k].push(DVec3::new(d.dot(ex), d.dot(y), d.dot(ez)));
+        }
+    }
+    out
+}
+
+/// Waist and end-effector points of a humanoid motion: the hip joints and the palm
+/// centres and soles of the model.
+pub fn from_motion(
+    model: &crate::humanoid::Model,
+    motion: &crate::humanoid::Motion,
+) -> Result<BodyPoints, crate::humanoid::HumanoidError> {
+    let lw = model.link_index("left_hip_yaw")?;
+    let rw = model.link_index("right_hip_yaw")?;
+    let ee = |name: &str| -> Result<(usize, glam::Vec3), crate::humanoid::HumanoidError> {
+        let e = model
+            .end_effectors
+            .iter()
+            .find(|e| e.name == name)
+            .ok_or_else(|| crate::humanoid::HumanoidError::UnknownName {
+                name: name.into(),
+                known: model
+                    .end_effectors
+                    .iter()
+                    .map(|e| e.name.clone())
+                    .collect::<Vec<_>>()
+                    .join(", "),
+            })?;
+        Ok((e.link, e.point))
+    };
+    let pts = [
+        ee("left_hand")?,
+        ee("right_hand")?,
+        ee("left_foot")?,
+        ee("right_foot")?,
+    ];
+    let mut out = BodyPoints {
+        frame_rate: motion.frame_rate as f64,
+        left_waist: Vec::with_capacity(motion.len()),
+        right_waist: Vec::with_capacity(motion.len()),
+        effectors: Default::default(),
+    };
+    let d = |v: glam::Vec3| v.as_dvec3();
+    for pose in &motion.frames {
+        let t = model.fk(pose)?;
+        out.left_waist.push(d(t.origin(lw)));
+        out.right_waist.push(d(t.origin(rw)));
+        for (k, (link, p)) in pts.iter().enumerate() {
+            out.effectors[k].push(d(t.point(*link, *p)));
+        }
+    }
+    Ok(out)
+}

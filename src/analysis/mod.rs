@@ -1,0 +1,354 @@
+//! The analysis engine (SPEC §2): a motion becomes labelled minimum segments per end
+//! effector, frequent label sequences with their hierarchy and ambiguities, primitives
+//! associated across effectors, and a library of their averaged trajectories. One file per
+//! step; no GPU, no window, no file I/O beyond what the caller passes in.
+
+pub mod apriori;
+pub mod associate;
+pub mod average;
+pub mod cluster;
+pub mod dtw;
+pub mod frames;
+pub mod library;
+pub mod params;
+pub mod segment;
+pub mod smooth;
+
+use crate::humanoid::{HumanoidError, Model, Motion};
+use frames::{Effector, EFFECTORS};
+use glam::DVec3;
+use library::{
+    Average, EffectorAnalysis, LabelInfo, Library, Member, Primitive, Segment, Sequence, Source,
+    Span,
+};
+use params::AnalysisParams;
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum AnalysisError {
+    #[error("parameter {name} = {value}: {why}")]
+    BadParameter {
+        name: &'static str,
+        value: f64,
+        why: &'static str,
+    },
+    #[error("the motion has {frames} frames: at least {needed} are needed to analyse it")]
+    TooShort { frames: usize, needed: usize },
+    #[error("{file}: {what}")]
+    Library { file: PathBuf, what: String },
+    #[error(transparent)]
+    Humanoid(#[from] HumanoidError),
+}
+
+/// A registered sequence: its effector, labels and frame intervals.
+type Registered = (usize, Vec<String>, Vec<(usize, usize)>);
+
+/// One minimum segment of one effector, before labelling.
+struct RawSegment {
+    effector: usize,
+    start: usize,
+    end: usize,
+    /// Body-frame trajectory resampled for DTW.
+    shape: Vec<DVec3>,
+}
+
+fn resample(x: &[DVec3], from: f64, to: f64) -> Vec<DVec3> {
+    if to >= from || x.len() < 2 {
+        return x.to_vec();
+    }
+    let n = ((x.len() - 1) as f64 * to / from).round().max(1.0) as usize + 1;
+    (0..n)
+        .map(|k| {
+            let t = k as f64 * (x.len() - 1) as f64 / (n - 1) as f64;
+            let i = (t.floor() as usize).min(x.len() - 2);
+            x[i].lerp(x[i + 1], t - i as f64)
+        })
+        .collect()
+}
+
+/// Analyses a humanoid motion. `source` names the file and `bytes` are its contents (for
+/// the library's hash).
+pub fn analyze(
+    model: &Model,
+    motion: &Motion,
+    source: &str,
+    bytes: &[u8],
+    params: AnalysisParams,
+) -> Result<Library, AnalysisError> {
+    let p = params.check()?;
+    let rate = motion.frame_rate as f64;
+    let needed = ((2.0 * p.min_segment_s * rate).ceil() as usize).max(4);
+    if motion.len() < needed {
+        return Err(AnalysisError::TooShort {
+            frames: motion.len(),
+            needed,
+        });
+    }
+    let pts = frames::from_motion(model, motion)?;
+    let body = frames::to_body_frames(&pts);
+    // Steps 3: smoothing, speed, cuts.
+    let mut raw: Vec<RawSegment> = Vec::new();
+    for (k, traj) in body.iter().enumerate() {
+        let sm = smooth::gaussian(traj, p.sigma_s, rate);
+        let v = smooth::speed(&sm, rate);
+        let cuts = segment::cut_points(&v, rate, &p);
+        for (a, b) in segment::segments(&cuts) {
+            raw.push(RawSegment {
+                effector: k,
+                start: a,
+                end: b,
+                shape: resample(&sm[a..b], rate, p.dtw_rate_hz),
+            });
+        }
+    }
+    // Steps 4–5: DTW distances and labels, hands together and feet together.
+    let dtw = dtw::Dtw::new(p.dtw_cost);
+    let mut label_of = vec![String::new(); raw.len()];
+    let mut centre_dist = vec![0.0; raw.len()];
+    let mut labels: Vec<LabelInfo> = Vec::new();
+    for (hands, prefix) in [(true, "H"), (false, "F")] {
+        let idx: Vec<usize> = (0..raw.len())
+            .filter(|&i| EFFECTORS[raw[i].effector].is_hand() == hands)
+            .collect();
+        let series: Vec<&[DVec3]> = idx.iter().map(|&i| raw[i].shape.as_slice()).collect();
+        let d = dtw::distance_matrix(&dtw, &series);
+        let times: Vec<f64> = idx.iter().map(|&i| raw[i].start as f64).collect();
+        let c = cluster::single_linkage(&d, p.label_threshold, &times);
+        for (a, &i) in idx.iter().enumerate() {
+            label_of[i] = format!("{prefix}{}", c.label[a]);
+            centre_dist[i] = d[a][c.medoid[c.label[a]]];
+        }
+        for (k, &m) in c.medoid.iter().enumerate() {
+            let seg = idx[m];
+            let within = raw
+                .iter()
+                .filter(|r| r.effector == raw[seg].effector && r.start < raw[seg].start)
+                .count();
+            labels.push(LabelInfo {
+                name: format!("{prefix}{k}"),
+                count: c.label.iter().filter(|&&l| l == k).count(),
+                centre_effector: EFFECTORS[raw[seg].effector].name().into(),
+                centre_segment: within,
+            });
+        }
+    }
+    // Step 6: frequent label sequences per effector.
+    let mut effectors = BTreeMap::new();
+    // Registered patterns across effectors, for association: (effector, labels, intervals).
+    let mut registered: Vec<Registered> = Vec::new();
+    for (k, e) in EFFECTORS.iter().enumerate() {
+        let segs: Vec<usize> = (0..raw.len()).filter(|&i| raw[i].effector == k).collect();
+        let names: Vec<&String> = segs.iter().map(|&i| &label_of[i]).collect();
+        let mut ids: BTreeMap<&String, usize> = BTreeMap::new();
+        for n in &names {
+            let next = ids.len();
+            ids.entry(n).or_insert(next);
+        }
+        let back: BTreeMap<usize, &String> = ids.iter().map(|(n, i)| (*i, *n)).collect();
+        let seq: Vec<usize> = names.iter().map(|n| ids[n]).collect();
+        let (patterns, ambiguities) = apriori::frequent(&seq, p.min_support, p.max_sequence);
+        let span_of = |start: usize, len: usize| {
+            Span::new(raw[segs[start]].start, raw[segs[start + len - 1]].end, rate)
+        };
+        let to_names = |l: &[usize]| l.iter().map(|i| back[i].to_string()).collect::<Vec<_>>();
+        let sequences: Vec<Sequence> = patterns
+            .iter()
+            .map(|pt| Sequence {
+                labels: to_names(&pt.labels),
+                support: pt.support(),
+                level: pt.level,
+                registered: pt.registered,
+                rule: pt.rule.clone(),
+                occurrences: pt
+                    .occurrences
+                    .iter()
+                    .map(|&o| span_of(o, pt.labels.len()))
+                    .collect(),
+            })
+            .collect();
+        for s in sequences.iter().filter(|s| s.registered) {
+            registered.push((
+                k,
+                s.labels.clone(),
+                s.occurrences
+                    .iter()
+                    .map(|o| (o.start_frame, o.end_frame))
+                    .collect(),
+            ));
+        }
+        effectors.insert(
+            e.name().to_string(),
+            EffectorAnalysis {
+                segments: segs
+                    .iter()
+                    .map(|&i| Segment {
+                        span: Span::new(raw[i].start, raw[i].end, rate),
+                        label: label_of[i].clone(),
+                        distance: centre_dist[i],
+                    })
+                    .collect(),
+                sequences,
+                ambiguities: ambiguities
+                    .iter()
+                    .map(|a| library::Ambiguity {
+                        a: to_names(&a.a),
+                        b: to_names(&a.b),
+                        at: span_of(a.at_segment, 1),
+                        kept: to_names(&a.kept),
+                    })
+                    .collect(),
+            },
+        );
+    }
+    // Step 7: association across effectors, then primitives and their averages.
+    let total = motion.len();
+    let mut pairs = Vec::new();
+    for i in 0..registered.len() {
+        for j in i + 1..registered.len() {
+            if registered[i].0 == registered[j].0 {
+                continue;
+            }
+            let (a, b) = (&registered[i].2, &registered[j].2);
+            let together = a
+                .iter()
+                .filter(|x| b.iter().any(|y| x.0 < y.1 && y.0 < x.1))
+                .count();
+            if together >= p.min_support && associate::lift(a, b, total) >= p.association_threshold
+            {
+                pairs.push((i, j));
+            }
+        }
+    }
+    let groups = associate::groups(registered.len(), &pairs);
+    let mut prims: Vec<(Vec<usize>, Vec<(usize, usize)>)> = Vec::new();
+    for g in groups {
+        let all: Vec<(usize, usize)> = g.iter().flat_map(|&i| registered[i].2.clone()).collect();
+        // Occurrences: stretches where every member is active.
+        let windows: Vec<(usize, usize)> = associate::merge_overlapping(&all)
+            .into_iter()
+            .filter(|w| {
+                g.iter()
+                    .all(|&i| registered[i].2.iter().any(|o| o.0 < w.1 && w.0 < o.1))
+            })
+            .collect();
+        if windows.len() >= p.min_support {
+            prims.push((g, windows));
+        }
+    }
+    prims.sort_by_key(|(_, w)| w[0].0);
+    let mut primitives = Vec::new();
+    for (n, (g, windows)) in prims.into_iter().enumerate() {
+        let key_effector = registered[g[0]].0;
+        let average = average_windows(motion, &body, &dtw, key_effector, &windows)?;
+        primitives.push(Primitive {
+            name: format!("P{n}"),
+            members: g
+                .iter()
+                .map(|&i| Member {
+                    effector: EFFECTORS[registered[i].0].name().into(),
+                    labels: registered[i].1.clone(),
+                })
+                .collect(),
+            occurrences: windows
+                .iter()
+                .map(|&(a, b)| Span::new(a, b, rate))
+                .collect(),
+            average,
+        });
+    }
+    use sha2::Digest;
+    let hash = sha2::Sha256::digest(bytes);
+    Ok(Library {
+        format: library::FORMAT.into(),
+        version: library::VERSION,
+        source: Source {
+            file: source.into(),
+            sha256: hash.iter().map(|b| format!("{b:02x}")).collect(),
+            frames: motion.len(),
+            frame_rate: rate,
+        },
+        params: p,
+        effectors,
+        labels,
+        primitives,
+    })
+}
+
+/// Averages a primitive's occurrences (frame windows), aligned on one member effector.
+fn average_windows(
+    motion: &Motion,
+    body: &[Vec<DVec3>; 4],
+    dtw: &dtw::Dtw,
+    key_effector: usize,
+    windows: &[(usize, usize)],
+) -> Result<Average, AnalysisError> {
+    let rate = motion.frame_rate as f64;
+    let ws: Vec<average::Window> = windows
+        .iter()
+        .map(|&(a, b)| {
+            let start = &motion.frames[a];
+            let heading = (start.root_orientation * glam::Vec3::X).with_z(0.0);
+            let yaw0 = heading.y.atan2(heading.x) as f64;
+            let values = (a..b)
+                .map(|f| {
+                    let pose = &motion.frames[f];
+                    let d = (pose.root_position - start.root_position).as_dvec3();
+                    let (c, s) = (yaw0.cos(), yaw0.sin());
+                    let h = (pose.root_orientation * glam::Vec3::X).with_z(0.0);
+                    let mut yaw = h.y.atan2(h.x) as f64 - yaw0;
+                    yaw = (yaw + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU)
+                        - std::f64::consts::PI;
+                    let mut row: Vec<f64> = pose.angles.iter().map(|&x| x as f64).collect();
+                    row.extend_from_slice(&[
+                        c * d.x + s * d.y,
+                        -s * d.x + c * d.y,
+                        d.z,
+                        yaw,
+                        pose.root_position.z as f64,
+                    ]);
+                    for e in body {
+                        row.extend_from_slice(&e[f].to_array());
+                    }
+                    row
+                })
+                .collect();
+            average::Window {
+                key: body[key_effector][a..b].to_vec(),
+                values,
+            }
+        })
+        .collect();
+    let (_, _, values) = average::dtw_average(dtw, &ws).ok_or(AnalysisError::TooShort {
+        frames: 0,
+        needed: 1,
+    })?;
+    let dof = motion.frames[0].angles.len();
+    let mut effectors: BTreeMap<String, Vec<[f64; 3]>> = BTreeMap::new();
+    for (k, e) in EFFECTORS.iter().enumerate() {
+        let base = dof + 5 + 3 * k;
+        effectors.insert(
+            e.name().into(),
+            values
+                .iter()
+                .map(|r| [r[base], r[base + 1], r[base + 2]])
+                .collect(),
+        );
+    }
+    Ok(Average {
+        frame_rate: rate,
+        effectors,
+        angles: values.iter().map(|r| r[..dof].to_vec()).collect(),
+        root: values
+            .iter()
+            .map(|r| [r[dof], r[dof + 1], r[dof + 2], r[dof + 3]])
+            .collect(),
+        root_height: values.iter().map(|r| r[dof + 4]).collect(),
+    })
+}
+
+/// The effector of a library key.
+pub fn effector_named(name: &str) -> Option<Effector> {
+    EFFECTORS.into_iter().find(|e| e.name() == name)
+}

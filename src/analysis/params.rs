@@ -1,0 +1,133 @@
+//! The analysis parameters, their units and defaults, checked before anything runs (a bad
+//! value is an error naming the parameter and why), so a library records exactly what it
+//! was made with.
+
+use super::AnalysisError;
+use serde::{Deserialize, Serialize};
+
+/// Local cost of the DP matching.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum DtwCost {
+    /// The paper's: S accumulates the Euclidean distance ‖a − b‖ of matched points.
+    Euclidean,
+    /// S accumulates ‖a − b‖², and D is the square root of the total (dtaidistance's form).
+    SquaredSqrt,
+}
+
+/// Everything the analysis can be tuned by. Lengths in metres, times in seconds.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct AnalysisParams {
+    /// σ of the Gaussian smoothing of positions, seconds.
+    pub sigma_s: f64,
+    /// Shortest minimum segment, seconds.
+    pub min_segment_s: f64,
+    /// A speed minimum cuts only if it is at most (1 − this) × the lower of the speed peaks
+    /// on either side (0..1).
+    pub min_speed_drop: f64,
+    /// A stretch whose peak speed stays below this (m/s) is at rest and is not cut.
+    pub rest_speed: f64,
+    pub dtw_cost: DtwCost,
+    /// Segment trajectories are resampled to this rate (Hz) before DP matching: the shape of
+    /// a movement needs no more, and the cost falls with the square of the rate.
+    pub dtw_rate_hz: f64,
+    /// Two segments share a label when their DTW distance, divided by the sum of their
+    /// lengths in frames, is below this (metres per matched sample).
+    pub label_threshold: f64,
+    /// Fewest occurrences of a label sequence to be frequent.
+    pub min_support: usize,
+    /// Longest label sequence searched, in segments.
+    pub max_sequence: usize,
+    /// Cross-effector association needs p(A∩B) / (p(A) p(B)) at least this.
+    pub association_threshold: f64,
+}
+
+impl Default for AnalysisParams {
+    fn default() -> Self {
+        AnalysisParams {
+            sigma_s: 0.06,
+            min_segment_s: 0.2,
+            min_speed_drop: 0.2,
+            rest_speed: 0.15,
+            dtw_cost: DtwCost::Euclidean,
+            dtw_rate_hz: 30.0,
+            label_threshold: 0.03,
+            min_support: 2,
+            max_sequence: 6,
+            association_threshold: 1.5,
+        }
+    }
+}
+
+impl AnalysisParams {
+    /// Checks every value; the error names the first bad one.
+    pub fn check(self) -> Result<AnalysisParams, AnalysisError> {
+        let bad = |name: &'static str, value: f64, why: &'static str| {
+            Err(AnalysisError::BadParameter { name, value, why })
+        };
+        let pos = |v: f64| v.is_finite() && v > 0.0;
+        if !pos(self.sigma_s) || self.sigma_s > 1.0 {
+            return bad("sigma_s", self.sigma_s, "must be in (0, 1] seconds");
+        }
+        if !pos(self.min_segment_s) || self.min_segment_s > 10.0 {
+            return bad(
+                "min_segment_s",
+                self.min_segment_s,
+                "must be in (0, 10] seconds",
+            );
+        }
+        if !(self.min_speed_drop.is_finite() && (0.0..1.0).contains(&self.min_speed_drop)) {
+            return bad("min_speed_drop", self.min_speed_drop, "must be in [0, 1)");
+        }
+        if !(self.rest_speed.is_finite() && self.rest_speed >= 0.0) {
+            return bad("rest_speed", self.rest_speed, "must be a speed ≥ 0 m/s");
+        }
+        if !pos(self.dtw_rate_hz) || self.dtw_rate_hz > 1000.0 {
+            return bad("dtw_rate_hz", self.dtw_rate_hz, "must be in (0, 1000] Hz");
+        }
+        if !pos(self.label_threshold) {
+            return bad(
+                "label_threshold",
+                self.label_threshold,
+                "must be a positive distance in metres",
+            );
+        }
+        if self.min_support < 2 {
+            return bad(
+                "min_support",
+                self.min_support as f64,
+                "must be at least 2 occurrences",
+            );
+        }
+        if !(2..=32).contains(&self.max_sequence) {
+            return bad(
+                "max_sequence",
+                self.max_sequence as f64,
+                "must be 2..=32 segments",
+            );
+        }
+        if !pos(self.association_threshold) {
+            return bad(
+                "association_threshold",
+                self.association_threshold,
+                "must be positive",
+            );
+        }
+        Ok(self)
+    }
+
+    pub fn sigma_s(mut self, v: f64) -> Self {
+        self.sigma_s = v;
+        self
+    }
+
+    pub fn label_threshold(mut self, v: f64) -> Self {
+        self.label_threshold = v;
+        self
+    }
+
+    pub fn dtw_cost(mut self, v: DtwCost) -> Self {
+        self.dtw_cost = v;
+        self
+    }
+}

@@ -1,0 +1,120 @@
+use anyhow::Context;
+use odori::analysis::{self, library::Library, params::AnalysisParams};
+use odori::humanoid::Model;
+use std::path::PathBuf;
+
+#[derive(clap::Args, Debug)]
+pub struct AnalyzeArgs {
+    /// A capture (BVH, C3D, CSV) or humanoid motion.
+    pub file: PathBuf,
+    /// Where to write the primitive library (JSON).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Print a short human summary.
+    #[arg(long)]
+    pub explain: bool,
+    /// TOML file mapping the capture's joints or markers to body landmarks.
+    #[arg(long)]
+    pub mapping: Option<PathBuf>,
+    /// Gaussian smoothing σ, seconds.
+    #[arg(long)]
+    pub sigma: Option<f64>,
+    /// Label threshold: normalised DTW distance, metres.
+    #[arg(long)]
+    pub threshold: Option<f64>,
+}
+
+pub fn run(a: AnalyzeArgs) -> anyhow::Result<()> {
+    let model = Model::builtin()?;
+    let bytes =
+        std::fs::read(&a.file).with_context(|| format!("{}: cannot read", a.file.display()))?;
+    let loaded = super::load(&model, &a.file, a.mapping.as_deref())?;
+    let mut p = AnalysisParams::default();
+    if let Some(s) = a.sigma {
+        p = p.sigma_s(s);
+    }
+    if let Some(t) = a.threshold {
+        p = p.label_threshold(t);
+    }
+    let name = a.file.file_name().map_or_else(
+        || a.file.display().to_string(),
+        |n| n.to_string_lossy().into_owned(),
+    );
+    let lib = analysis::analyze(&model, &loaded.motion, &name, &bytes, p)?;
+    if let Some(out) = &a.out {
+        let json = serde_json::to_string_pretty(&lib)?;
+        odori::output::write_atomic(out, json.as_bytes())?;
+        eprintln!("odori: wrote the library to {}", out.display());
+    }
+    if a.explain || a.out.is_none() {
+        explain(&lib);
+    }
+    Ok(())
+}
+
+/// The short human summary of a library.
+pub fn explain(lib: &Library) {
+    let segs: usize = lib.effectors.values().map(|e| e.segments.len()).sum();
+    println!(
+        "{}: {} frames at {:.1} frames/s — {segs} minimum segments, {} labels, {} primitives",
+        lib.source.file,
+        lib.source.frames,
+        lib.source.frame_rate,
+        lib.labels.len(),
+        lib.primitives.len()
+    );
+    for (name, e) in &lib.effectors {
+        let seq: Vec<&str> = e.segments.iter().map(|s| s.label.as_str()).collect();
+        println!(
+            "  {name:<10} {:>3} segments: {}",
+            e.segments.len(),
+            seq.join(" ")
+        );
+        let mut reg: Vec<_> = e.sequences.iter().filter(|s| s.registered).collect();
+        reg.sort_by_key(|s| std::cmp::Reverse(s.support * s.labels.len()));
+        for s in reg.iter().take(3) {
+            let times: Vec<String> = s
+                .occurrences
+                .iter()
+                .take(6)
+                .map(|o| format!("{:.2}s", o.start_s))
+                .collect();
+            println!(
+                "             pattern {} ×{} (level {}) at {}",
+                s.labels.join(" "),
+                s.support,
+                s.level,
+                times.join(", ")
+            );
+        }
+        for amb in &e.ambiguities {
+            println!(
+                "             ambiguous: {} vs {} at {:.2}s (kept {})",
+                amb.a.join(" "),
+                amb.b.join(" "),
+                amb.at.start_s,
+                amb.kept.join(" ")
+            );
+        }
+    }
+    for p in &lib.primitives {
+        let members: Vec<String> = p
+            .members
+            .iter()
+            .map(|m| format!("{} {}", m.effector, m.labels.join(" ")))
+            .collect();
+        let times: Vec<String> = p
+            .occurrences
+            .iter()
+            .take(6)
+            .map(|o| format!("{:.2}–{:.2}s", o.start_s, o.end_s))
+            .collect();
+        println!(
+            "  {}: {} — ×{} at {}",
+            p.name,
+            members.join(" + "),
+            p.occurrences.len(),
+            times.join(", ")
+        );
+    }
+}

@@ -1,0 +1,324 @@
+//! The analysis engine, step by step on inputs whose answers can be worked out by hand,
+//! then on the real files.
+
+use glam::DVec3;
+use odori::analysis::apriori::{self, occurrences};
+use odori::analysis::associate;
+use odori::analysis::cluster::single_linkage;
+use odori::analysis::dtw::{distance_matrix, Dtw};
+use odori::analysis::frames::{to_body_frames, BodyPoints};
+use odori::analysis::params::{AnalysisParams, DtwCost};
+use odori::analysis::{segment, smooth};
+use std::path::Path;
+
+fn v(x: f64) -> DVec3 {
+    DVec3::new(x, 0.0, 0.0)
+}
+
+#[test]
+fn mirrored_limbs_have_equal_body_frame_coordinates() {
+    // Waist along y, turned 90° in the world; the left hand at +side, the right mirrored.
+    let n = 5;
+    let pts = BodyPoints {
+        frame_rate: 100.0,
+        left_waist: vec![DVec3::new(-0.1, 0.0, 1.0); n],
+        right_waist: vec![DVec3::new(0.1, 0.0, 1.0); n],
+        effectors: [
+            (0..n)
+                .map(|i| DVec3::new(-0.3, 0.2 + 0.01 * i as f64, 1.2))
+                .collect(),
+            (0..n)
+                .map(|i| DVec3::new(0.3, 0.2 + 0.01 * i as f64, 1.2))
+                .collect(),
+            vec![DVec3::new(-0.1, 0.0, 0.0); n],
+            vec![DVec3::new(0.1, 0.0, 0.0); n],
+        ],
+    };
+    let b = to_body_frames(&pts);
+    for f in 0..n {
+        assert!(
+            (b[0][f] - b[1][f]).length() < 1e-12,
+            "hands differ at {f}: {} {}",
+            b[0][f],
+            b[1][f]
+        );
+        assert!((b[2][f] - b[3][f]).length() < 1e-12);
+    }
+    // Left is −x in the world here: e_y = −x, e_x = e_y × e_z = +y (forward).
+    assert!(
+        (b[0][0] - DVec3::new(0.2, 0.3, 0.2)).length() < 1e-12,
+        "{}",
+        b[0][0]
+    );
+}
+
+#[test]
+fn smoothing_is_in_seconds_and_keeps_constants() {
+    let c = vec![DVec3::splat(2.0); 50];
+    assert!(smooth::gaussian(&c, 0.05, 100.0)
+        .iter()
+        .all(|p| (*p - DVec3::splat(2.0)).length() < 1e-12));
+    // A 1 Hz sine at 30 and at 120 frames/s, smoothed with the same σ in seconds, agrees.
+    let sine = |rate: f64| {
+        (0..(2.0 * rate) as usize)
+            .map(|i| v((std::f64::consts::TAU * i as f64 / rate).sin()))
+            .collect::<Vec<_>>()
+    };
+    let (a, b) = (
+        smooth::gaussian(&sine(30.0), 0.05, 30.0),
+        smooth::gaussian(&sine(120.0), 0.05, 120.0),
+    );
+    for k in 5..25 {
+        assert!(
+            (a[k].x - b[4 * k].x).abs() < 0.01,
+            "{k}: {} vs {}",
+            a[k].x,
+            b[4 * k].x
+        );
+    }
+}
+
+/// A point making strokes of 0.3 m with smooth (minimum-jerk) speed, back and forth.
+fn strokes(durations: &[f64], rate: f64) -> Vec<DVec3> {
+    let mut x = Vec::new();
+    let mut pos = 0.0;
+    let mut dir = 1.0;
+    for &d in durations {
+        let n = (d * rate) as usize;
+        for i in 0..n {
+            let s = i as f64 / n as f64;
+            x.push(v(pos
+                + dir
+                    * 0.3
+                    * (10.0 * s.powi(3) - 15.0 * s.powi(4) + 6.0 * s.powi(5))));
+        }
+        pos += dir * 0.3;
+        dir = -dir;
+    }
+    x
+}
+
+#[test]
+fn minimum_segments_cut_at_speed_minima_and_ignore_noise() {
+    let rate = 120.0;
+    let durs = [0.5, 0.7, 0.4, 0.6];
+    let mut x = strokes(&durs, rate);
+    // Noise of 1 mm must not add cuts.
+    for (i, p) in x.iter_mut().enumerate() {
+        p.y += 0.001 * ((i * 7919) % 13) as f64 / 13.0;
+    }
+    let p = AnalysisParams::default().check().unwrap();
+    let sm = smooth::gaussian(&x, p.sigma_s, rate);
+    let cuts = segment::cut_points(&smooth::speed(&sm, rate), rate, &p);
+    let mut expected = vec![0usize];
+    let mut t = 0.0;
+    for d in &durs[..durs.len() - 1] {
+        t += d;
+        expected.push((t * rate) as usize);
+    }
+    expected.push(x.len() - 1);
+    assert_eq!(cuts.len(), expected.len(), "{cuts:?} vs {expected:?}");
+    for (c, e) in cuts.iter().zip(&expected) {
+        // Within ±50 ms (6 frames), the tolerance of the boundary F1 score.
+        assert!(
+            (*c as i64 - *e as i64).abs() <= 6,
+            "{cuts:?} vs {expected:?}"
+        );
+    }
+    // At rest nothing is cut.
+    let still = vec![v(0.0); 300];
+    assert_eq!(
+        segment::cut_points(&smooth::speed(&still, rate), rate, &p),
+        vec![0, 299]
+    );
+}
+
+#[test]
+fn dtw_matches_hand_computed_values() {
+    let d = Dtw::new(DtwCost::Euclidean);
+    // a = 0,1,2 and b = 0,2 (1-D). Local costs |a_i − b_j|: [[0,2],[1,1],[2,0]].
+    // S: [[0,2],[1,1],[3,1]] → D = 1.
+    let (a, b) = ([v(0.0), v(1.0), v(2.0)], [v(0.0), v(2.0)]);
+    assert_eq!(d.distance(&a, &b), 1.0);
+    assert_eq!(d.normalised(&a, &b), 1.0 / 5.0);
+    // Squared costs [[0,4],[1,1],[4,0]] → S [[0,4],[1,1],[5,1]] → √1.
+    assert_eq!(Dtw::new(DtwCost::SquaredSqrt).distance(&a, &b), 1.0);
+    // Where the two forms differ: a = 0,2 against b = 0: costs 0,2 (sum 2) or 0,4 (√4 = 2)…
+    // and a = 0,1,1 against b = 0: 0+1+1 = 2 but √(0+1+1) = √2.
+    let c = [v(0.0), v(1.0), v(1.0)];
+    assert_eq!(d.distance(&c, &[v(0.0)]), 2.0);
+    assert!((Dtw::new(DtwCost::SquaredSqrt).distance(&c, &[v(0.0)]) - 2f64.sqrt()).abs() < 1e-15);
+    // A time-warped copy is at distance 0; symmetric.
+    let slow = [v(0.0), v(0.0), v(1.0), v(1.0), v(2.0), v(2.0)];
+    assert_eq!(d.distance(&a, &slow), 0.0);
+    assert_eq!(d.distance(&b, &a), d.distance(&a, &b));
+    // Early abandoning: INFINITY under the bound, the exact value above it.
+    assert_eq!(d.with_max_distance(0.5).distance(&a, &b), f64::INFINITY);
+    assert_eq!(d.with_max_distance(1.5).distance(&a, &b), 1.0);
+    // The warping path of the example.
+    assert_eq!(d.path(&a, &b), vec![(0, 0), (1, 0), (2, 1)]);
+    let m = distance_matrix(&d, &[&a, &b, &slow]);
+    assert_eq!(m[0][2], 0.0);
+    assert_eq!(m[1][0], m[0][1]);
+}
+
+#[test]
+fn clusters_are_connected_groups_under_the_threshold() {
+    // 0–1 close, 1–2 close (so 0, 1, 2 chain together), 3 alone.
+    let d = vec![
+        vec![0.0, 0.1, 0.5, 0.9],
+        vec![0.1, 0.0, 0.1, 0.9],
+        vec![0.5, 0.1, 0.0, 0.9],
+        vec![0.9, 0.9, 0.9, 0.0],
+    ];
+    let c = single_linkage(&d, 0.2, &[3.0, 1.0, 2.0, 0.0]);
+    // Numbered by first appearance: item 3 (time 0) is label 0.
+    assert_eq!(c.label, vec![1, 1, 1, 0]);
+    assert_eq!(c.medoid[1], 1);
+}
+
+#[test]
+fn frequent_sequences_follow_the_registration_rules() {
+    let (a, b, c, d, x) = (0, 1, 2, 3, 9);
+    // "A B" is always inside "A B C": it adds nothing; "A B C" is maximal.
+    let seq = [a, b, c, x, a, b, c, x, x];
+    let (pats, _) = apriori::frequent(&seq, 2, 6);
+    let find = |l: &[usize]| {
+        pats.iter()
+            .find(|p| p.labels == l)
+            .unwrap_or_else(|| panic!("{l:?} not frequent"))
+    };
+    assert!(find(&[a, b, c, x]).registered && find(&[a, b, c, x]).level == 0);
+    assert!(!find(&[a, b]).registered, "{}", find(&[a, b]).rule);
+    // "A B" inside both "A B C" and "A B D": registered one level below them.
+    let seq = [a, b, c, x, a, b, d, x, a, b, c, x, a, b, d];
+    let (pats, _) = apriori::frequent(&seq, 2, 3);
+    let ab = pats.iter().find(|p| p.labels == [a, b]).unwrap();
+    assert!(ab.registered && ab.level >= 1, "{ab:?}");
+    // A repeated A B C A B C…: where the unit starts is ambiguous.
+    let seq = [a, b, c, a, b, c, a, b, c];
+    let (_, amb) = apriori::frequent(&seq, 2, 3);
+    assert!(!amb.is_empty());
+    assert_eq!(
+        amb[0].kept,
+        vec![a, b, c],
+        "the more frequent rotation is kept"
+    );
+    assert_eq!(occurrences(&[a, a, a, a], &[a, a]), vec![0, 2]);
+}
+
+#[test]
+fn association_lift_by_hand() {
+    // 100 frames; A covers 0–20 and 50–70 (40 %), B covers 0–20 and 50–70 too: lift 1/0.4.
+    let a = vec![(0, 20), (50, 70)];
+    assert!((associate::lift(&a, &a, 100) - 2.5).abs() < 1e-12);
+    // Disjoint: 0.
+    assert_eq!(associate::lift(&a, &[(20, 50)], 100), 0.0);
+    assert_eq!(
+        associate::groups(4, &[(0, 2), (2, 3)]),
+        vec![vec![0, 2, 3], vec![1]]
+    );
+}
+
+#[test]
+fn parameters_are_checked_by_name() {
+    let e = AnalysisParams::default().sigma_s(-1.0).check().unwrap_err();
+    assert!(e.to_string().contains("sigma_s"), "{e}");
+    let e = AnalysisParams::default()
+        .label_threshold(f64::NAN)
+        .check()
+        .unwrap_err();
+    assert!(e.to_string().contains("label_threshold"), "{e}");
+    let mut p = AnalysisParams::default();
+    p.min_support = 1;
+    assert!(p.check().unwrap_err().to_string().contains("min_support"));
+}
+
+fn analyse(name: &str) -> odori::analysis::library::Library {
+    let model = odori::humanoid::Model::builtin().unwrap();
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/data")
+        .join(name);
+    let m = odori::pipeline::load_motion(&model, &path, None)
+        .unwrap()
+        .motion;
+    odori::analysis::analyze(
+        &model,
+        &m,
+        name,
+        &std::fs::read(&path).unwrap(),
+        AnalysisParams::default(),
+    )
+    .unwrap()
+}
+
+fn labels(lib: &odori::analysis::library::Library, e: &str) -> Vec<String> {
+    lib.effectors[e]
+        .segments
+        .iter()
+        .map(|s| s.label.clone())
+        .collect()
+}
+
+#[test]
+fn gait_steps_of_both_feet_share_labels_and_repeat() {
+    let lib = analyse("treadmill_events.c3d");
+    let (l, r) = (labels(&lib, "left_foot"), labels(&lib, "right_foot"));
+    println!("left  {}\nright {}", l.join(" "), r.join(" "));
+    // Segments of each foot whose label the other foot also has.
+    let shared = |x: &[String], y: &[String]| {
+        x.iter().filter(|a| y.contains(a)).count() as f64 / x.len() as f64
+    };
+    assert!(
+        shared(&l, &r) > 0.8 && shared(&r, &l) > 0.8,
+        "left {l:?} right {r:?}"
+    );
+    // Periodic: a two-label step cycle repeats at least four times in each foot.
+    for e in ["left_foot", "right_foot"] {
+        let best = lib.effectors[e]
+            .sequences
+            .iter()
+            .filter(|s| s.labels.len() >= 2)
+            .map(|s| s.support)
+            .max()
+            .unwrap_or(0);
+        assert!(best >= 4, "{e}: no repeated step cycle");
+    }
+    assert!(!lib.primitives.is_empty());
+}
+
+#[test]
+fn repeated_hops_share_labels() {
+    let lib = analyse("01_01.bvh");
+    for e in ["left_foot", "right_foot"] {
+        let l = labels(&lib, e);
+        let top = l.iter().filter(|x| **x == l[0]).count();
+        println!("{e}: {} of {} segments are {}", top, l.len(), l[0]);
+        assert!(top * 2 > l.len(), "{e}: {l:?}");
+    }
+    assert_eq!(
+        labels(&lib, "left_foot")[0],
+        labels(&lib, "right_foot")[0],
+        "both feet hop alike"
+    );
+}
+
+#[test]
+fn library_round_trips_and_refuses_other_versions() {
+    let lib = analyse("treadmill_events.c3d");
+    assert_eq!(lib.source.sha256.len(), 64);
+    let text = serde_json::to_string(&lib).unwrap();
+    let back = odori::analysis::library::Library::from_json(&text, Path::new("l.json")).unwrap();
+    assert!(back == lib, "the library does not read back equal");
+    let old = text.replacen("\"version\":1", "\"version\":99", 1);
+    let e = odori::analysis::library::Library::from_json(&old, Path::new("old.json")).unwrap_err();
+    assert!(
+        e.to_string().contains("old.json") && e.to_string().contains("version 99"),
+        "{e}"
+    );
+    // Averages have one row per frame with 31 angles.
+    for p in &lib.primitives {
+        assert!(p.average.angles.iter().all(|r| r.len() == 31));
+        assert_eq!(p.average.angles.len(), p.average.root.len());
+    }
+}
