@@ -222,7 +222,7 @@ pub fn analyze(
         }
     }
     let groups = associate::groups(registered.len(), &pairs);
-    let mut prims: Vec<(Vec<usize>, Vec<(usize, usize)>)> = Vec::new();
+    let mut prims: Vec<(Vec<usize>, associate::Intervals)> = Vec::new();
     for g in groups {
         let all: Vec<(usize, usize)> = g.iter().flat_map(|&i| registered[i].2.clone()).collect();
         // Occurrences: stretches where every member is active.
