@@ -229,8 +229,10 @@ fn parameters_are_checked_by_name() {
         .check()
         .unwrap_err();
     assert!(e.to_string().contains("label_threshold"), "{e}");
-    let mut p = AnalysisParams::default();
-    p.min_support = 1;
+    let p = AnalysisParams {
+        min_support: 1,
+        ..Default::default()
+    };
     assert!(p.check().unwrap_err().to_string().contains("min_support"));
 }
 
