@@ -35,15 +35,13 @@ fn mirrored_limbs_have_equal_body_frame_coordinates() {
         ],
     };
     let b = to_body_frames(&pts);
-    for f in 0..n {
-        assert!(
-            (b[0][f] - b[1][f]).length() < 1e-12,
-            "hands differ at {f}: {} {}",
-            b[0][f],
-            b[1][f]
-        );
-        assert!((b[2][f] - b[3][f]).length() < 1e-12);
+    for (f, (l, r)) in b[0].iter().zip(&b[1]).enumerate() {
+        assert!((*l - *r).length() < 1e-12, "hands differ at {f}: {l} {r}");
     }
+    assert!(b[2]
+        .iter()
+        .zip(&b[3])
+        .all(|(l, r)| (*l - *r).length() < 1e-12));
     // Left is −x in the world here: e_y = −x, e_x = e_y × e_z = +y (forward).
     assert!(
         (b[0][0] - DVec3::new(0.2, 0.3, 0.2)).length() < 1e-12,
