@@ -322,3 +322,35 @@ fn library_round_trips_and_refuses_other_versions() {
         assert_eq!(p.average.angles.len(), p.average.root.len());
     }
 }
+
+#[test]
+fn synthetic_accuracy_at_the_default_noise() {
+    let model = odori::humanoid::Model::builtin().unwrap();
+    for seed in [1, 7] {
+        let s = odori::analysis::synthetic::generate(
+            &model,
+            16,
+            120.0,
+            odori::analysis::synthetic::DEFAULT_NOISE,
+            seed,
+        )
+        .unwrap();
+        let lib = odori::analysis::analyze(
+            &model,
+            &s.motion,
+            "synthetic",
+            b"",
+            AnalysisParams::default(),
+        )
+        .unwrap();
+        let (ari, f1) = odori::analysis::synthetic::score(&lib, &s.strokes);
+        println!("seed {seed}: ARI {ari:.3}, boundary F1 {f1:.3}");
+        assert!(ari >= 0.9 && f1 >= 0.9, "seed {seed}: ARI {ari}, F1 {f1}");
+    }
+    // The metrics can fail: a random labelling scores near 0.
+    let a: Vec<usize> = (0..200).map(|i| i % 5).collect();
+    let b: Vec<usize> = (0..200).map(|i| (i * 7919 / 13) % 5).collect();
+    assert!(odori::analysis::synthetic::adjusted_rand_index(&a, &b).abs() < 0.2);
+    assert_eq!(odori::analysis::synthetic::adjusted_rand_index(&a, &a), 1.0);
+    assert!((odori::analysis::synthetic::boundary_f1(&[10, 50], &[12, 90], 6) - 0.5).abs() < 1e-12);
+}

@@ -179,37 +179,48 @@ fn register(all: &mut [Pattern]) {
 }
 
 fn ambiguities(all: &mut [Pattern]) -> Vec<Ambiguity> {
+    // Only competing top-level sequences: shorter ones are settled by the hierarchy. Greedy,
+    // in order of preference (more occurrences, then earlier): a sequence overlapping one
+    // already kept, of the same length, is the ambiguous alternative.
+    let mut order: Vec<usize> = (0..all.len())
+        .filter(|&i| all[i].registered && all[i].level == 0)
+        .collect();
+    order.sort_by_key(|&i| {
+        (
+            std::cmp::Reverse(all[i].support()),
+            all[i].occurrences[0],
+            all[i].labels.clone(),
+        )
+    });
+    let mut kept: Vec<usize> = Vec::new();
     let mut out = Vec::new();
-    for i in 0..all.len() {
-        for j in i + 1..all.len() {
-            let (a, b) = (&all[i], &all[j]);
-            // Only competing top-level sequences: shorter ones are settled by the hierarchy.
-            let top = |p: &Pattern| p.registered && p.level == 0;
-            if !top(a) || !top(b) || b.labels.len() != a.labels.len() || b.labels == a.labels {
-                continue;
+    for i in order {
+        let len = all[i].labels.len();
+        let clash = kept.iter().find_map(|&k| {
+            if all[k].labels.len() != len {
+                return None;
             }
-            let len = a.labels.len();
-            let hit = a.occurrences.iter().find_map(|&oa| {
-                b.occurrences
+            all[i].occurrences.iter().find_map(|&oa| {
+                all[k]
+                    .occurrences
                     .iter()
                     .find(|&&ob| oa != ob && oa < ob + len && ob < oa + len)
-                    .map(|&ob| oa.max(ob))
-            });
-            let Some(at) = hit else { continue };
-            let a_wins = (a.support(), std::cmp::Reverse(a.occurrences[0]))
-                >= (b.support(), std::cmp::Reverse(b.occurrences[0]));
-            let (keep, drop) = if a_wins { (i, j) } else { (j, i) };
-            out.push(Ambiguity {
-                a: a.labels.clone(),
-                b: b.labels.clone(),
-                at_segment: at,
-                kept: all[keep].labels.clone(),
-            });
-            let kept = all[keep].labels.clone();
-            let d = &mut all[drop];
-            d.registered = false;
-            d.rule =
-                format!("ambiguous with {kept:?}, which occurs more often (the user may choose)");
+                    .map(|&ob| (k, oa.max(ob)))
+            })
+        });
+        match clash {
+            Some((k, at)) => {
+                out.push(Ambiguity {
+                    a: all[k].labels.clone(),
+                    b: all[i].labels.clone(),
+                    at_segment: at,
+                    kept: all[k].labels.clone(),
+                });
+                let winner = all[k].labels.clone();
+                all[i].registered = false;
+                all[i].rule = format!("ambiguous with {winner:?}, which occurs more often or earlier (the user may choose)");
+            }
+            None => kept.push(i),
         }
     }
     out

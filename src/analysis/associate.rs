@@ -95,3 +95,39 @@ pub fn merge_overlapping(iv: &[(usize, usize)]) -> Intervals {
     }
     out
 }
+
+/// Groups from associated pairs, strongest first, never putting two sequences of the same
+/// effector in one group: a primitive is at most one label sequence per end effector.
+/// `pairs` are (a, b, lift); `effector[i]` is item i's effector.
+pub fn exclusive_groups(effector: &[usize], pairs: &[(usize, usize, f64)]) -> Vec<Vec<usize>> {
+    let n = effector.len();
+    let mut group: Vec<usize> = (0..n).collect();
+    let mut members: Vec<Vec<usize>> = (0..n).map(|i| vec![i]).collect();
+    let mut sorted = pairs.to_vec();
+    sorted.sort_by(|x, y| y.2.total_cmp(&x.2).then((x.0, x.1).cmp(&(y.0, y.1))));
+    for (a, b, _) in sorted {
+        let (ga, gb) = (group[a], group[b]);
+        if ga == gb {
+            continue;
+        }
+        let clash = members[ga]
+            .iter()
+            .any(|&i| members[gb].iter().any(|&j| effector[i] == effector[j]));
+        if clash {
+            continue;
+        }
+        let moved = std::mem::take(&mut members[gb]);
+        for &j in &moved {
+            group[j] = ga;
+        }
+        members[ga].extend(moved);
+    }
+    members
+        .into_iter()
+        .filter(|m| !m.is_empty())
+        .map(|mut m| {
+            m.sort();
+            m
+        })
+        .collect()
+}

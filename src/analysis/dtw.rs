@@ -38,41 +38,12 @@ impl Dtw {
                 f64::INFINITY
             };
         }
-        let local = |x: DVec3, y: DVec3| match self.cost {
-            DtwCost::Euclidean => x.distance(y),
-            DtwCost::SquaredSqrt => x.distance_squared(y),
-        };
-        // The bound in accumulated units.
-        let bound = self.max_distance.map(|d| match self.cost {
-            DtwCost::Euclidean => d,
-            DtwCost::SquaredSqrt => d * d,
-        });
-        let n = b.len();
-        let mut prev = vec![f64::INFINITY; n];
-        let mut cur = vec![f64::INFINITY; n];
-        for (i, &x) in a.iter().enumerate() {
-            let mut row_min = f64::INFINITY;
-            for j in 0..n {
-                let best = if i == 0 && j == 0 {
-                    0.0
-                } else {
-                    let left = if j > 0 { cur[j - 1] } else { f64::INFINITY };
-                    let diag = if j > 0 { prev[j - 1] } else { f64::INFINITY };
-                    left.min(diag).min(prev[j])
-                };
-                let v = best + local(x, b[j]);
-                cur[j] = v;
-                row_min = row_min.min(v);
-            }
-            if bound.is_some_and(|bd| row_min > bd) {
-                return f64::INFINITY;
-            }
-            std::mem::swap(&mut prev, &mut cur);
-        }
-        let d = prev[n - 1];
         match self.cost {
-            DtwCost::Euclidean => d,
-            DtwCost::SquaredSqrt => d.sqrt(),
+            DtwCost::Euclidean => rows(a, b, self.max_distance, |x, y| x.distance(y)),
+            DtwCost::SquaredSqrt => rows(a, b, self.max_distance.map(|d| d * d), |x, y| {
+                x.distance_squared(y)
+            })
+            .sqrt(),
         }
     }
 
@@ -141,9 +112,51 @@ impl Dtw {
     }
 }
 
+/// The DP over two rolling rows. Row buffers carry a sentinel column 0 (infinite, except
+/// the virtual row above the first, where it is 0), so the inner loop has no branches.
+#[inline]
+fn rows(a: &[DVec3], b: &[DVec3], bound: Option<f64>, local: impl Fn(DVec3, DVec3) -> f64) -> f64 {
+    let n = b.len();
+    let mut prev = vec![f64::INFINITY; n + 1];
+    let mut cur = vec![f64::INFINITY; n + 1];
+    prev[0] = 0.0;
+    // NaN never occurs (finite inputs), so a plain comparison is enough.
+    let min = |p: f64, q: f64| if p < q { p } else { q };
+    for &x in a {
+        cur[0] = f64::INFINITY;
+        let mut left = f64::INFINITY;
+        for ((&y, out), w) in b.iter().zip(cur[1..].iter_mut()).zip(prev.windows(2)) {
+            // S(i, j) = d + min(S(i, j−1), S(i−1, j−1), S(i−1, j)).
+            let v = local(x, y) + min(left, min(w[0], w[1]));
+            *out = v;
+            left = v;
+        }
+        if let Some(bd) = bound {
+            if cur[1..].iter().all(|&v| v > bd) {
+                return f64::INFINITY;
+            }
+        }
+        std::mem::swap(&mut prev, &mut cur);
+        prev[0] = f64::INFINITY;
+    }
+    prev[n]
+}
+
 /// All-pairs normalised distances of `series`, in parallel; `out[i][j]`, symmetric, zero
 /// diagonal.
 pub fn distance_matrix(dtw: &Dtw, series: &[&[DVec3]]) -> Vec<Vec<f64>> {
+    distance_matrix_within(dtw, series, f64::INFINITY, &[])
+}
+
+/// As [`distance_matrix`], with pairs whose lengths differ by more than `max_ratio` left at
+/// infinity without being matched — unless both are marked in `exempt` (still stretches,
+/// which are alike whatever their length).
+pub fn distance_matrix_within(
+    dtw: &Dtw,
+    series: &[&[DVec3]],
+    max_ratio: f64,
+    exempt: &[bool],
+) -> Vec<Vec<f64>> {
     use rayon::prelude::*;
     let n = series.len();
     let pairs: Vec<(usize, usize)> = (0..n)
@@ -151,7 +164,16 @@ pub fn distance_matrix(dtw: &Dtw, series: &[&[DVec3]]) -> Vec<Vec<f64>> {
         .collect();
     let values: Vec<f64> = pairs
         .par_iter()
-        .map(|&(i, j)| dtw.normalised(series[i], series[j]))
+        .map(|&(i, j)| {
+            let (a, b) = (series[i].len().max(1) as f64, series[j].len().max(1) as f64);
+            let both_exempt =
+                exempt.get(i).copied().unwrap_or(false) && exempt.get(j).copied().unwrap_or(false);
+            if a.max(b) / a.min(b) > max_ratio && !both_exempt {
+                f64::INFINITY
+            } else {
+                dtw.normalised(series[i], series[j])
+            }
+        })
         .collect();
     let mut m = vec![vec![0.0; n]; n];
     for (&(i, j), v) in pairs.iter().zip(values) {

@@ -13,6 +13,7 @@ pub mod library;
 pub mod params;
 pub mod segment;
 pub mod smooth;
+pub mod synthetic;
 
 use crate::humanoid::{HumanoidError, Model, Motion};
 use frames::{Effector, EFFECTORS};
@@ -52,6 +53,8 @@ struct RawSegment {
     end: usize,
     /// Body-frame trajectory resampled for DTW.
     shape: Vec<DVec3>,
+    /// Peak speed under `rest_speed`: a still stretch.
+    still: bool,
 }
 
 fn resample(x: &[DVec3], from: f64, to: f64) -> Vec<DVec3> {
@@ -95,11 +98,13 @@ pub fn analyze(
         let v = smooth::speed(&sm, rate);
         let cuts = segment::cut_points(&v, rate, &p);
         for (a, b) in segment::segments(&cuts) {
+            let still = v[a..b].iter().all(|&s| s < p.rest_speed);
             raw.push(RawSegment {
                 effector: k,
                 start: a,
                 end: b,
                 shape: resample(&sm[a..b], rate, p.dtw_rate_hz),
+                still,
             });
         }
     }
@@ -113,7 +118,8 @@ pub fn analyze(
             .filter(|&i| EFFECTORS[raw[i].effector].is_hand() == hands)
             .collect();
         let series: Vec<&[DVec3]> = idx.iter().map(|&i| raw[i].shape.as_slice()).collect();
-        let d = dtw::distance_matrix(&dtw, &series);
+        let still: Vec<bool> = idx.iter().map(|&i| raw[i].still).collect();
+        let d = dtw::distance_matrix_within(&dtw, &series, p.max_duration_ratio, &still);
         let times: Vec<f64> = idx.iter().map(|&i| raw[i].start as f64).collect();
         let c = cluster::single_linkage(&d, p.label_threshold, &times);
         for (a, &i) in idx.iter().enumerate() {
@@ -215,23 +221,32 @@ pub fn analyze(
                 .iter()
                 .filter(|x| b.iter().any(|y| x.0 < y.1 && y.0 < x.1))
                 .count();
-            if together >= p.min_support && associate::lift(a, b, total) >= p.association_threshold
-            {
-                pairs.push((i, j));
+            let lift = associate::lift(a, b, total);
+            if together >= p.min_support && lift >= p.association_threshold {
+                pairs.push((i, j, lift));
             }
         }
     }
-    let groups = associate::groups(registered.len(), &pairs);
+    let effector_of: Vec<usize> = registered.iter().map(|r| r.0).collect();
+    let groups = associate::exclusive_groups(&effector_of, &pairs);
     let mut prims: Vec<(Vec<usize>, associate::Intervals)> = Vec::new();
     for g in groups {
         let all: Vec<(usize, usize)> = g.iter().flat_map(|&i| registered[i].2.clone()).collect();
-        // Occurrences: stretches where every member is active.
+        // Occurrences: stretches where members overlap; for an associated group, only those
+        // where at least two effectors take part (the association itself).
+        let effectors_in = |w: &(usize, usize)| {
+            let mut e: Vec<usize> = g
+                .iter()
+                .filter(|&&i| registered[i].2.iter().any(|o| o.0 < w.1 && w.0 < o.1))
+                .map(|&i| registered[i].0)
+                .collect();
+            e.sort();
+            e.dedup();
+            e.len()
+        };
         let windows: Vec<(usize, usize)> = associate::merge_overlapping(&all)
             .into_iter()
-            .filter(|w| {
-                g.iter()
-                    .all(|&i| registered[i].2.iter().any(|o| o.0 < w.1 && w.0 < o.1))
-            })
+            .filter(|w| g.len() == 1 || effectors_in(w) >= 2)
             .collect();
         if windows.len() >= p.min_support {
             prims.push((g, windows));

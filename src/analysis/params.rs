@@ -34,6 +34,10 @@ pub struct AnalysisParams {
     /// Two segments share a label when their DTW distance, divided by the sum of their
     /// lengths in frames, is below this (metres per matched sample).
     pub label_threshold: f64,
+    /// Segments whose durations differ by more than this factor never share a label (their
+    /// distance is infinite): DP matching would otherwise let a long still stretch absorb a
+    /// short movement that starts or ends at the same place.
+    pub max_duration_ratio: f64,
     /// Fewest occurrences of a label sequence to be frequent.
     pub min_support: usize,
     /// Longest label sequence searched, in segments.
@@ -52,6 +56,7 @@ impl Default for AnalysisParams {
             dtw_cost: DtwCost::Euclidean,
             dtw_rate_hz: 30.0,
             label_threshold: 0.03,
+            max_duration_ratio: 2.0,
             min_support: 2,
             max_sequence: 6,
             association_threshold: 1.5,
@@ -90,6 +95,13 @@ impl AnalysisParams {
                 "label_threshold",
                 self.label_threshold,
                 "must be a positive distance in metres",
+            );
+        }
+        if !(self.max_duration_ratio.is_finite() && self.max_duration_ratio >= 1.0) {
+            return bad(
+                "max_duration_ratio",
+                self.max_duration_ratio,
+                "must be at least 1",
             );
         }
         if self.min_support < 2 {

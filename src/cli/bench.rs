@@ -1,5 +1,6 @@
 //! `odori bench`: throughput measurements whose figures go into BENCHMARKS.md.
 
+mod dtw;
 mod floor;
 
 use anyhow::bail;
@@ -27,7 +28,11 @@ pub fn run(a: BenchArgs) -> anyhow::Result<()> {
         "render" => render(&a),
         "parse" => parse(),
         "retarget" => retarget(),
-        other => bail!("unknown benchmark {other:?} (known: render, parse, retarget)"),
+        "dtw" => dtw::run(),
+        "analysis" => dtw::analysis(),
+        other => {
+            bail!("unknown benchmark {other:?} (known: render, parse, retarget, dtw, analysis)")
+        }
     }
 }
 
@@ -72,7 +77,7 @@ fn render(a: &BenchArgs) -> anyhow::Result<()> {
 }
 
 /// The real capture files shipped for the tests.
-fn capture_files() -> Vec<std::path::PathBuf> {
+pub(super) fn capture_files() -> Vec<std::path::PathBuf> {
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data");
     [
         "cmu_05_02_pirouette.bvh",
@@ -86,7 +91,7 @@ fn capture_files() -> Vec<std::path::PathBuf> {
 }
 
 /// Runs `f` repeatedly for at least a second (after one warm-up) and returns seconds per run.
-fn time_it(mut f: impl FnMut() -> anyhow::Result<()>) -> anyhow::Result<f64> {
+pub(super) fn time_it(mut f: impl FnMut() -> anyhow::Result<()>) -> anyhow::Result<f64> {
     f()?;
     let t0 = Instant::now();
     let mut n = 0u32;
