@@ -354,3 +354,64 @@ fn synthetic_accuracy_at_the_default_noise() {
     assert_eq!(odori::analysis::synthetic::adjusted_rand_index(&a, &a), 1.0);
     assert!((odori::analysis::synthetic::boundary_f1(&[10, 50], &[12, 90], 6) - 0.5).abs() < 1e-12);
 }
+
+#[test]
+fn timeline_plot_has_a_band_per_effector_in_label_colours() {
+    let lib = analyse("treadmill_events.c3d");
+    let img = odori::analysis::plot::timeline(&lib);
+    assert_eq!(img.width, 1600);
+    // Distinct label colours appear: at least as many distinct colours as labels.
+    let mut colours = std::collections::BTreeSet::new();
+    for y in (0..img.height).step_by(3) {
+        for x in (130..img.width - 30).step_by(5) {
+            colours.insert(img.pixel(x, y));
+        }
+    }
+    assert!(
+        colours.len() > lib.labels.len() + 3,
+        "{} colours",
+        colours.len()
+    );
+}
+
+#[test]
+fn analyze_command_writes_library_plot_and_explains() {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("analyze-cli");
+    std::fs::create_dir_all(&dir).unwrap();
+    let (lib, png) = (dir.join("gait.json"), dir.join("gait.png"));
+    let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/treadmill_events.c3d");
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_odori"))
+        .arg("analyze")
+        .arg(&data)
+        .arg("--out")
+        .arg(&lib)
+        .arg("--plot")
+        .arg(&png)
+        .arg("--explain")
+        .output()
+        .unwrap();
+    let text =
+        String::from_utf8_lossy(&out.stdout).to_string() + &String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{text}");
+    assert!(
+        text.contains("minimum segments") && text.contains("P0"),
+        "{text}"
+    );
+    let v: serde_json::Value = serde_json::from_slice(&std::fs::read(&lib).unwrap()).unwrap();
+    for key in ["left_hand", "right_hand", "left_foot", "right_foot"] {
+        assert!(
+            v["effectors"][key]["segments"]
+                .as_array()
+                .is_some_and(|s| !s.is_empty()),
+            "{key}"
+        );
+    }
+    assert_eq!(v["primitives"][0]["name"], "P0");
+    assert!(odori::output::read_png(&png).is_ok());
+    let bad = std::process::Command::new(env!("CARGO_BIN_EXE_odori"))
+        .args(["analyze", "--sigma", "-1"])
+        .arg(&data)
+        .output()
+        .unwrap();
+    assert!(!bad.status.success() && String::from_utf8_lossy(&bad.stderr).contains("sigma_s"));
+}

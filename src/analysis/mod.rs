@@ -11,6 +11,7 @@ pub mod dtw;
 pub mod frames;
 pub mod library;
 pub mod params;
+pub mod plot;
 pub mod segment;
 pub mod smooth;
 pub mod synthetic;

@@ -10,6 +10,9 @@ pub struct AnalyzeArgs {
     /// Where to write the primitive library (JSON).
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// Draw the timeline (the paper's Fig. 5) as a PNG.
+    #[arg(long)]
+    pub plot: Option<PathBuf>,
     /// Print a short human summary.
     #[arg(long)]
     pub explain: bool,
@@ -17,10 +20,10 @@ pub struct AnalyzeArgs {
     #[arg(long)]
     pub mapping: Option<PathBuf>,
     /// Gaussian smoothing σ, seconds.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub sigma: Option<f64>,
     /// Label threshold: normalised DTW distance, metres.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub threshold: Option<f64>,
 }
 
@@ -46,7 +49,11 @@ pub fn run(a: AnalyzeArgs) -> anyhow::Result<()> {
         odori::output::write_atomic(out, json.as_bytes())?;
         eprintln!("odori: wrote the library to {}", out.display());
     }
-    if a.explain || a.out.is_none() {
+    if let Some(path) = &a.plot {
+        odori::output::write_png(path, &analysis::plot::timeline(&lib))?;
+        eprintln!("odori: wrote the timeline to {}", path.display());
+    }
+    if a.explain || (a.out.is_none() && a.plot.is_none()) {
         explain(&lib);
     }
     Ok(())

@@ -1,7 +1,6 @@
 //! Writing images where the user asked, never leaving a half-written file under its final
 //! name: each file is written to a temporary name beside it and renamed into place.
 
-use crate::render::RgbaImage;
 use std::path::{Path, PathBuf};
 
 #[derive(Debug, thiserror::Error)]
@@ -15,6 +14,40 @@ pub enum OutputError {
     },
     #[error("{path}: PNG encoding failed: {why}")]
     Encode { path: PathBuf, why: String },
+}
+
+/// A tightly packed 8-bit RGBA image (sRGB-encoded), rows top to bottom.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct RgbaImage {
+    pub width: u32,
+    pub height: u32,
+    pub pixels: Vec<u8>,
+}
+
+impl RgbaImage {
+    pub fn pixel(&self, x: u32, y: u32) -> [u8; 4] {
+        let i = 4 * (y as usize * self.width as usize + x as usize);
+        [
+            self.pixels[i],
+            self.pixels[i + 1],
+            self.pixels[i + 2],
+            self.pixels[i + 3],
+        ]
+    }
+
+    /// The sub-image `w × h` at (`x`, `y`).
+    pub fn crop(&self, x: u32, y: u32, w: u32, h: u32) -> RgbaImage {
+        let mut pixels = Vec::with_capacity(4 * (w * h) as usize);
+        for row in y..y + h {
+            let start = 4 * (row as usize * self.width as usize + x as usize);
+            pixels.extend_from_slice(&self.pixels[start..start + 4 * w as usize]);
+        }
+        RgbaImage {
+            width: w,
+            height: h,
+            pixels,
+        }
+    }
 }
 
 /// Name of the `i`-th image of a sequence folder.

@@ -56,39 +56,7 @@ impl RenderTarget for TextureTarget {
     }
 }
 
-/// A tightly packed 8-bit RGBA image (sRGB-encoded), rows top to bottom.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct RgbaImage {
-    pub width: u32,
-    pub height: u32,
-    pub pixels: Vec<u8>,
-}
-
-impl RgbaImage {
-    pub fn pixel(&self, x: u32, y: u32) -> [u8; 4] {
-        let i = 4 * (y as usize * self.width as usize + x as usize);
-        [
-            self.pixels[i],
-            self.pixels[i + 1],
-            self.pixels[i + 2],
-            self.pixels[i + 3],
-        ]
-    }
-
-    /// The sub-image `w × h` at (`x`, `y`).
-    pub fn crop(&self, x: u32, y: u32, w: u32, h: u32) -> RgbaImage {
-        let mut pixels = Vec::with_capacity(4 * (w * h) as usize);
-        for row in y..y + h {
-            let start = 4 * (row as usize * self.width as usize + x as usize);
-            pixels.extend_from_slice(&self.pixels[start..start + 4 * w as usize]);
-        }
-        RgbaImage {
-            width: w,
-            height: h,
-            pixels,
-        }
-    }
-}
+pub use crate::output::RgbaImage;
 
 /// Bytes per row of a texture-to-buffer copy: wgpu needs a multiple of 256.
 pub fn padded_row_bytes(width: u32) -> u32 {

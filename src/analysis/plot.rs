@@ -1,0 +1,213 @@
+//! The paper's Fig. 5 for a capture: one band per end effector over time, each minimum
+//! segment coloured by its label, the registered label sequences bracketed under their
+//! band, the primitives on rows of their own, a time axis and a legend. Drawn by odori
+//! itself into an image (8×8 bitmap text), so it needs no plotting stack.
+
+use super::library::Library;
+use crate::output::RgbaImage;
+use font8x8::UnicodeFonts;
+
+const W: u32 = 1600;
+const LEFT: u32 = 130;
+const RIGHT: u32 = 24;
+const BAND: u32 = 34;
+const BG: [u8; 3] = [250, 250, 247];
+const INK: [u8; 3] = [30, 30, 34];
+const GRID: [u8; 3] = [215, 215, 210];
+
+struct Canvas {
+    img: RgbaImage,
+}
+
+impl Canvas {
+    fn new(w: u32, h: u32) -> Canvas {
+        let mut pixels = Vec::with_capacity((w * h * 4) as usize);
+        for _ in 0..w * h {
+            pixels.extend_from_slice(&[BG[0], BG[1], BG[2], 255]);
+        }
+        Canvas {
+            img: RgbaImage {
+                width: w,
+                height: h,
+                pixels,
+            },
+        }
+    }
+
+    fn rect(&mut self, x0: u32, y0: u32, x1: u32, y1: u32, c: [u8; 3]) {
+        for y in y0.min(self.img.height)..y1.min(self.img.height) {
+            for x in x0.min(self.img.width)..x1.min(self.img.width) {
+                let i = 4 * (y * self.img.width + x) as usize;
+                self.img.pixels[i..i + 3].copy_from_slice(&c);
+            }
+        }
+    }
+
+    /// Text at (x, y), `scale` × 8 px high.
+    fn text(&mut self, x: u32, y: u32, s: &str, c: [u8; 3], scale: u32) -> u32 {
+        let mut cx = x;
+        for ch in s.chars() {
+            let glyph = font8x8::BASIC_FONTS
+                .get(ch)
+                .or_else(|| font8x8::BASIC_FONTS.get('?'))
+                .unwrap_or([0; 8]);
+            for (row, bits) in glyph.iter().enumerate() {
+                for col in 0..8 {
+                    if bits & (1 << col) != 0 {
+                        let (px, py) = (cx + col * scale, y + row as u32 * scale);
+                        self.rect(px, py, px + scale, py + scale, c);
+                    }
+                }
+            }
+            cx += 8 * scale;
+        }
+        cx
+    }
+}
+
+/// A distinct colour per label: hue by golden-ratio steps; hands bright, feet darker.
+fn colour(label: &str) -> [u8; 3] {
+    let k: usize = label[1..].parse().unwrap_or(0);
+    let h = (k as f64 * 0.618_033_988_75).fract();
+    let (s, v) = if label.starts_with('H') {
+        (0.55, 0.95)
+    } else {
+        (0.6, 0.75)
+    };
+    hsv(h, s, v)
+}
+
+fn hsv(h: f64, s: f64, v: f64) -> [u8; 3] {
+    let i = (h * 6.0).floor();
+    let f = h * 6.0 - i;
+    let (p, q, t) = (v * (1.0 - s), v * (1.0 - f * s), v * (1.0 - (1.0 - f) * s));
+    let (r, g, b) = match i as i32 % 6 {
+        0 => (v, t, p),
+        1 => (q, v, p),
+        2 => (p, v, t),
+        3 => (p, q, v),
+        4 => (t, p, v),
+        _ => (v, p, q),
+    };
+    [(r * 255.0) as u8, (g * 255.0) as u8, (b * 255.0) as u8]
+}
+
+/// Renders the timeline of a library.
+pub fn timeline(lib: &Library) -> RgbaImage {
+    let duration = lib.source.frames as f64 / lib.source.frame_rate;
+    let effectors = ["left_hand", "right_hand", "left_foot", "right_foot"];
+    let pattern_rows = 3u32;
+    let band_block = BAND + 8 + pattern_rows * 7 + 14;
+    let prims = lib.primitives.len().min(14) as u32;
+    let legend_rows = (lib.labels.len() as u32).div_ceil(12).max(1);
+    let h = 60 + 4 * band_block + 24 + prims * 18 + 50 + legend_rows * 22 + 20;
+    let mut c = Canvas::new(W, h);
+    let x_of =
+        |t: f64| LEFT + ((t / duration.max(1e-9)) * (W - LEFT - RIGHT) as f64).round() as u32;
+    let segs: usize = lib.effectors.values().map(|e| e.segments.len()).sum();
+    c.text(
+        16,
+        14,
+        &format!(
+            "{}  {:.1} s  {} segments  {} labels  {} primitives",
+            lib.source.file,
+            duration,
+            segs,
+            lib.labels.len(),
+            lib.primitives.len()
+        ),
+        INK,
+        2,
+    );
+    // Time grid.
+    let step = [0.5, 1.0, 2.0, 5.0, 10.0, 20.0, 30.0, 60.0]
+        .into_iter()
+        .find(|s| duration / s <= 24.0)
+        .unwrap_or(120.0);
+    let top = 50;
+    let bottom = top + 4 * band_block + prims * 18 + 24;
+    let mut t = 0.0;
+    while t <= duration + 1e-9 {
+        let x = x_of(t);
+        c.rect(x, top, x + 1, bottom, GRID);
+        c.text(x.saturating_sub(12), bottom + 6, &format!("{t}s"), INK, 1);
+        t += step;
+    }
+    for (k, name) in effectors.iter().enumerate() {
+        let y = top + k as u32 * band_block;
+        c.text(12, y + BAND / 2 - 4, &name.replace('_', " "), INK, 1);
+        let Some(e) = lib.effectors.get(*name) else {
+            continue;
+        };
+        for s in &e.segments {
+            let (x0, x1) = (
+                x_of(s.span.start_s),
+                x_of(s.span.end_s).max(x_of(s.span.start_s) + 1),
+            );
+            c.rect(x0, y, x1, y + BAND, colour(&s.label));
+            c.rect(x0, y, x0 + 1, y + BAND, INK);
+            if x1 - x0 >= 8 * s.label.len() as u32 + 4 {
+                c.text(x0 + 3, y + BAND / 2 - 4, &s.label, INK, 1);
+            }
+        }
+        // The most prominent registered sequences, bracketed under the band.
+        let mut reg: Vec<_> = e.sequences.iter().filter(|s| s.registered).collect();
+        reg.sort_by_key(|s| std::cmp::Reverse(s.support * s.labels.len()));
+        for (r, s) in reg.iter().take(pattern_rows as usize).enumerate() {
+            let yy = y + BAND + 4 + r as u32 * 7;
+            let col = hsv(0.08 + 0.3 * r as f64, 0.8, 0.55);
+            for o in &s.occurrences {
+                let (x0, x1) = (x_of(o.start_s), x_of(o.end_s));
+                c.rect(x0 + 1, yy, x1.saturating_sub(1), yy + 3, col);
+                c.rect(x0 + 1, yy - 3, x0 + 2, yy + 3, col);
+                c.rect(
+                    x1.saturating_sub(2),
+                    yy - 3,
+                    x1.saturating_sub(1),
+                    yy + 3,
+                    col,
+                );
+            }
+            // Its name in the margin, shortened to fit.
+            let mut label = format!("{} x{}", s.labels.join(" "), s.support);
+            if label.len() > 15 {
+                label = format!("{}… x{}", &s.labels[..2].join(" "), s.support);
+            }
+            c.text(4, yy - 2, &label, col, 1);
+        }
+    }
+    // Primitives.
+    let py = top + 4 * band_block + 8;
+    for (i, p) in lib.primitives.iter().take(14).enumerate() {
+        let y = py + i as u32 * 18;
+        let col = hsv((i as f64 * 0.618_033_988_75 + 0.3).fract(), 0.7, 0.6);
+        c.text(12, y + 2, &p.name, col, 1);
+        for o in &p.occurrences {
+            // Inset so back-to-back occurrences stay apart.
+            let (x0, x1) = (x_of(o.start_s) + 1, x_of(o.end_s).saturating_sub(1));
+            c.rect(x0, y, x1.max(x0 + 2), y + 12, col);
+        }
+        // Who takes part: LH RH LF RF.
+        let who: Vec<String> = p
+            .members
+            .iter()
+            .map(|m| {
+                m.effector
+                    .split('_')
+                    .map(|w| w[..1].to_uppercase())
+                    .collect::<String>()
+            })
+            .collect();
+        c.text(36, y + 2, &who.join(" "), col, 1);
+    }
+    // Legend.
+    let ly = bottom + 24;
+    c.text(12, ly, "labels:", INK, 1);
+    for (i, l) in lib.labels.iter().enumerate() {
+        let (col, row) = (i as u32 % 12, i as u32 / 12);
+        let (x, y) = (LEFT + col * 118, ly + row * 22);
+        c.rect(x, y, x + 18, y + 12, colour(&l.name));
+        c.text(x + 24, y + 2, &format!("{} x{}", l.name, l.count), INK, 1);
+    }
+    c.img
+}
