@@ -415,3 +415,74 @@ fn analyze_command_writes_library_plot_and_explains() {
         .unwrap();
     assert!(!bad.status.success() && String::from_utf8_lossy(&bad.stderr).contains("sigma_s"));
 }
+
+#[test]
+fn averaging_aligns_occurrences_before_averaging() {
+    use odori::analysis::average::{dtw_average, Window};
+    // The same stroke at two tempi, and a copy offset by 2 cm: after alignment the mean is
+    // the stroke offset by 1 cm, frame for frame of the medoid.
+    let stroke = |n: usize, dx: f64| -> Window {
+        let key: Vec<DVec3> = (0..n)
+            .map(|i| DVec3::new(i as f64 / (n - 1) as f64 + dx, 0.0, 0.0))
+            .collect();
+        let values = key.iter().map(|p| vec![p.x]).collect();
+        Window { key, values }
+    };
+    let ws = [stroke(20, 0.0), stroke(20, 0.02), stroke(20, 0.01)];
+    let (medoid, key, values) = dtw_average(&Dtw::new(DtwCost::Euclidean), &ws).unwrap();
+    assert_eq!(medoid, 2, "the middle copy is closest to both others");
+    for (k, p) in key.iter().enumerate() {
+        assert!(
+            (p.x - ws[2].key[k].x).abs() < 0.011,
+            "frame {k}: {} vs {}",
+            p.x,
+            ws[2].key[k].x
+        );
+        assert!((values[k][0] - p.x).abs() < 1e-12);
+    }
+    assert!(dtw_average(&Dtw::new(DtwCost::Euclidean), &[]).is_none());
+}
+
+#[test]
+fn a_mirrored_performance_gets_the_same_label() {
+    use odori::analysis::synthetic::{generate, Arm};
+    let model = odori::humanoid::Model::builtin().unwrap();
+    let s = generate(&model, 16, 120.0, 0.0, 3).unwrap();
+    let lib = odori::analysis::analyze(
+        &model,
+        &s.motion,
+        "synthetic",
+        b"",
+        AnalysisParams::default(),
+    )
+    .unwrap();
+    let label_at = |effector: &str, frame: usize| {
+        lib.effectors[effector]
+            .segments
+            .iter()
+            .find(|g| g.span.start_frame <= frame && frame < g.span.end_frame)
+            .unwrap()
+            .label
+            .clone()
+    };
+    let mut compared = 0;
+    for l in s.strokes.iter().filter(|x| x.arm == Arm::Left) {
+        for r in s
+            .strokes
+            .iter()
+            .filter(|x| x.arm == Arm::Right && x.kind == l.kind)
+        {
+            let (a, b) = (
+                label_at("left_hand", (l.start + l.end) / 2),
+                label_at("right_hand", (r.start + r.end) / 2),
+            );
+            assert_eq!(
+                a, b,
+                "stroke kind {} by the left arm and mirrored by the right",
+                l.kind
+            );
+            compared += 1;
+        }
+    }
+    assert!(compared > 0, "the synthetic capture has mirrored strokes");
+}
