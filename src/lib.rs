@@ -7,3 +7,4 @@ pub mod output;
 pub mod pipeline;
 pub mod render;
 pub mod stereo;
+pub mod synthesis;

@@ -1,0 +1,168 @@
+//! Which feet touch the floor and the support polygon they span: a foot is in contact when
+//! its sole is within `contact_height` of the floor and moving slower than `contact_speed`;
+//! the polygon is the convex hull of the sole corners of the feet in contact.
+
+use crate::humanoid::{HumanoidError, LinkTransforms, Model};
+use glam::{DVec2, Vec3};
+
+/// Contact of the two feet in one frame.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Contact {
+    pub left: bool,
+    pub right: bool,
+}
+
+/// A convex polygon on the floor, counter-clockwise.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SupportPolygon {
+    pub vertices: Vec<DVec2>,
+}
+
+/// The sole corners of a foot link in its own frame (the box under the ankle).
+pub fn sole_corners(model: &Model, foot_link: usize) -> Vec<Vec3> {
+    let mesh = model.links[foot_link].mesh.map(|m| &model.meshes[m].mesh);
+    let Some(mesh) = mesh else {
+        return vec![Vec3::ZERO];
+    };
+    let (lo, hi) = mesh.bounds();
+    [
+        (lo[0], lo[1]),
+        (hi[0], lo[1]),
+        (hi[0], hi[1]),
+        (lo[0], hi[1]),
+    ]
+    .iter()
+    .map(|&(x, y)| Vec3::new(x, y, lo[2]))
+    .collect()
+}
+
+/// The feet's sole corners in the world for given link transforms: (left, right).
+pub fn feet_corners(
+    model: &Model,
+    t: &LinkTransforms,
+) -> Result<(Vec<Vec3>, Vec<Vec3>), HumanoidError> {
+    let (l, r) = (
+        model.link_index("left_ankle_roll")?,
+        model.link_index("right_ankle_roll")?,
+    );
+    let world = |link: usize| {
+        sole_corners(model, link)
+            .into_iter()
+            .map(|p| t.point(link, p))
+            .collect()
+    };
+    Ok((world(l), world(r)))
+}
+
+impl SupportPolygon {
+    /// The convex hull of points (Andrew's monotone chain).
+    pub fn hull(points: &[DVec2]) -> SupportPolygon {
+        let mut p: Vec<DVec2> = points.to_vec();
+        p.sort_by(|a, b| a.x.total_cmp(&b.x).then(a.y.total_cmp(&b.y)));
+        p.dedup_by(|a, b| (*a - *b).length() < 1e-12);
+        if p.len() < 3 {
+            return SupportPolygon { vertices: p };
+        }
+        let cross = |o: DVec2, a: DVec2, b: DVec2| (a - o).perp_dot(b - o);
+        let mut lower: Vec<DVec2> = Vec::new();
+        for &q in &p {
+            while lower.len() >= 2
+                && cross(lower[lower.len() - 2], lower[lower.len() - 1], q) <= 0.0
+            {
+                lower.pop();
+            }
+            lower.push(q);
+        }
+        let mut upper: Vec<DVec2> = Vec::new();
+        for &q in p.iter().rev() {
+            while upper.len() >= 2
+                && cross(upper[upper.len() - 2], upper[upper.len() - 1], q) <= 0.0
+            {
+                upper.pop();
+            }
+            upper.push(q);
+        }
+        lower.pop();
+        upper.pop();
+        lower.extend(upper);
+        SupportPolygon { vertices: lower }
+    }
+
+    /// Signed distance from `p` to the polygon's boundary: negative inside, positive outside.
+    pub fn signed_distance(&self, p: DVec2) -> f64 {
+        let v = &self.vertices;
+        match v.len() {
+            0 => f64::INFINITY,
+            1 => (p - v[0]).length(),
+            _ => {
+                let mut inside = v.len() >= 3;
+                let mut best = f64::INFINITY;
+                for i in 0..v.len() {
+                    let (a, b) = (v[i], v[(i + 1) % v.len()]);
+                    let ab = b - a;
+                    let t = ((p - a).dot(ab) / ab.length_squared().max(1e-18)).clamp(0.0, 1.0);
+                    best = best.min((p - (a + ab * t)).length());
+                    if ab.perp_dot(p - a) < 0.0 {
+                        inside = false;
+                    }
+                }
+                if inside {
+                    -best
+                } else {
+                    best
+                }
+            }
+        }
+    }
+}
+
+/// Contacts per frame: a foot touches when its lowest sole corner is within
+/// `contact_height` of the floor and its sole centre moves slower than `contact_speed` (m/s).
+pub fn contacts(
+    model: &Model,
+    motion: &crate::humanoid::Motion,
+    contact_height: f32,
+    contact_speed: f32,
+) -> Result<Vec<Contact>, HumanoidError> {
+    let mut corners = Vec::with_capacity(motion.len());
+    for pose in &motion.frames {
+        corners.push(feet_corners(model, &model.fk(pose)?)?);
+    }
+    let n = corners.len();
+    let rate = motion.frame_rate;
+    let centre = |c: &[Vec3]| c.iter().copied().sum::<Vec3>() / c.len() as f32;
+    let touching = |f: usize, left: bool| {
+        let c = if left { &corners[f].0 } else { &corners[f].1 };
+        let low = c.iter().map(|p| p.z).fold(f32::INFINITY, f32::min);
+        let (a, b) = (f.saturating_sub(1), (f + 1).min(n - 1));
+        let (pa, pb) = if left {
+            (&corners[a].0, &corners[b].0)
+        } else {
+            (&corners[a].1, &corners[b].1)
+        };
+        let speed = if a == b {
+            0.0
+        } else {
+            (centre(pb) - centre(pa)).length() * rate / (b - a) as f32
+        };
+        low < contact_height && speed < contact_speed
+    };
+    Ok((0..n)
+        .map(|f| Contact {
+            left: touching(f, true),
+            right: touching(f, false),
+        })
+        .collect())
+}
+
+/// The support polygon of a frame: the hull of the sole corners of the feet in contact.
+pub fn support_polygon(contact: Contact, left: &[Vec3], right: &[Vec3]) -> SupportPolygon {
+    let mut pts = Vec::new();
+    if contact.left {
+        pts.extend(left.iter().map(|p| DVec2::new(p.x as f64, p.y as f64)));
+    }
+    if contact.right {
+        pts.extend(right.iter().map(|p| DVec2::new(p.x as f64, p.y as f64)));
+    }
+    SupportPolygon::hull(&pts)
+}

@@ -1,0 +1,127 @@
+//! The zero moment point of a humanoid motion, multi-body: every link's mass, centre of mass
+//! and rotational inertia, with linear accelerations and angular-momentum rates from central
+//! differences over frames. For link i with mass m_i at c_i and angular momentum L_i about
+//! its centre of mass (world frame), gravity g along −z:
+//!
+//! `x_zmp = (Σ m_i (z̈_i + g) x_i − Σ m_i ẍ_i z_i − Σ L̇_iy) / Σ m_i (z̈_i + g)`
+//! `y_zmp = (Σ m_i (z̈_i + g) y_i − Σ m_i ÿ_i z_i + Σ L̇_ix) / Σ m_i (z̈_i + g)`
+//!
+//! (Kajita et al., *Introduction to Humanoid Robotics*, eq. 3.49), on the floor z = 0.
+
+use crate::humanoid::{HumanoidError, Model, Motion};
+use glam::{DMat3, DVec3};
+
+/// Standard gravity, m/s².
+pub const G: f64 = 9.80665;
+
+/// The ZMP and centre of mass of one frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ZmpFrame {
+    /// On the floor (z = 0), metres.
+    pub zmp: DVec3,
+    pub com: DVec3,
+}
+
+/// ZMP per frame of a motion.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ZmpTrack {
+    pub frame_rate: f64,
+    pub frames: Vec<ZmpFrame>,
+}
+
+struct LinkState {
+    com: DVec3,
+    /// Angular momentum about the link's centre of mass, world frame (per unit time step
+    /// differences are taken later).
+    rot: DMat3,
+}
+
+/// The ZMP of every frame. Accelerations use central differences (one-sided at the ends);
+/// a motion of one frame is static.
+pub fn zmp(model: &Model, motion: &Motion) -> Result<ZmpTrack, HumanoidError> {
+    let n = motion.len();
+    let dt = 1.0 / motion.frame_rate as f64;
+    let mut states: Vec<Vec<LinkState>> = Vec::with_capacity(n);
+    for pose in &motion.frames {
+        let t = model.fk(pose)?;
+        states.push(
+            model
+                .links
+                .iter()
+                .zip(&t.0)
+                .map(|(l, x)| LinkState {
+                    com: x.transform_point3(l.com).as_dvec3(),
+                    rot: DMat3::from_cols(
+                        x.matrix3.x_axis.as_dvec3(),
+                        x.matrix3.y_axis.as_dvec3(),
+                        x.matrix3.z_axis.as_dvec3(),
+                    ),
+                })
+                .collect(),
+        );
+    }
+    let masses: Vec<f64> = model.links.iter().map(|l| l.mass as f64).collect();
+    let inertia: Vec<DMat3> = model
+        .links
+        .iter()
+        .map(|l| DMat3::from_diagonal(l.inertia.as_dvec3()))
+        .collect();
+    let total: f64 = masses.iter().sum();
+    // Angular velocity of link i at frame f from R(f−1), R(f+1): ω ≈ vee(Ṙ Rᵀ).
+    let omega = |f: usize, i: usize| -> DVec3 {
+        if n < 2 {
+            return DVec3::ZERO;
+        }
+        let (a, b) = (f.saturating_sub(1), (f + 1).min(n - 1));
+        let rdot = (states[b][i].rot - states[a][i].rot) * (1.0 / ((b - a) as f64 * dt));
+        let w = rdot * states[f][i].rot.transpose();
+        DVec3::new(
+            0.5 * (w.z_axis.y - w.y_axis.z),
+            0.5 * (w.x_axis.z - w.z_axis.x),
+            0.5 * (w.y_axis.x - w.x_axis.y),
+        )
+    };
+    let momentum = |f: usize, i: usize| -> DVec3 {
+        let r = states[f][i].rot;
+        r * inertia[i] * r.transpose() * omega(f, i)
+    };
+    let mut frames = Vec::with_capacity(n);
+    for f in 0..n {
+        let (a, b) = (f.saturating_sub(1), (f + 1).min(n - 1));
+        let (mut num_x, mut num_y, mut den) = (0.0, 0.0, 0.0);
+        let mut com = DVec3::ZERO;
+        for (i, &m) in masses.iter().enumerate() {
+            let c = states[f][i].com;
+            com += m * c;
+            let acc = if n < 3 {
+                DVec3::ZERO
+            } else if a == f || b == f {
+                // Ends: the acceleration of the nearest interior frame.
+                let k = f.clamp(1, n - 2);
+                (states[k + 1][i].com - 2.0 * states[k][i].com + states[k - 1][i].com) / (dt * dt)
+            } else {
+                (states[b][i].com - 2.0 * c + states[a][i].com) / (dt * dt)
+            };
+            let ldot = if n < 3 {
+                DVec3::ZERO
+            } else {
+                (momentum(b, i) - momentum(a, i)) / ((b - a) as f64 * dt)
+            };
+            let w = m * (acc.z + G);
+            num_x += w * c.x - m * acc.x * c.z - ldot.y;
+            num_y += w * c.y - m * acc.y * c.z + ldot.x;
+            den += w;
+        }
+        let com = com / total;
+        let zmp = if den.abs() < 1e-9 {
+            DVec3::new(com.x, com.y, 0.0)
+        } else {
+            DVec3::new(num_x / den, num_y / den, 0.0)
+        };
+        frames.push(ZmpFrame { zmp, com });
+    }
+    Ok(ZmpTrack {
+        frame_rate: motion.frame_rate as f64,
+        frames,
+    })
+}

@@ -1,0 +1,129 @@
+//! ZMP and support against cases with answers by hand.
+
+use glam::{DVec2, Vec3};
+use odori::humanoid::{Model, Motion, Pose};
+use odori::synthesis::support::{contacts, feet_corners, support_polygon};
+use odori::synthesis::zmp::{zmp, G};
+use odori::synthesis::SupportPolygon;
+
+fn model() -> Model {
+    Model::builtin().unwrap()
+}
+
+#[test]
+fn a_static_pose_has_its_zmp_under_the_centre_of_mass() {
+    let m = model();
+    let mut pose = Pose::rest();
+    pose.angles[m.joint_index("left_shoulder_pitch").unwrap()] = -1.2;
+    pose.angles[m.joint_index("chest_pitch").unwrap()] = 0.3;
+    let motion = Motion {
+        name: "still".into(),
+        frame_rate: 100.0,
+        frames: vec![pose; 10],
+    };
+    let t = zmp(&m, &motion).unwrap();
+    for f in &t.frames {
+        assert!(
+            (f.zmp.x - f.com.x).abs() < 1e-6 && (f.zmp.y - f.com.y).abs() < 1e-6,
+            "{:?}",
+            f
+        );
+        assert_eq!(f.zmp.z, 0.0);
+    }
+    // Leaning forward moved the COM forward of the ankles.
+    assert!(t.frames[0].com.x > 0.01);
+}
+
+#[test]
+fn constant_horizontal_acceleration_shifts_the_zmp_back_by_a_z_over_g() {
+    // The whole rigid body accelerates along +x at a = 2 m/s²: every link has ẍ = a, no
+    // rotation, so x_zmp = x_com − a·z_com / g exactly (the cart-table answer).
+    let m = model();
+    let a = 2.0f64;
+    let rate = 200.0;
+    let frames = (0..60)
+        .map(|i| {
+            let t = i as f64 / rate;
+            let mut p = Pose::rest();
+            p.root_position.x = (0.5 * a * t * t) as f32;
+            p
+        })
+        .collect();
+    let motion = Motion {
+        name: "cart".into(),
+        frame_rate: rate as f32,
+        frames,
+    };
+    let track = zmp(&m, &motion).unwrap();
+    for f in &track.frames[5..55] {
+        let expected = f.com.x - a * f.com.z / G;
+        assert!(
+            (f.zmp.x - expected).abs() < 2e-3,
+            "zmp {} expected {expected}",
+            f.zmp.x
+        );
+        assert!(f.zmp.y.abs() < 1e-5);
+    }
+}
+
+#[test]
+fn support_polygon_hull_and_signed_distance() {
+    let sq = SupportPolygon::hull(&[
+        DVec2::new(0.0, 0.0),
+        DVec2::new(1.0, 0.0),
+        DVec2::new(1.0, 1.0),
+        DVec2::new(0.0, 1.0),
+        DVec2::new(0.5, 0.5),
+    ]);
+    assert_eq!(sq.vertices.len(), 4, "the interior point is not a vertex");
+    assert!((sq.signed_distance(DVec2::new(0.5, 0.5)) + 0.5).abs() < 1e-12);
+    assert!((sq.signed_distance(DVec2::new(2.0, 0.5)) - 1.0).abs() < 1e-12);
+    // Standing at rest: both feet on the floor, the polygon spans both soles, the ZMP inside.
+    let m = model();
+    let motion = Motion {
+        name: "rest".into(),
+        frame_rate: 100.0,
+        frames: vec![Pose::rest(); 5],
+    };
+    let c = contacts(&m, &motion, 0.01, 0.2).unwrap();
+    assert!(c.iter().all(|c| c.left && c.right));
+    let (l, r) = feet_corners(&m, &m.fk(&Pose::rest()).unwrap()).unwrap();
+    assert!(
+        l.iter().chain(&r).all(|p| p.z.abs() < 1e-5),
+        "soles on the floor at rest"
+    );
+    let poly = support_polygon(c[0], &l, &r);
+    let z = zmp(&m, &motion).unwrap().frames[0].zmp;
+    let d = poly.signed_distance(DVec2::new(z.x, z.y));
+    assert!(d < -0.02, "ZMP {d} m from the edge");
+    // One foot lifted: only the other counts.
+    let mut lift = Pose::rest();
+    lift.root_position = Vec3::new(0.0, 0.0, 0.93);
+    lift.angles[m.joint_index("left_hip_pitch").unwrap()] = -0.5;
+    lift.angles[m.joint_index("left_knee_pitch").unwrap()] = 1.0;
+    let one = Motion {
+        name: "lift".into(),
+        frame_rate: 100.0,
+        frames: vec![lift; 3],
+    };
+    let c = contacts(&m, &one, 0.01, 0.2).unwrap();
+    assert!(!c[1].left && c[1].right);
+}
+
+#[test]
+fn the_gait_alternates_support() {
+    let m = model();
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/treadmill_events.c3d");
+    let motion = odori::pipeline::load_motion(&m, &path, None)
+        .unwrap()
+        .motion;
+    // On a treadmill the stance foot moves back with the belt (~1 m/s): allow that speed.
+    let c = contacts(&m, &motion, 0.03, 1.6).unwrap();
+    let left = c.iter().filter(|c| c.left).count() as f64 / c.len() as f64;
+    let right = c.iter().filter(|c| c.right).count() as f64 / c.len() as f64;
+    let single = c.iter().filter(|c| c.left != c.right).count();
+    println!("left in contact {left:.2}, right {right:.2}, single support in {single} frames");
+    assert!((0.3..0.9).contains(&left) && (0.3..0.9).contains(&right));
+    assert!(single > 100, "no single-support phases");
+}
