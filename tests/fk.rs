@@ -163,7 +163,7 @@ fn limits_clamp_and_errors_name_the_joint() {
 #[test]
 fn built_in_dance_keeps_a_foot_on_the_floor_within_limits() {
     let m = model();
-    let d = odori::humanoid::dance::default_dance(&m).unwrap();
+    let d = odori::humanoid::dance::procedural_dance(&m).unwrap();
     assert_eq!(d.len(), 120);
     for pose in &d.frames {
         m.check_angles(&pose.angles).unwrap();

@@ -15,7 +15,7 @@ const GOLDEN_TOL: Tolerance = Tolerance {
 };
 
 fn dance_scene(gpu: &Gpu, frame: usize) -> odori::render::Scene {
-    let d = dance::default_dance(&gpu.model).unwrap();
+    let d = dance::procedural_dance(&gpu.model).unwrap();
     let links = gpu.model.fk(&d.frames[frame]).unwrap();
     humanoid_scene(&gpu.model, &links, &StagePlacement::behind_screen(1.8))
 }

@@ -41,7 +41,7 @@ fn render(a: &BenchArgs) -> anyhow::Result<()> {
     let model = Model::builtin()?;
     let library = MeshLibrary::for_model(&model);
     let mut renderer = Renderer::new(&ctx, &library.meshes, wgpu::TextureFormat::Rgba8UnormSrgb);
-    let motion = dance::default_dance(&model)?;
+    let motion = dance::procedural_dance(&model)?;
     let rig = StereoRig::default();
     let placement = StagePlacement::behind_screen(rig.screen_height);
     println!("adapter: {}", ctx.adapter_name());

@@ -1,7 +1,8 @@
-//! The built-in motion: a short, seamless, dance-like loop of the humanoid (pliés with
-//! waving arms, a swaying torso and a turn of the upper body), so `odori render` shows
-//! something alive with no capture file at hand. It is generated from joint angles, with
-//! the waist height solved so the lower foot sole stays on the floor.
+//! A procedural motion: a short, seamless, dance-like loop of the humanoid (pliés with
+//! waving arms, a swaying torso and a turn of the upper body), generated from joint angles
+//! with the waist height solved so the lower foot sole stays on the floor. It needs no
+//! capture file and no retargeting, so the renderer's golden images and benchmarks use it (the built-in default of
+//! `odori render` is the CMU dance, see `pipeline::default_dance`).
 
 use super::model::Model;
 use super::motion::{Motion, Pose};
@@ -15,7 +16,7 @@ pub const FRAME_RATE: f32 = 30.0;
 pub const DURATION: f32 = 4.0;
 
 /// The built-in dance on `model`.
-pub fn default_dance(model: &Model) -> Result<Motion, HumanoidError> {
+pub fn procedural_dance(model: &Model) -> Result<Motion, HumanoidError> {
     let n = (FRAME_RATE * DURATION).round() as usize;
     let idx = |name: &str| model.joint_index(name);
     let j = Indices {
