@@ -1,8 +1,8 @@
 //! A procedural motion: a short, seamless, dance-like loop of the humanoid (pliés with
 //! waving arms, a swaying torso and a turn of the upper body), generated from joint angles
 //! with the waist height solved so the lower foot sole stays on the floor. It needs no
-//! capture file and no retargeting, so the renderer's golden images and benchmarks use it (the built-in default of
-//! `odori render` is the CMU dance, see `pipeline::default_dance`).
+//! capture file and no retargeting, so the renderer's golden images and benchmarks use it
+//! (the built-in default of `odori render` is the CMU dance, see `pipeline::default_dance`).
 
 use super::model::Model;
 use super::motion::{Motion, Pose};
