@@ -178,6 +178,12 @@ fn retargeting_residuals_on_the_real_files() {
             u.p95_m * 1e3
         );
         assert!(all.median_m < 0.02 && all.p95_m < 0.05, "{name}: {all:?}");
+        for (effector, s) in &r.per_effector {
+            assert!(
+                s.median_m < 0.02 && s.p95_m < 0.05,
+                "{name} {effector}: {s:?}"
+            );
+        }
         assert!((0.8..1.25).contains(&r.scale), "{name}: scale {}", r.scale);
         let effectors = if name.ends_with(".c3d") { 2 } else { 4 };
         assert_eq!(r.per_effector.len(), effectors, "{name}");

@@ -13,8 +13,8 @@
 //! flexion negative, hip and shoulder flexion (limb forward) negative.
 //!
 //! The limits are those of a trained dancer, not of an average adult or of a robot: hip
-//! external rotation (turn-out) to 69°, abduction to 80° and adduction to 40° (crossed
-//! positions), flexion to 137°, pointed feet to
+//! external rotation (turn-out) to 69°, abduction to 80° and adduction to 52° (crossed
+//! positions such as a turned-out passé), flexion to 137°, pointed feet to
 //! 74° of plantar flexion, knees and elbows that hyperextend by 6° (common, and seen in
 //! every capture at heel strike). A robot's tighter limits are the balance filter's business.
 
@@ -125,8 +125,8 @@ macro_rules! leg {
                 parent: concat!($s, "_hip_yaw"),
                 offset: O,
                 axis: X,
-                lower: if $sgn > 0.0 { -0.7 } else { -1.4 },
-                upper: if $sgn > 0.0 { 1.4 } else { 0.7 },
+                lower: if $sgn > 0.0 { -0.9 } else { -1.4 },
+                upper: if $sgn > 0.0 { 1.4 } else { 0.9 },
                 mass: 0.004 * M,
                 com: O,
                 shape: Shape::None,
