@@ -99,22 +99,7 @@ pub fn from_motion(
 ) -> Result<BodyPoints, crate::humanoid::HumanoidError> {
     let lw = model.link_index("left_hip_yaw")?;
     let rw = model.link_index("right_hip_yaw")?;
-    let ee = |name: &str| -> Result<(usize, glam::Vec3), crate::humanoid::HumanoidError> {
-        let e = model
-            .end_effectors
-            .iter()
-            .find(|e| e.name == name)
-            .ok_or_else(|| crate::humanoid::HumanoidError::UnknownName {
-                name: name.into(),
-                known: model
-                    .end_effectors
-                    .iter()
-                    .map(|e| e.name.clone())
-                    .collect::<Vec<_>>()
-                    .join(", "),
-            })?;
-        Ok((e.link, e.point))
-    };
+    let ee = |name: &str| model.end_effector(name).map(|e| (e.link, e.point));
     let pts = [
         ee("left_hand")?,
         ee("right_hand")?,

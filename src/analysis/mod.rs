@@ -17,7 +17,7 @@ pub mod smooth;
 pub mod synthetic;
 
 use crate::humanoid::{HumanoidError, Model, Motion};
-use frames::{Effector, EFFECTORS};
+use frames::EFFECTORS;
 use glam::DVec3;
 use library::{
     Average, EffectorAnalysis, LabelInfo, Library, Member, Primitive, Segment, Sequence, Source,
@@ -362,9 +362,4 @@ fn average_windows(
             .collect(),
         root_height: values.iter().map(|r| r[dof + 4]).collect(),
     })
-}
-
-/// The effector of a library key.
-pub fn effector_named(name: &str) -> Option<Effector> {
-    EFFECTORS.into_iter().find(|e| e.name() == name)
 }

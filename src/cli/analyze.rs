@@ -31,7 +31,7 @@ pub fn run(a: AnalyzeArgs) -> anyhow::Result<()> {
     let model = Model::builtin()?;
     let bytes =
         std::fs::read(&a.file).with_context(|| format!("{}: cannot read", a.file.display()))?;
-    let loaded = super::load(&model, &a.file, a.mapping.as_deref())?;
+    let loaded = super::load_bytes(&model, &bytes, &a.file, a.mapping.as_deref())?;
     let mut p = AnalysisParams::default();
     if let Some(s) = a.sigma {
         p = p.sigma_s(s);

@@ -56,10 +56,24 @@ pub fn load(
     path: &std::path::Path,
     mapping: Option<&std::path::Path>,
 ) -> anyhow::Result<odori::pipeline::Loaded> {
+    let bytes = std::fs::read(path).map_err(|source| odori::mocap::MocapError::Io {
+        file: path.to_path_buf(),
+        source,
+    })?;
+    load_bytes(model, &bytes, path, mapping)
+}
+
+/// As [`load`], from the file's bytes already read (for a caller that needs them too).
+pub fn load_bytes(
+    model: &odori::humanoid::Model,
+    bytes: &[u8],
+    path: &std::path::Path,
+    mapping: Option<&std::path::Path>,
+) -> anyhow::Result<odori::pipeline::Loaded> {
     let mapping = mapping
         .map(odori::mocap::mapping::MappingFile::read)
         .transpose()?;
-    let loaded = odori::pipeline::load_motion(model, path, mapping.as_ref())?;
+    let loaded = odori::pipeline::load_motion_bytes(model, bytes, path, mapping.as_ref())?;
     if let Some(r) = &loaded.report {
         eprintln!(
             "odori: {}: retargeted with the {} mapping, scale {:.3}",

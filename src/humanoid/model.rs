@@ -299,6 +299,22 @@ impl Model {
             })
     }
 
+    /// An end effector by name (`left_hand`, `right_hand`, `left_foot`, `right_foot`).
+    pub fn end_effector(&self, name: &str) -> Result<&EndEffector, HumanoidError> {
+        self.end_effectors
+            .iter()
+            .find(|e| e.name == name)
+            .ok_or_else(|| HumanoidError::UnknownName {
+                name: name.into(),
+                known: self
+                    .end_effectors
+                    .iter()
+                    .map(|e| e.name.as_str())
+                    .collect::<Vec<_>>()
+                    .join(", "),
+            })
+    }
+
     /// Index of a link by name.
     pub fn link_index(&self, name: &str) -> Result<usize, HumanoidError> {
         self.links

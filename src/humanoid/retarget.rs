@@ -10,7 +10,7 @@ use super::ik::{IkSolver, IkTarget};
 use super::limb::{frame_from, limb_guess, solve_limb, Limb};
 use super::model::Model;
 use super::motion::{Motion, Pose};
-use super::HumanoidError;
+use super::{HumanoidError, LinkTransforms};
 use crate::mocap::mapping::{Landmark, LandmarkTrack};
 use glam::{EulerRot, Quat, Vec3};
 use serde::Serialize;
@@ -202,14 +202,9 @@ pub fn retarget(
         )
         .filter(|m| *m > 1e-3)
     };
-    let mut ratio: BTreeMap<(Landmark, Landmark), f32> = BTreeMap::new();
     let mut seg_hum: BTreeMap<(Landmark, Landmark), f32> = BTreeMap::new();
     for (a, b) in SEGMENTS {
-        let h = (rest_pos(a)? - rest_pos(b)?).length();
-        seg_hum.insert((a, b), h);
-        if let Some(m) = seg_len(a, b) {
-            ratio.insert((a, b), h / m);
-        }
+        seg_hum.insert((a, b), (rest_pos(a)? - rest_pos(b)?).length());
     }
     let leg = |s: usize| {
         let (h, k, a) = if s == 0 {
@@ -237,6 +232,10 @@ pub fn retarget(
     lows.sort_by(f32::total_cmp);
     let floor_shift = lows.get(lows.len() / 50).map_or(0.0, |low| ankle_h - low);
 
+    // The shoulders sit around the neck at the humanoid's shoulder breadth.
+    let trunk = seg_len(L::Neck, L::LeftShoulder)
+        .map_or(scale, |m| seg_hum[&(L::Neck, L::LeftShoulder)] / m);
+    let hum_neck = (rest_pos(L::Neck)? - model.links[0].offset).length();
     let ch = chains(model)?;
     let solver = IkSolver::default();
     let mut frames = Vec::with_capacity(track.frames.len());
@@ -278,11 +277,10 @@ pub fn retarget(
         let reference = prev.as_ref().map(|p| p.angles.clone());
         // Targets of a chain: from the humanoid's solved chain root, each segment along the
         // capture's direction at the humanoid's length.
-        let chain_targets = |pose: &Pose,
+        let chain_targets = |links: &LinkTransforms,
                              root: Landmark,
                              chain: &[(Landmark, f32)]|
          -> Result<Vec<(Landmark, IkTarget)>, HumanoidError> {
-            let links = model.fk(pose)?;
             let (rl, rp) = point(root)?;
             let mut anchor = links.point(rl, rp);
             let mut parent = root;
@@ -322,9 +320,9 @@ pub fn retarget(
                     chain: [(Landmark, f32); 3],
                     joints: &[usize]|
          -> Result<(), HumanoidError> {
-            let ts = chain_targets(pose, root, &chain)?;
+            let links = model.fk(pose)?;
+            let ts = chain_targets(&links, root, &chain)?;
             let guess = if ts.len() >= 2 {
-                let links = model.fk(pose)?;
                 let (rl, rp) = point(root)?;
                 let parent = model.links[rl]
                     .parent
@@ -374,7 +372,6 @@ pub fn retarget(
         )?;
         // 3. Trunk (toward the capture's shoulder line and neck, scaled about the waist) and
         //    neck (toward the head).
-        let trunk = ratio_or(&ratio, L::Neck, L::LeftShoulder, scale);
         let neck_t = get(L::Neck);
         if let (Some(ls), Some(rs)) = (get(L::LeftShoulder), get(L::RightShoulder)) {
             if prev.is_none() {
@@ -392,7 +389,6 @@ pub fn retarget(
             let (link, p) = point(L::Neck)?;
             let links = model.fk(&pose)?;
             let waist = links.origin(0);
-            let hum_neck = (rest_pos(L::Neck)? - model.links[0].offset).length();
             let src_neck = (n - centre).length().max(1e-3);
             let nt = waist + (n - centre) * (hum_neck / src_neck);
             ts.push(IkTarget {
@@ -414,7 +410,7 @@ pub fn retarget(
             }
         }
         solver.solve(model, &mut pose, &ch.chest, &ts, reference.as_deref())?;
-        let ts: Vec<IkTarget> = chain_targets(&pose, L::Neck, &[(L::Head, 1.0)])?
+        let ts: Vec<IkTarget> = chain_targets(&model.fk(&pose)?, L::Neck, &[(L::Head, 1.0)])?
             .into_iter()
             .map(|t| t.1)
             .collect();
@@ -506,13 +502,4 @@ pub fn retarget(
         },
         report,
     ))
-}
-
-fn ratio_or(
-    r: &BTreeMap<(Landmark, Landmark), f32>,
-    a: Landmark,
-    b: Landmark,
-    default: f32,
-) -> f32 {
-    r.get(&(a, b)).copied().unwrap_or(default)
 }
