@@ -106,3 +106,57 @@ pub fn default_dance(model: &Model) -> Result<Motion, PipelineError> {
     m.name = "CMU 05_02 (built-in dance)".into();
     Ok(m)
 }
+
+/// The file formats a humanoid motion can be written as, by extension.
+pub const MOTION_OUTPUTS: &str =
+    ".bvh, .csv, .seq (Choreonoid body motion) or .glb (glTF animation)";
+
+/// The output's extension (lower case) when odori can write a motion there: check before
+/// long work, so a typo fails at once.
+pub fn check_motion_output(path: &Path) -> Result<String, WriteError> {
+    let ext = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .unwrap_or("")
+        .to_ascii_lowercase();
+    if ["bvh", "csv", "seq", "glb"].contains(&ext.as_str()) {
+        Ok(ext)
+    } else {
+        Err(WriteError::Extension {
+            file: path.to_path_buf(),
+        })
+    }
+}
+
+/// Writes a humanoid motion by the output's extension: `.bvh` (the humanoid's skeleton),
+/// `.csv` (root pose + angles), `.seq` (Choreonoid, with the ZMP) or `.glb` (the model with
+/// a glTF animation). Written to a temporary name, then renamed.
+pub fn write_motion(model: &Model, motion: &Motion, path: &Path) -> Result<(), WriteError> {
+    let ext = check_motion_output(path)?;
+    let bytes = match ext.as_str() {
+        "bvh" => crate::mocap::bvh::write(&export::to_skeleton_clip(model, motion)).into_bytes(),
+        "csv" => export::to_csv(model, motion).into_bytes(),
+        "seq" => {
+            let track = crate::synthesis::zmp::zmp_smoothed(
+                model,
+                motion,
+                crate::synthesis::balance::ZMP_SMOOTHING_S,
+            )?;
+            let zmp: Vec<[f64; 3]> = track.frames.iter().map(|f| f.zmp.to_array()).collect();
+            crate::humanoid::choreonoid::to_seq(motion, Some(&zmp)).into_bytes()
+        }
+        _ => crate::humanoid::gltf_anim::to_glb(model, motion)?,
+    };
+    crate::output::write_atomic(path, &bytes)?;
+    Ok(())
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum WriteError {
+    #[error("{}: the output must end in {MOTION_OUTPUTS}", file.display())]
+    Extension { file: std::path::PathBuf },
+    #[error(transparent)]
+    Humanoid(#[from] HumanoidError),
+    #[error(transparent)]
+    Output(#[from] crate::output::OutputError),
+}

@@ -305,12 +305,23 @@ fn repeated_hops_share_labels() {
 
 #[test]
 fn library_round_trips_and_refuses_other_versions() {
+    // Every real file's library reads back (no distance written as a JSON null).
+    for file in ["01_01.bvh", "cmu_05_02_pirouette.bvh"] {
+        let lib = analyse(file);
+        let text = serde_json::to_string(&lib).unwrap();
+        assert!(!text.contains("null"), "{file}: a value is not a number");
+        let back = odori::analysis::library::Library::from_json(&text, Path::new("l.json"));
+        assert!(
+            back.unwrap() == lib,
+            "{file}: the library does not read back equal"
+        );
+    }
     let lib = analyse("treadmill_events.c3d");
     assert_eq!(lib.source.sha256.len(), 64);
     let text = serde_json::to_string(&lib).unwrap();
     let back = odori::analysis::library::Library::from_json(&text, Path::new("l.json")).unwrap();
     assert!(back == lib, "the library does not read back equal");
-    let old = text.replacen("\"version\":1", "\"version\":99", 1);
+    let old = text.replacen("\"version\":2", "\"version\":99", 1);
     let e = odori::analysis::library::Library::from_json(&old, Path::new("old.json")).unwrap_err();
     assert!(
         e.to_string().contains("old.json") && e.to_string().contains("version 99"),
@@ -429,7 +440,7 @@ fn averaging_aligns_occurrences_before_averaging() {
         Window { key, values }
     };
     let ws = [stroke(20, 0.0), stroke(20, 0.02), stroke(20, 0.01)];
-    let (medoid, key, values) = dtw_average(&Dtw::new(DtwCost::Euclidean), &ws).unwrap();
+    let (medoid, key, values) = dtw_average(&Dtw::new(DtwCost::Euclidean), &ws, 0.0).unwrap();
     assert_eq!(medoid, 2, "the middle copy is closest to both others");
     for (k, p) in key.iter().enumerate() {
         assert!(
@@ -440,7 +451,7 @@ fn averaging_aligns_occurrences_before_averaging() {
         );
         assert!((values[k][0] - p.x).abs() < 1e-12);
     }
-    assert!(dtw_average(&Dtw::new(DtwCost::Euclidean), &[]).is_none());
+    assert!(dtw_average(&Dtw::new(DtwCost::Euclidean), &[], 0.0).is_none());
 }
 
 #[test]

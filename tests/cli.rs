@@ -231,5 +231,126 @@ fn convert_writes_bvh_csv_and_a_report_that_render_plays() {
         &data("treadmill_events.c3d"),
         d.join("x.txt").to_str().unwrap(),
     ]);
-    assert!(!ok && text.contains("must end in .bvh or .csv"), "{text}");
+    assert!(
+        !ok && text.contains("must end in .bvh, .csv, .seq") && text.contains("x.txt"),
+        "{text}"
+    );
+}
+
+#[test]
+fn synth_then_balance_then_render_as_a_user_would() {
+    let d = tmp("cli-synth");
+    std::fs::create_dir_all(&d).unwrap();
+    let lib = d.join("hops.json");
+    let (ok, text) = odori(&[
+        "analyze",
+        &data("01_01.bvh"),
+        "--out",
+        lib.to_str().unwrap(),
+    ]);
+    assert!(ok, "{text}");
+    let dance = d.join("dance.bvh");
+    let report = d.join("synth.json");
+    let (ok, text) = odori(&[
+        "synth",
+        "--library",
+        lib.to_str().unwrap(),
+        "--sequence",
+        "P3 P0",
+        "--loop",
+        "2",
+        "--out",
+        dance.to_str().unwrap(),
+        "--report",
+        report.to_str().unwrap(),
+    ]);
+    assert!(ok && text.contains("4 primitives, 3 joins"), "{text}");
+    let r: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
+    assert_eq!(r["joins"].as_array().unwrap().len(), 3);
+    // The dance plays and balances.
+    let png = d.join("f.png");
+    let (ok, text) = odori(&[
+        "render",
+        dance.to_str().unwrap(),
+        "--size",
+        "64x36",
+        "--frames",
+        "10..11",
+        "--overlay",
+        "balance",
+        "--out",
+        png.to_str().unwrap(),
+    ]);
+    assert!(ok, "{text}");
+    let seq = d.join("dance.seq");
+    let br = d.join("balance.json");
+    let (ok, text) = odori(&[
+        "balance",
+        dance.to_str().unwrap(),
+        "--out",
+        seq.to_str().unwrap(),
+        "--report",
+        br.to_str().unwrap(),
+    ]);
+    assert!(ok && text.contains("after"), "{text}");
+    let r: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&br).unwrap()).unwrap();
+    for side in ["before", "after"] {
+        let f = r[side]["zmp_inside_fraction"].as_f64().unwrap();
+        assert!((0.0..=1.0).contains(&f), "{side}: {f}");
+        assert!(r[side]["joint_change"]["left_knee_pitch"]["rms_deg"].is_number());
+    }
+    assert!(std::fs::read_to_string(&seq)
+        .unwrap()
+        .starts_with("# odori body motion"));
+    // Mistakes get messages that say what to do.
+    let (ok, text) = odori(&[
+        "synth",
+        "--library",
+        lib.to_str().unwrap(),
+        "--sequence",
+        "P3 P42",
+        "--out",
+        dance.to_str().unwrap(),
+    ]);
+    assert!(
+        !ok && text.contains("no primitive P42") && text.contains("P0"),
+        "{text}"
+    );
+    let (ok, text) = odori(&[
+        "synth",
+        "--library",
+        lib.to_str().unwrap(),
+        "--sequence",
+        " ",
+        "--out",
+        dance.to_str().unwrap(),
+    ]);
+    assert!(!ok && text.contains("sequence is empty"), "{text}");
+    let old = d.join("old.json");
+    let v1 = std::fs::read_to_string(&lib)
+        .unwrap()
+        .replacen("\"version\": 2", "\"version\": 1", 1);
+    std::fs::write(&old, v1).unwrap();
+    let (ok, text) = odori(&[
+        "synth",
+        "--library",
+        old.to_str().unwrap(),
+        "--sequence",
+        "P0",
+        "--out",
+        dance.to_str().unwrap(),
+    ]);
+    assert!(
+        !ok && text.contains("version 1") && text.contains("re-run odori analyze"),
+        "{text}"
+    );
+    let (ok, text) = odori(&[
+        "balance",
+        dance.to_str().unwrap(),
+        "--out",
+        d.join("x.txt").to_str().unwrap(),
+    ]);
+    assert!(!ok && text.contains("x.txt"), "{text}");
 }

@@ -291,3 +291,56 @@ fn the_picture_shows_a_lit_humanoid_on_a_floor() {
     // The sky above the head is background.
     assert!(img.pixel(5, 5)[0] < 40, "{:?}", img.pixel(5, 5));
 }
+
+#[test]
+fn balance_overlay_marks_the_centre_of_mass_zmp_and_support() {
+    use odori::render::scene::{balance_overlay, OVERLAY_COM, OVERLAY_SUPPORT, OVERLAY_ZMP};
+    let mut gpu = Gpu::new();
+    let pose = Pose::rest();
+    let links = gpu.model.fk(&pose).unwrap();
+    let plain = humanoid_scene(&gpu.model, &links, &StagePlacement::behind_screen(1.8));
+    let com = gpu.model.centre_of_mass(&links);
+    let mut marked = plain.clone();
+    // ZMP and polygon a little in front of the feet, where the audience sees them.
+    let zmp = glam::Vec3::new(0.25, 0.1, 0.0);
+    let square = [
+        glam::Vec2::new(0.15, -0.2),
+        glam::Vec2::new(0.35, -0.2),
+        glam::Vec2::new(0.35, 0.2),
+        glam::Vec2::new(0.15, 0.2),
+    ];
+    marked
+        .objects
+        .extend(balance_overlay(gpu.library.sphere, com, zmp, &square));
+    let a = render_layout(&mut gpu, Layout::Mono, 960, 540, false, &plain).remove(0);
+    let b = render_layout(&mut gpu, Layout::Mono, 960, 540, false, &marked).remove(0);
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR"));
+    odori::output::write_png(&dir.join("overlay.png"), &b).unwrap();
+    // Unlit marks keep their colour: count pixels near each (sRGB of the linear colour).
+    let near = |img: &RgbaImage, rgb: [f32; 3]| {
+        let want: Vec<f64> = rgb
+            .iter()
+            .map(|&c| {
+                255.0
+                    * if c <= 0.003_130_8 {
+                        12.92 * c as f64
+                    } else {
+                        1.055 * (c as f64).powf(1.0 / 2.4) - 0.055
+                    }
+            })
+            .collect();
+        img.pixels
+            .chunks(4)
+            .filter(|p| (0..3).all(|k| (p[k] as f64 - want[k]).abs() < 30.0))
+            .count()
+    };
+    for (name, rgb) in [
+        ("centre of mass", OVERLAY_COM),
+        ("ZMP", OVERLAY_ZMP),
+        ("support", OVERLAY_SUPPORT),
+    ] {
+        let (before, after) = (near(&a, rgb), near(&b, rgb));
+        println!("{name}: {before} → {after} pixels");
+        assert!(after >= before + 10, "{name}: {before} → {after}");
+    }
+}

@@ -127,3 +127,105 @@ fn the_gait_alternates_support() {
     assert!((0.3..0.9).contains(&left) && (0.3..0.9).contains(&right));
     assert!(single > 100, "no single-support phases");
 }
+
+#[test]
+fn a_swaying_body_has_the_pendulum_answer() {
+    // The rigid body sways x = A sin ωt: ẍ = −ω² x, so x_zmp = x_com (1 + ω² z_com / g)
+    // exactly — the linear inverted pendulum's relation, with no rotation involved.
+    let m = model();
+    let (amp, omega, rate) = (0.04f64, std::f64::consts::TAU * 1.5, 240.0);
+    let frames = (0..480)
+        .map(|i| {
+            let t = i as f64 / rate;
+            let mut p = Pose::rest();
+            p.root_position.y = (amp * (omega * t).sin()) as f32;
+            p
+        })
+        .collect();
+    let motion = Motion {
+        name: "sway".into(),
+        frame_rate: rate as f32,
+        frames,
+    };
+    let com0 = {
+        let still = Motion {
+            name: "still".into(),
+            frame_rate: rate as f32,
+            frames: vec![Pose::rest()],
+        };
+        zmp(&m, &still).unwrap().frames[0].com
+    };
+    let track = zmp(&m, &motion).unwrap();
+    let mut worst = 0.0f64;
+    for f in &track.frames[2..478] {
+        let y = f.com.y - com0.y;
+        let expected = com0.y + y * (1.0 + omega * omega * f.com.z / G);
+        worst = worst.max((f.zmp.y - expected).abs());
+    }
+    println!(
+        "sway: largest difference from the pendulum answer {:.2e} m",
+        worst
+    );
+    assert!(worst < 1e-4, "{worst}");
+    // Smoothing the paths (σ) attenuates a sinusoid by exp(−ω²σ²/2): the measured swing of
+    // the ZMP must shrink by that factor.
+    let sigma = 0.04;
+    let smooth = odori::synthesis::zmp::zmp_smoothed(&m, &motion, sigma).unwrap();
+    let swing = |t: &odori::synthesis::ZmpTrack| {
+        t.frames[100..380]
+            .iter()
+            .map(|f| f.zmp.y - com0.y)
+            .fold(0.0f64, |a, b| a.max(b.abs()))
+    };
+    let ratio = swing(&smooth) / swing(&track);
+    let expected = (-(omega * sigma).powi(2) / 2.0).exp();
+    assert!(
+        (ratio - expected).abs() < 0.01,
+        "ratio {ratio} expected {expected}"
+    );
+}
+
+#[test]
+fn shrinking_and_projecting_into_a_support_polygon() {
+    let foot = SupportPolygon::hull(&[
+        DVec2::new(0.0, 0.0),
+        DVec2::new(0.25, 0.0),
+        DVec2::new(0.25, 0.09),
+        DVec2::new(0.0, 0.09),
+    ]);
+    let inner = foot.shrink(0.01).unwrap();
+    assert_eq!(inner.vertices.len(), 4);
+    for v in &inner.vertices {
+        assert!((foot.signed_distance(*v) + 0.01).abs() < 1e-9, "{v}");
+    }
+    // A margin wider than half the foot leaves nothing.
+    assert!(foot.shrink(0.05).is_none());
+    let p = inner.closest_point(DVec2::new(0.5, 0.045));
+    assert!((p - DVec2::new(0.24, 0.045)).length() < 1e-9, "{p}");
+    assert_eq!(
+        inner.closest_point(DVec2::new(0.1, 0.04)),
+        DVec2::new(0.1, 0.04)
+    );
+}
+
+#[test]
+fn steady_contacts_drop_flickers_and_bridge_support_switches() {
+    use odori::synthesis::support::steady_contacts;
+    use odori::synthesis::Contact;
+    let c = |l: bool, r: bool| Contact { left: l, right: r };
+    // 100 frames/s, 0.05 s minimum: a 2-frame lift of the left foot is a flicker; the left
+    // foot's lift at 20 with the right landing at 22 is a switch with no double support.
+    let mut raw = vec![c(true, false); 20];
+    raw[8] = c(false, false);
+    raw[9] = c(false, false);
+    raw.extend(vec![c(false, false); 2]);
+    raw.extend(vec![c(false, true); 20]);
+    let s = steady_contacts(&raw, 100.0, 0.05);
+    assert!(s[8].left && s[9].left, "the flicker is gone");
+    assert!(
+        s[19].left && s[19].right && s[21].left && s[21].right,
+        "bridged: {:?}",
+        &s[18..24]
+    );
+    assert!(!s[30].left && s[30].right);
+}

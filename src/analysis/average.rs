@@ -3,6 +3,14 @@
 //! others) by the same DTW as the labelling, then every reference frame takes the mean of
 //! the samples matched to it — effector trajectories, joint angles and the waist's motion
 //! relative to where the occurrence began.
+//!
+//! A DTW path is a staircase: where the key effector is still (a foot in stance) many
+//! frames of one occurrence match one reference frame, and values that are *not* still
+//! there (the waist travelling) would be averaged from different moments and jump between
+//! frames. So each path becomes a time map — the mean matched frame per reference frame,
+//! smoothed with a Gaussian of `warp_sigma` frames and made non-decreasing — and each
+//! occurrence is sampled along it by linear interpolation. A smooth occurrence then gives
+//! a smooth average, which is what synthesis joins.
 
 use super::dtw::Dtw;
 use glam::DVec3;
@@ -17,8 +25,13 @@ pub struct Window {
 }
 
 /// The mean of the windows after DTW alignment to their medoid: (key, values), as long as
-/// the medoid occurrence. Returns the medoid's index too.
-pub fn dtw_average(dtw: &Dtw, windows: &[Window]) -> Option<(usize, Vec<DVec3>, Vec<Vec<f64>>)> {
+/// the medoid occurrence. Returns the medoid's index too. `warp_sigma` (frames) smooths
+/// the time maps; 0 keeps the raw path's mean matched frame.
+pub fn dtw_average(
+    dtw: &Dtw,
+    windows: &[Window],
+    warp_sigma: f64,
+) -> Option<(usize, Vec<DVec3>, Vec<Vec<f64>>)> {
     if windows.is_empty()
         || windows
             .iter()
@@ -43,23 +56,28 @@ pub fn dtw_average(dtw: &Dtw, windows: &[Window]) -> Option<(usize, Vec<DVec3>, 
     let mut val_sum = vec![vec![0.0; width]; m];
     let mut count = vec![0usize; m];
     for w in windows {
-        // Each reference frame gets the mean of the samples of `w` matched to it.
+        // The time map: mean matched frame of `w` per reference frame, smoothed, monotone.
         let path = dtw.path(&reference.key, &w.key);
-        let mut local_key = vec![DVec3::ZERO; m];
-        let mut local_val = vec![vec![0.0; width]; m];
-        let mut local_n = vec![0usize; m];
+        let mut sum = vec![0.0f64; m];
+        let mut n_at = vec![0usize; m];
         for (i, j) in path {
-            local_key[i] += w.key[j];
-            for (acc, v) in local_val[i].iter_mut().zip(&w.values[j]) {
-                *acc += v;
-            }
-            local_n[i] += 1;
+            sum[i] += j as f64;
+            n_at[i] += 1;
         }
+        let raw: Vec<DVec3> = (0..m)
+            .map(|i| DVec3::new(sum[i] / n_at[i].max(1) as f64, 0.0, 0.0))
+            .collect();
+        let smooth = super::smooth::gaussian(&raw, warp_sigma, 1.0);
+        let last = (w.key.len() - 1) as f64;
+        let mut floor = 0.0f64;
         for i in 0..m {
-            let k = local_n[i].max(1) as f64;
-            key_sum[i] += local_key[i] / k;
-            for (acc, v) in val_sum[i].iter_mut().zip(&local_val[i]) {
-                *acc += v / k;
+            let t = smooth[i].x.clamp(floor, last);
+            floor = t;
+            let (j0, frac) = (t.floor() as usize, t - t.floor());
+            let j1 = (j0 + 1).min(w.key.len() - 1);
+            key_sum[i] += w.key[j0].lerp(w.key[j1], frac);
+            for ((acc, a), b) in val_sum[i].iter_mut().zip(&w.values[j0]).zip(&w.values[j1]) {
+                *acc += a + (b - a) * frac;
             }
             count[i] += 1;
         }

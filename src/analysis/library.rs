@@ -9,7 +9,7 @@ use std::collections::BTreeMap;
 /// The format name in every library file.
 pub const FORMAT: &str = "odori-library";
 /// Bumped whenever a field changes meaning; readers refuse other versions.
-pub const VERSION: u32 = 1;
+pub const VERSION: u32 = 2;
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Library {
@@ -116,6 +116,9 @@ pub struct Average {
     pub root: Vec<[f64; 4]>,
     /// The waist's height above the floor per frame (metres).
     pub root_height: Vec<f64>,
+    /// The waist's lean: its orientation with the heading (the turn about the vertical)
+    /// taken out, as a unit quaternion `[x, y, z, w]` per frame. Version 2.
+    pub root_tilt: Vec<[f64; 4]>,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -125,7 +125,14 @@ pub fn analyze(
         let c = cluster::single_linkage(&d, p.label_threshold, &times);
         for (a, &i) in idx.iter().enumerate() {
             label_of[i] = format!("{prefix}{}", c.label[a]);
-            centre_dist[i] = d[a][c.medoid[c.label[a]]];
+            let m = c.medoid[c.label[a]];
+            // Single linkage chains members to the centre through others, so a member may
+            // be too different in duration to have been compared with it directly.
+            centre_dist[i] = if d[a][m].is_finite() {
+                d[a][m]
+            } else {
+                dtw.normalised(series[a], series[m])
+            };
         }
         for (k, &m) in c.medoid.iter().enumerate() {
             let seg = idx[m];
@@ -257,7 +264,14 @@ pub fn analyze(
     let mut primitives = Vec::new();
     for (n, (g, windows)) in prims.into_iter().enumerate() {
         let key_effector = registered[g[0]].0;
-        let average = average_windows(motion, &body, &dtw, key_effector, &windows)?;
+        let average = average_windows(
+            motion,
+            &body,
+            &dtw,
+            key_effector,
+            &windows,
+            p.sigma_s * rate,
+        )?;
         primitives.push(Primitive {
             name: format!("P{n}"),
             members: g
@@ -299,6 +313,7 @@ fn average_windows(
     dtw: &dtw::Dtw,
     key_effector: usize,
     windows: &[(usize, usize)],
+    warp_sigma: f64,
 ) -> Result<Average, AnalysisError> {
     let rate = motion.frame_rate as f64;
     let ws: Vec<average::Window> = windows
@@ -313,9 +328,16 @@ fn average_windows(
                     let d = (pose.root_position - start.root_position).as_dvec3();
                     let (c, s) = (yaw0.cos(), yaw0.sin());
                     let h = (pose.root_orientation * glam::Vec3::X).with_z(0.0);
-                    let mut yaw = h.y.atan2(h.x) as f64 - yaw0;
+                    let heading_now = h.y.atan2(h.x);
+                    let mut yaw = heading_now as f64 - yaw0;
                     yaw = (yaw + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU)
                         - std::f64::consts::PI;
+                    // The lean, sign-fixed (w ≥ 0) so component means stay meaningful.
+                    let mut tilt =
+                        glam::Quat::from_rotation_z(-heading_now) * pose.root_orientation;
+                    if tilt.w < 0.0 {
+                        tilt = -tilt;
+                    }
                     let mut row: Vec<f64> = pose.angles.iter().map(|&x| x as f64).collect();
                     row.extend_from_slice(&[
                         c * d.x + s * d.y,
@@ -323,6 +345,10 @@ fn average_windows(
                         d.z,
                         yaw,
                         pose.root_position.z as f64,
+                        tilt.x as f64,
+                        tilt.y as f64,
+                        tilt.z as f64,
+                        tilt.w as f64,
                     ]);
                     for e in body {
                         row.extend_from_slice(&e[f].to_array());
@@ -336,14 +362,15 @@ fn average_windows(
             }
         })
         .collect();
-    let (_, _, values) = average::dtw_average(dtw, &ws).ok_or(AnalysisError::TooShort {
-        frames: 0,
-        needed: 1,
-    })?;
+    let (_, _, values) =
+        average::dtw_average(dtw, &ws, warp_sigma).ok_or(AnalysisError::TooShort {
+            frames: 0,
+            needed: 1,
+        })?;
     let dof = motion.frames[0].angles.len();
     let mut effectors: BTreeMap<String, Vec<[f64; 3]>> = BTreeMap::new();
     for (k, e) in EFFECTORS.iter().enumerate() {
-        let base = dof + 5 + 3 * k;
+        let base = dof + 9 + 3 * k;
         effectors.insert(
             e.name().into(),
             values
@@ -361,5 +388,17 @@ fn average_windows(
             .map(|r| [r[dof], r[dof + 1], r[dof + 2], r[dof + 3]])
             .collect(),
         root_height: values.iter().map(|r| r[dof + 4]).collect(),
+        root_tilt: values
+            .iter()
+            .map(|r| {
+                let q = glam::DQuat::from_xyzw(r[dof + 5], r[dof + 6], r[dof + 7], r[dof + 8]);
+                let q = if q.length() > 1e-9 {
+                    q.normalize()
+                } else {
+                    glam::DQuat::IDENTITY
+                };
+                [q.x, q.y, q.z, q.w]
+            })
+            .collect(),
     })
 }

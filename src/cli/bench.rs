@@ -2,6 +2,7 @@
 
 mod dtw;
 mod floor;
+mod synthesis;
 
 use anyhow::bail;
 use odori::humanoid::{dance, Model};
@@ -13,7 +14,8 @@ use std::time::Instant;
 #[derive(clap::Args, Debug)]
 pub struct BenchArgs {
     /// What to measure: `render` (stereo pairs per second), `parse` (capture files, MB/s)
-    /// or `retarget` (frames per second onto the humanoid).
+    /// `retarget` (frames per second onto the humanoid), `dtw`, `analysis` or `synthesis`
+    /// (composing and balancing, per minute of motion).
     pub what: String,
     /// Stereo pairs to time per size (after a warm-up of 3).
     #[arg(long, default_value_t = 60)]
@@ -30,8 +32,9 @@ pub fn run(a: BenchArgs) -> anyhow::Result<()> {
         "retarget" => retarget(),
         "dtw" => dtw::run(),
         "analysis" => dtw::analysis(),
+        "synthesis" => synthesis::run(),
         other => {
-            bail!("unknown benchmark {other:?} (known: render, parse, retarget, dtw, analysis)")
+            bail!("unknown benchmark {other:?} (known: render, parse, retarget, dtw, analysis, synthesis)")
         }
     }
 }

@@ -1,13 +1,14 @@
 use anyhow::{bail, Context};
-use odori::humanoid::{export, Model};
+use odori::humanoid::Model;
 use std::path::PathBuf;
 
 #[derive(clap::Args, Debug)]
 pub struct ConvertArgs {
     /// Input: a capture (BVH, C3D, marker CSV) or a humanoid motion (odori BVH, motion CSV).
     pub input: PathBuf,
-    /// Output: .bvh (the humanoid's own skeleton: 6 root channels, then one per joint) or
-    /// .csv (time, root pose, the 31 angles in radians).
+    /// Output: .bvh (the humanoid's own skeleton: 6 root channels, then one per joint),
+    /// .csv (time, root pose, the 31 angles in radians), .seq (Choreonoid body motion with
+    /// the ZMP) or .glb (the model with a glTF animation).
     pub output: PathBuf,
     /// Write the retargeting residuals per frame (JSON) here.
     #[arg(long)]
@@ -18,25 +19,10 @@ pub struct ConvertArgs {
 }
 
 pub fn run(a: ConvertArgs) -> anyhow::Result<()> {
-    let ext = a
-        .output
-        .extension()
-        .and_then(|e| e.to_str())
-        .unwrap_or("")
-        .to_ascii_lowercase();
-    if ext != "bvh" && ext != "csv" {
-        bail!(
-            "{}: the output must end in .bvh or .csv",
-            a.output.display()
-        );
-    }
+    odori::pipeline::check_motion_output(&a.output)?;
     let model = Model::builtin()?;
     let loaded = super::load(&model, &a.input, a.mapping.as_deref())?;
-    let text = match ext.as_str() {
-        "bvh" => odori::mocap::bvh::write(&export::to_skeleton_clip(&model, &loaded.motion)),
-        _ => export::to_csv(&model, &loaded.motion),
-    };
-    odori::output::write_atomic(&a.output, text.as_bytes())?;
+    odori::pipeline::write_motion(&model, &loaded.motion, &a.output)?;
     eprintln!(
         "odori: wrote {} frames to {}",
         loaded.motion.len(),

@@ -1,11 +1,13 @@
 //! Subcommands of the `odori` binary.
 
 mod analyze;
+mod balance;
 mod bench;
 mod convert;
 mod info;
 mod model;
 mod render;
+mod synth;
 
 use clap::{Parser, Subcommand};
 
@@ -27,6 +29,10 @@ pub enum Command {
     Convert(convert::ConvertArgs),
     /// Find the motion primitives of a capture and write them as a library.
     Analyze(analyze::AnalyzeArgs),
+    /// Compose a new dance from a library's primitives (SPEC §3).
+    Synth(synth::SynthArgs),
+    /// Move the waist so the ZMP stays inside the support polygon (SPEC §4).
+    Balance(balance::BalanceArgs),
     /// Write the humanoid's glTF model (models/humanoid31.gltf + .bin) from its design table.
     Model(model::ModelArgs),
     /// Measure the program's speed.
@@ -40,6 +46,8 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Some(Command::Info(a)) => info::run(a),
         Some(Command::Analyze(a)) => analyze::run(a),
         Some(Command::Convert(a)) => convert::run(a),
+        Some(Command::Synth(a)) => synth::run(a),
+        Some(Command::Balance(a)) => balance::run(a),
         Some(Command::Bench(a)) => bench::run(a),
         None => {
             use clap::CommandFactory;

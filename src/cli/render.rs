@@ -1,7 +1,7 @@
 use anyhow::{bail, Context};
 use indicatif::{ProgressBar, ProgressStyle};
 use odori::humanoid::{Model, Motion};
-use odori::render::scene::{calibration_scene, humanoid_scene, MeshLibrary};
+use odori::render::scene::{balance_overlay, calibration_scene, humanoid_scene, MeshLibrary};
 use odori::render::{GpuContext, Offscreen, Renderer, Scene};
 use odori::stereo::{Layout, StagePlacement, StereoRig};
 use std::path::PathBuf;
@@ -75,6 +75,14 @@ pub enum SceneKind {
     Calibration,
 }
 
+#[derive(clap::ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Overlay {
+    None,
+    /// On the floor: the centre of mass's projection (green), the ZMP (red) and the
+    /// support polygon (yellow).
+    Balance,
+}
+
 #[derive(clap::Args, Debug)]
 pub struct RenderArgs {
     /// Motion to play (BVH, C3D, marker or motion CSV); without one, the built-in dance
@@ -114,6 +122,9 @@ pub struct RenderArgs {
     /// What to draw.
     #[arg(long, value_enum, default_value = "motion")]
     pub scene: SceneKind,
+    /// Marks drawn on the floor.
+    #[arg(long, value_enum, default_value = "none")]
+    pub overlay: Overlay,
     /// Depth of the stage centre relative to the screen, metres (negative: behind it).
     #[arg(long, default_value_t = -1.5, allow_negative_numbers = true)]
     pub stage_depth: f32,
@@ -181,6 +192,14 @@ pub fn run(a: RenderArgs) -> anyhow::Result<()> {
         yaw: -mean_heading(&motion),
         ..StagePlacement::behind_screen(rig.screen_height)
     };
+    let balance = if a.overlay == Overlay::Balance && a.scene == SceneKind::Motion {
+        let p = odori::synthesis::balance::BalanceParams::default();
+        let track = odori::synthesis::zmp::zmp_smoothed(&model, &motion, p.zmp_smoothing_s)?;
+        let polygons = odori::synthesis::balance::support_polygons(&model, &motion, &p)?;
+        Some((track, polygons))
+    } else {
+        None
+    };
     let bar = progress(total as u64);
     let mut checked_budget = false;
     let mut index = 0usize;
@@ -189,7 +208,21 @@ pub fn run(a: RenderArgs) -> anyhow::Result<()> {
             SceneKind::Calibration => calibration_scene(library.sphere),
             SceneKind::Motion => {
                 let links = model.fk(&motion.frames[f])?;
-                humanoid_scene(&model, &links, &placement)
+                let mut scene = humanoid_scene(&model, &links, &placement);
+                if let Some((track, polygons)) = &balance {
+                    let z = track.frames[f];
+                    let poly: Vec<glam::Vec2> = polygons[f]
+                        .iter()
+                        .flat_map(|p| p.vertices.iter().map(|v| v.as_vec2()))
+                        .collect();
+                    scene.objects.extend(balance_overlay(
+                        library.sphere,
+                        z.com.as_vec3(),
+                        z.zmp.as_vec3(),
+                        &poly,
+                    ));
+                }
+                scene
             }
         };
         if !checked_budget {

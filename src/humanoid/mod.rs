@@ -3,12 +3,14 @@
 //! pictures or a robot passes through here, so this module is plain Rust and glam only:
 //! it must never touch the GPU, a window or the file system beyond reading its model.
 
+pub mod choreonoid;
 pub mod dance;
 pub mod design;
 mod error;
 pub mod export;
 pub mod fk;
 pub mod geometry;
+pub mod gltf_anim;
 pub mod gltf_gen;
 pub mod ik;
 mod limb;
@@ -18,7 +20,7 @@ pub mod retarget;
 
 pub use error::HumanoidError;
 pub use fk::LinkTransforms;
-pub use model::{EndEffector, Joint, Link, Model};
+pub use model::{builtin_files, EndEffector, Joint, Link, Model};
 pub use motion::{Motion, Pose};
 
 /// Degrees of freedom of the humanoid on top of its free-floating root.

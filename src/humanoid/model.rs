@@ -109,6 +109,11 @@ struct SceneExtras {
 static BUILTIN_GLTF: &[u8] = include_bytes!("../../models/humanoid31.gltf");
 static BUILTIN_BIN: &[u8] = include_bytes!("../../models/humanoid31.bin");
 
+/// The shipped model's files as they are in `models/`: (`.gltf` JSON, `.bin`).
+pub fn builtin_files() -> (&'static [u8], &'static [u8]) {
+    (BUILTIN_GLTF, BUILTIN_BIN)
+}
+
 impl Model {
     /// The model shipped in `models/`, compiled into the binary.
     pub fn builtin() -> Result<Model, HumanoidError> {

@@ -177,6 +177,23 @@ fn chains(model: &Model) -> Result<Chains, HumanoidError> {
     })
 }
 
+/// Sets each ankle roll so the foot's lateral axis is horizontal, within limits.
+fn level_soles(
+    model: &Model,
+    pose: &mut Pose,
+    legs: &[Vec<usize>; 2],
+) -> Result<(), HumanoidError> {
+    let links = model.fk(pose)?;
+    for leg in legs {
+        let (pitch, roll) = (leg[4], leg[5]);
+        let p = links.0[model.joints[pitch].link].matrix3;
+        let (py, pz) = (p * glam::Vec3A::Y, p * glam::Vec3A::Z);
+        let j = &model.joints[roll];
+        pose.angles[roll] = (-py.z).atan2(pz.z).clamp(j.lower, j.upper);
+    }
+    Ok(())
+}
+
 /// Retargets a landmark track onto the humanoid.
 pub fn retarget(
     model: &Model,
@@ -370,6 +387,10 @@ pub fn retarget(
             ],
             &ch.legs[1],
         )?;
+        //    Ankle and toe fix the foot's pitch but not its roll; left to the solver, the
+        //    roll would steer the toe sideways through its 4 cm lever and sit at its limit.
+        //    The roll that keeps the sole level across is what a foot on the floor does.
+        level_soles(model, &mut pose, &ch.legs)?;
         // 3. Trunk (toward the capture's shoulder line and neck, scaled about the waist) and
         //    neck (toward the head).
         let neck_t = get(L::Neck);
@@ -414,7 +435,10 @@ pub fn retarget(
             .into_iter()
             .map(|t| t.1)
             .collect();
-        solver.solve(model, &mut pose, &ch.neck, &ts, reference.as_deref())?;
+        // A head *point* says how far the head leans but not where it looks: the yaw about
+        // the neck's own axis would be guessed from millimetres of offset and flip between
+        // frames. Only the pitch follows the capture.
+        solver.solve(model, &mut pose, &ch.neck[1..], &ts, reference.as_deref())?;
         // 4. Arms, from the humanoid's shoulders.
         limb(
             &mut pose,

@@ -184,3 +184,69 @@ impl Scene {
         rig.parallax_budget(visible)
     }
 }
+
+/// Colours of the balance overlay (linear RGB): centre of mass, ZMP, support polygon.
+pub const OVERLAY_COM: [f32; 3] = [0.1, 0.9, 0.2];
+pub const OVERLAY_ZMP: [f32; 3] = [1.0, 0.05, 0.05];
+pub const OVERLAY_SUPPORT: [f32; 3] = [1.0, 0.8, 0.1];
+
+/// Marks for balance: the centre of mass as a small ball with a plumb line to a disc on
+/// the floor, the ZMP as a disc with a short post (the floor is seen at a grazing angle
+/// from the seats, so flat marks alone vanish), and the support polygon's edges (world
+/// points on z = 0). Unlit, lifted a few millimetres above the floor, casting no shadow.
+pub fn balance_overlay(sphere: MeshId, com: Vec3, zmp: Vec3, polygon: &[Vec2]) -> Vec<SceneObject> {
+    let mark = |rgb: [f32; 3], transform: Affine3A| SceneObject {
+        mesh: sphere,
+        transform,
+        colour: [rgb[0], rgb[1], rgb[2], 1.0],
+        unlit: true,
+        casts_shadow: false,
+    };
+    let disc = |rgb, p: Vec3, r: f32, lift: f32| {
+        mark(
+            rgb,
+            Affine3A::from_scale_rotation_translation(
+                Vec3::new(r, r, 0.002),
+                glam::Quat::IDENTITY,
+                Vec3::new(p.x, p.y, lift),
+            ),
+        )
+    };
+    let mut out = Vec::new();
+    let n = polygon.len();
+    for i in 0..n {
+        let (a, b) = (polygon[i], polygon[(i + 1) % n]);
+        let d = b - a;
+        if n < 2 || d.length() < 1e-5 {
+            continue;
+        }
+        let mid = (a + b) * 0.5;
+        out.push(mark(
+            OVERLAY_SUPPORT,
+            Affine3A::from_scale_rotation_translation(
+                Vec3::new(d.length() * 0.5, 0.01, 0.002),
+                glam::Quat::from_rotation_z(d.y.atan2(d.x)),
+                Vec3::new(mid.x, mid.y, 0.003),
+            ),
+        ));
+    }
+    let post = |rgb, p: Vec3, r: f32, top: f32| {
+        mark(
+            rgb,
+            Affine3A::from_scale_rotation_translation(
+                Vec3::new(r, r, 0.5 * top),
+                glam::Quat::IDENTITY,
+                Vec3::new(p.x, p.y, 0.5 * top),
+            ),
+        )
+    };
+    out.push(disc(OVERLAY_COM, com, 0.04, 0.004));
+    out.push(post(OVERLAY_COM, com, 0.006, com.z.max(0.01)));
+    out.push(mark(
+        OVERLAY_COM,
+        Affine3A::from_scale_rotation_translation(Vec3::splat(0.025), glam::Quat::IDENTITY, com),
+    ));
+    out.push(disc(OVERLAY_ZMP, zmp, 0.04, 0.005));
+    out.push(post(OVERLAY_ZMP, zmp, 0.012, 0.15));
+    out
+}

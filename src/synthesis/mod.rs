@@ -1,9 +1,21 @@
-//! Synthesis and the humanoid's balance (SPEC §3 and the ZMP part of §4). This first part
-//! computes what balance is judged by: the centre of mass, the zero moment point of the full
-//! multi-body motion, the feet's contacts and the support polygon. No GPU, no files.
+//! Synthesis and the humanoid's balance (SPEC §3 and the ZMP part of §4): new dances joined
+//! from the library's primitives, the centre of mass and zero moment point of the full
+//! multi-body motion, the feet's contacts and support polygon, and the balance filter that
+//! moves the waist so the ZMP stays inside. No GPU, no files: plain motions in and out.
 
+pub mod balance;
+pub mod clip;
+pub mod compose;
+mod error;
+pub mod feet;
+pub mod join;
+pub mod minjerk;
 pub mod support;
 pub mod zmp;
 
+pub use compose::{compose, parse_sequence, Composition};
+pub use error::SynthesisError;
+pub use feet::{Feet, Side};
+pub use join::{ArmBlend, JoinParams};
 pub use support::{Contact, SupportPolygon};
 pub use zmp::{ZmpFrame, ZmpTrack};

@@ -166,3 +166,120 @@ pub fn support_polygon(contact: Contact, left: &[Vec3], right: &[Vec3]) -> Suppo
     }
     SupportPolygon::hull(&pts)
 }
+
+impl SupportPolygon {
+    /// The polygon with every edge moved inward by `margin` (convex polygons of three or
+    /// more vertices; `None` when the margin swallows it).
+    pub fn shrink(&self, margin: f64) -> Option<SupportPolygon> {
+        let v = &self.vertices;
+        if v.len() < 3 {
+            return None;
+        }
+        let n = v.len();
+        // Each edge as a line n·p = d with the inward normal n.
+        let lines: Vec<(DVec2, f64)> = (0..n)
+            .map(|i| {
+                let (a, b) = (v[i], v[(i + 1) % n]);
+                let normal = (b - a).perp().normalize_or_zero();
+                (normal, normal.dot(a) + margin)
+            })
+            .collect();
+        let mut out = Vec::with_capacity(n);
+        for i in 0..n {
+            let (n1, d1) = lines[(i + n - 1) % n];
+            let (n2, d2) = lines[i];
+            let det = n1.perp_dot(n2);
+            if det.abs() < 1e-12 {
+                continue;
+            }
+            out.push(DVec2::new(
+                (d1 * n2.y - d2 * n1.y) / det,
+                (n1.x * d2 - n2.x * d1) / det,
+            ));
+        }
+        let shrunk = SupportPolygon::hull(&out);
+        // A margin wider than the polygon flips it inside out: every vertex must lie inside.
+        let ok = shrunk.vertices.len() >= 3
+            && shrunk
+                .vertices
+                .iter()
+                .all(|&p| self.signed_distance(p) <= -margin + 1e-9);
+        ok.then_some(shrunk)
+    }
+
+    /// The point of the polygon (boundary included) nearest to `p`.
+    pub fn closest_point(&self, p: DVec2) -> DVec2 {
+        let v = &self.vertices;
+        if v.is_empty() {
+            return p;
+        }
+        if self.signed_distance(p) <= 0.0 {
+            return p;
+        }
+        let mut best = v[0];
+        for i in 0..v.len() {
+            let (a, b) = (v[i], v[(i + 1) % v.len()]);
+            let ab = b - a;
+            let t = ((p - a).dot(ab) / ab.length_squared().max(1e-18)).clamp(0.0, 1.0);
+            let q = a + ab * t;
+            if (p - q).length() < (p - best).length() {
+                best = q;
+            }
+        }
+        best
+    }
+}
+
+/// Contacts as the balance filter judges them: runs of touching or not touching shorter
+/// than `min_s` seconds are flips of the detector (a foot brushing the floor, a heel
+/// bouncing), so they take their neighbours' state; and where one foot lifts within `min_s`
+/// of the other landing, with no frame of both, both count as touching in between — the
+/// weight transfer a capture at 100–120 frames/s resolves badly.
+pub fn steady_contacts(raw: &[Contact], rate: f32, min_s: f32) -> Vec<Contact> {
+    let min = ((min_s * rate).round() as usize).max(1);
+    let mut out = raw.to_vec();
+    for side in 0..2 {
+        let get = |c: &Contact| if side == 0 { c.left } else { c.right };
+        let mut v: Vec<bool> = out.iter().map(get).collect();
+        // Short runs inside the motion take the state around them.
+        let mut i = 0;
+        while i < v.len() {
+            let mut j = i;
+            while j < v.len() && v[j] == v[i] {
+                j += 1;
+            }
+            if j - i < min && i > 0 && j < v.len() {
+                let fill = !v[i];
+                v[i..j].iter_mut().for_each(|x| *x = fill);
+            }
+            i = j;
+        }
+        for (c, x) in out.iter_mut().zip(v) {
+            if side == 0 {
+                c.left = x;
+            } else {
+                c.right = x;
+            }
+        }
+    }
+    // Bridge support switches that have no double support.
+    let n = out.len();
+    let mut bridged = out.clone();
+    for f in 1..n {
+        for (lifted, landed) in [(true, false), (false, true)] {
+            // `lifted` side (true = left) stops touching at f…
+            let was = |c: &Contact| if lifted { c.left } else { c.right };
+            let other = |c: &Contact| if landed { c.left } else { c.right };
+            if was(&out[f - 1]) && !was(&out[f]) && !other(&out[f - 1]) {
+                // …and the other lands within `min` frames.
+                if let Some(k) = (f..n.min(f + min)).find(|&k| other(&out[k])) {
+                    for c in &mut bridged[f.saturating_sub(1)..=k] {
+                        c.left = true;
+                        c.right = true;
+                    }
+                }
+            }
+        }
+    }
+    bridged
+}

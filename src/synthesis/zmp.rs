@@ -36,11 +36,25 @@ struct LinkState {
     rot: DMat3,
 }
 
-/// The ZMP of every frame. Accelerations use central differences (one-sided at the ends);
-/// a motion of one frame is static.
+/// The ZMP of every frame, exactly as the motion's frames give it. Accelerations use
+/// central differences (the nearest interior frame's at the ends); a motion of one frame is
+/// static.
 pub fn zmp(model: &Model, motion: &Motion) -> Result<ZmpTrack, HumanoidError> {
+    zmp_smoothed(model, motion, 0.0)
+}
+
+/// As [`zmp`], with every link's centre-of-mass path and angular momentum smoothed by a
+/// Gaussian of `sigma_s` seconds before differentiating. A capture's millimetre jitter at
+/// 120 frames/s is metres per second squared once differentiated twice; a robot's
+/// controller does not follow it either. 0 means no smoothing.
+pub fn zmp_smoothed(
+    model: &Model,
+    motion: &Motion,
+    sigma_s: f64,
+) -> Result<ZmpTrack, HumanoidError> {
     let n = motion.len();
-    let dt = 1.0 / motion.frame_rate as f64;
+    let rate = motion.frame_rate as f64;
+    let dt = 1.0 / rate;
     let mut states: Vec<Vec<LinkState>> = Vec::with_capacity(n);
     for pose in &motion.frames {
         let t = model.fk(pose)?;
@@ -67,6 +81,7 @@ pub fn zmp(model: &Model, motion: &Motion) -> Result<ZmpTrack, HumanoidError> {
         .map(|l| DMat3::from_diagonal(l.inertia.as_dvec3()))
         .collect();
     let total: f64 = masses.iter().sum();
+    let links = masses.len();
     // Angular velocity of link i at frame f from R(f−1), R(f+1): ω ≈ vee(Ṙ Rᵀ).
     let omega = |f: usize, i: usize| -> DVec3 {
         if n < 2 {
@@ -81,44 +96,59 @@ pub fn zmp(model: &Model, motion: &Motion) -> Result<ZmpTrack, HumanoidError> {
             0.5 * (w.y_axis.x - w.x_axis.y),
         )
     };
-    let momentum = |f: usize, i: usize| -> DVec3 {
-        let r = states[f][i].rot;
-        r * inertia[i] * r.transpose() * omega(f, i)
-    };
+    // Per link: centre-of-mass path and angular momentum path, optionally smoothed.
+    let mut com: Vec<Vec<DVec3>> = Vec::with_capacity(links);
+    let mut mom: Vec<Vec<DVec3>> = Vec::with_capacity(links);
+    for i in 0..links {
+        let c: Vec<DVec3> = (0..n).map(|f| states[f][i].com).collect();
+        let l: Vec<DVec3> = (0..n)
+            .map(|f| {
+                let r = states[f][i].rot;
+                r * inertia[i] * r.transpose() * omega(f, i)
+            })
+            .collect();
+        if sigma_s > 0.0 {
+            com.push(crate::analysis::smooth::gaussian(&c, sigma_s, rate));
+            mom.push(crate::analysis::smooth::gaussian(&l, sigma_s, rate));
+        } else {
+            com.push(c);
+            mom.push(l);
+        }
+    }
     let mut frames = Vec::with_capacity(n);
     for f in 0..n {
         let (a, b) = (f.saturating_sub(1), (f + 1).min(n - 1));
         let (mut num_x, mut num_y, mut den) = (0.0, 0.0, 0.0);
-        let mut com = DVec3::ZERO;
+        let mut centre = DVec3::ZERO;
         for (i, &m) in masses.iter().enumerate() {
-            let c = states[f][i].com;
-            com += m * c;
+            let c = com[i][f];
+            centre += m * states[f][i].com;
             let acc = if n < 3 {
                 DVec3::ZERO
-            } else if a == f || b == f {
+            } else {
                 // Ends: the acceleration of the nearest interior frame.
                 let k = f.clamp(1, n - 2);
-                (states[k + 1][i].com - 2.0 * states[k][i].com + states[k - 1][i].com) / (dt * dt)
-            } else {
-                (states[b][i].com - 2.0 * c + states[a][i].com) / (dt * dt)
+                (com[i][k + 1] - 2.0 * com[i][k] + com[i][k - 1]) / (dt * dt)
             };
             let ldot = if n < 3 {
                 DVec3::ZERO
             } else {
-                (momentum(b, i) - momentum(a, i)) / ((b - a) as f64 * dt)
+                (mom[i][b] - mom[i][a]) / ((b - a) as f64 * dt)
             };
             let w = m * (acc.z + G);
             num_x += w * c.x - m * acc.x * c.z - ldot.y;
             num_y += w * c.y - m * acc.y * c.z + ldot.x;
             den += w;
         }
-        let com = com / total;
-        let zmp = if den.abs() < 1e-9 {
-            DVec3::new(com.x, com.y, 0.0)
+        let centre = centre / total;
+        // Near free fall the vertical force vanishes and the ZMP is undefined: report the
+        // centre of mass's projection (such frames have no support to judge anyway).
+        let zmp = if den.abs() < 0.05 * total * G {
+            DVec3::new(centre.x, centre.y, 0.0)
         } else {
             DVec3::new(num_x / den, num_y / den, 0.0)
         };
-        frames.push(ZmpFrame { zmp, com });
+        frames.push(ZmpFrame { zmp, com: centre });
     }
     Ok(ZmpTrack {
         frame_rate: motion.frame_rate as f64,

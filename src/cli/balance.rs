@@ -1,0 +1,84 @@
+use indicatif::{ProgressBar, ProgressStyle};
+use odori::humanoid::Model;
+use odori::synthesis::balance::{balance, BalanceParams, BalanceStats};
+use std::path::PathBuf;
+
+#[derive(clap::Args, Debug)]
+pub struct BalanceArgs {
+    /// A capture or humanoid motion (odori BVH, motion CSV).
+    pub input: PathBuf,
+    /// Output: .bvh, .csv, .seq (Choreonoid, with the ZMP) or .glb (glTF animation).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Write the before/after figures (JSON) here.
+    #[arg(long)]
+    pub report: Option<PathBuf>,
+    /// How far inside the support polygon the ZMP must stay, metres.
+    #[arg(long, default_value_t = 0.01)]
+    pub margin: f64,
+    /// A foot slower than this (m/s) and within 3 cm of the floor is on it. On a treadmill
+    /// the belt carries the standing foot back at walking speed: raise this above it.
+    #[arg(long, default_value_t = 0.6)]
+    pub contact_speed: f32,
+    /// TOML file mapping the capture's joints or markers to body landmarks.
+    #[arg(long)]
+    pub mapping: Option<PathBuf>,
+}
+
+fn show(what: &str, s: &BalanceStats) {
+    eprintln!(
+        "  {what}: ZMP inside the support polygon in {:.2}% of {} supported frames (of {}), worst {:.1} mm outside; joints changed by {:.2}° RMS, {:.2}° at most; waist moved {:.1} mm at most",
+        100.0 * s.zmp_inside_fraction,
+        s.supported_frames,
+        s.frames,
+        1000.0 * s.worst_outside_m,
+        s.rms_change_deg,
+        s.max_change_deg,
+        1000.0 * s.waist_shift_max_m
+    );
+}
+
+pub fn run(a: BalanceArgs) -> anyhow::Result<()> {
+    if !(a.margin.is_finite() && (0.0..0.05).contains(&a.margin)) {
+        anyhow::bail!("--margin {}: must be between 0 and 0.05 m", a.margin);
+    }
+    odori::pipeline::check_motion_output(&a.out)?;
+    let model = Model::builtin()?;
+    let loaded = super::load(&model, &a.input, a.mapping.as_deref())?;
+    if !(a.contact_speed.is_finite() && a.contact_speed > 0.0) {
+        anyhow::bail!(
+            "--contact-speed {}: must be a positive speed in m/s",
+            a.contact_speed
+        );
+    }
+    let p = BalanceParams {
+        margin: a.margin,
+        contact_speed: a.contact_speed,
+        ..BalanceParams::default()
+    };
+    let bar = ProgressBar::new(p.iterations as u64);
+    bar.set_style(
+        ProgressStyle::with_template("{bar:40} pass {pos}/{len}, {elapsed}")
+            .expect("valid template"),
+    );
+    let (motion, report) = balance(&model, &loaded.motion, &p, &|i, _| {
+        bar.set_position(i as u64)
+    })?;
+    bar.finish_and_clear();
+    odori::pipeline::write_motion(&model, &motion, &a.out)?;
+    eprintln!(
+        "odori: balanced {} ({} frames) in {:.2} s, {} passes; wrote {}",
+        report.motion,
+        motion.len(),
+        report.seconds,
+        report.passes,
+        a.out.display()
+    );
+    show("before", &report.before);
+    show("after ", &report.after);
+    if let Some(path) = &a.report {
+        odori::output::write_atomic(path, serde_json::to_string_pretty(&report)?.as_bytes())?;
+        eprintln!("odori: wrote the report to {}", path.display());
+    }
+    Ok(())
+}

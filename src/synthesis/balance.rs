@@ -1,0 +1,474 @@
+//! The balance filter (SPEC §4): change a motion so its ZMP stays inside the support polygon
+//! by a margin, mainly by moving the waist horizontally — the approach humanoid tools take
+//! (Nishiwaki-style ZMP compensation, as in Choreonoid's balancer) — while the feet stay
+//! exactly where the dance put them and every joint stays in its limits.
+//!
+//! Each pass computes the multi-body ZMP, the correction Δp that would bring every
+//! supported frame's ZMP inside the shrunk polygon, and the waist shift Δx whose effect on
+//! the ZMP is that correction under the cart-table relation `Δp = Δx − (z_c/g) Δẍ`: a
+//! tridiagonal system over the frames, solved exactly. The legs are then solved again so
+//! the feet keep their poses, and the next pass measures what the full body really did.
+//! Frames with no foot on the floor (a hop's flight) have no support polygon: they ask for
+//! no correction and are counted separately.
+
+use super::feet::{Feet, Side};
+use super::support::{contacts, feet_corners, steady_contacts, support_polygon, Contact};
+use super::zmp::{zmp_smoothed, G};
+use super::{SupportPolygon, SynthesisError};
+use crate::humanoid::{Model, Motion};
+use glam::{DVec2, Vec3};
+use rayon::prelude::*;
+use serde::Serialize;
+use std::collections::BTreeMap;
+
+/// The filter's settings.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BalanceParams {
+    /// How far inside the polygon the ZMP must be (metres).
+    pub margin: f64,
+    /// A foot touches when its lowest sole corner is this close to the floor (metres)…
+    pub contact_height: f32,
+    /// …and its sole centre is slower than this (m/s).
+    pub contact_speed: f32,
+    /// Passes of ZMP → waist correction → legs.
+    pub iterations: usize,
+    /// The largest total horizontal shift of the waist (metres).
+    pub max_shift: f64,
+    /// Gaussian σ (seconds) on the link paths before the ZMP's second differences.
+    pub zmp_smoothing_s: f64,
+    /// Contact or lift-off shorter than this is detector noise (seconds).
+    pub contact_min_s: f32,
+}
+
+/// Over-relaxation of each pass's waist correction: the legs and arms carry part of the
+/// mass the waist shift does not move, so a pass achieves less than it asks for.
+const GAIN: f64 = 1.6;
+
+/// The ZMP smoothing the filter, its report and the `.seq` export use (seconds).
+pub const ZMP_SMOOTHING_S: f64 = 0.04;
+
+impl Default for BalanceParams {
+    fn default() -> Self {
+        BalanceParams {
+            margin: 0.01,
+            contact_height: 0.03,
+            contact_speed: 0.6,
+            iterations: 40,
+            max_shift: 0.2,
+            zmp_smoothing_s: ZMP_SMOOTHING_S,
+            contact_min_s: 0.05,
+        }
+    }
+}
+
+/// How balanced a motion is.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct BalanceStats {
+    pub frames: usize,
+    /// Frames with at least one foot on the floor.
+    pub supported_frames: usize,
+    /// Of the supported frames, the fraction whose ZMP is inside the support polygon.
+    pub zmp_inside_fraction: f64,
+    /// Of the supported frames, the fraction inside with the margin.
+    pub zmp_inside_margin_fraction: f64,
+    /// The largest distance of the ZMP outside the polygon (metres; 0 when always inside).
+    pub worst_outside_m: f64,
+    /// Change of each joint against the input (degrees).
+    pub joint_change: BTreeMap<String, JointChange>,
+    /// RMS and maximum change over all joints and frames (degrees).
+    pub rms_change_deg: f64,
+    pub max_change_deg: f64,
+    /// Horizontal waist shift against the input (metres).
+    pub waist_shift_rms_m: f64,
+    pub waist_shift_max_m: f64,
+    /// Largest distance of a planted foot's sole centre from where the input has it (metres).
+    pub foot_slip_max_m: f64,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct JointChange {
+    pub rms_deg: f64,
+    pub max_deg: f64,
+}
+
+/// What the filter did.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct BalanceReport {
+    pub motion: String,
+    pub margin_m: f64,
+    pub passes: usize,
+    pub seconds: f64,
+    pub before: BalanceStats,
+    pub after: BalanceStats,
+}
+
+/// The feet's contacts as the filter judges them (see [`steady_contacts`]).
+pub fn filter_contacts(
+    model: &Model,
+    motion: &Motion,
+    p: &BalanceParams,
+) -> Result<Vec<Contact>, SynthesisError> {
+    let raw = contacts(model, motion, p.contact_height, p.contact_speed)?;
+    Ok(steady_contacts(&raw, motion.frame_rate, p.contact_min_s))
+}
+
+/// Per frame: the support polygon (from the input, which the filter keeps) or none.
+pub fn support_polygons(
+    model: &Model,
+    motion: &Motion,
+    p: &BalanceParams,
+) -> Result<Vec<Option<SupportPolygon>>, SynthesisError> {
+    let c = filter_contacts(model, motion, p)?;
+    motion
+        .frames
+        .iter()
+        .zip(c)
+        .map(|(pose, c)| {
+            if !c.left && !c.right {
+                return Ok(None);
+            }
+            let (l, r) = feet_corners(model, &model.fk(pose)?)?;
+            Ok(Some(support_polygon(c, &l, &r)))
+        })
+        .collect()
+}
+
+/// Measures `motion` against `input` (the same motion before filtering).
+pub fn stats(
+    model: &Model,
+    input: &Motion,
+    motion: &Motion,
+    polygons: &[Option<SupportPolygon>],
+    touching: &[Contact],
+    p: &BalanceParams,
+) -> Result<BalanceStats, SynthesisError> {
+    let margin = p.margin;
+    let track = zmp_smoothed(model, motion, p.zmp_smoothing_s)?;
+    let (mut supported, mut inside, mut inside_margin, mut worst) =
+        (0usize, 0usize, 0usize, 0.0f64);
+    for (f, poly) in track.frames.iter().zip(polygons) {
+        let Some(poly) = poly else { continue };
+        supported += 1;
+        let d = poly.signed_distance(DVec2::new(f.zmp.x, f.zmp.y));
+        if d <= 0.0 {
+            inside += 1;
+        }
+        if d <= -margin {
+            inside_margin += 1;
+        }
+        worst = worst.max(d);
+    }
+    let feet = Feet::new(model)?;
+    let mut joint_change = BTreeMap::new();
+    let n = motion.len().max(1) as f64;
+    let (mut all_sq, mut all_max) = (0.0f64, 0.0f64);
+    for (j, joint) in model.joints.iter().enumerate() {
+        let (mut sq, mut mx) = (0.0f64, 0.0f64);
+        for (a, b) in input.frames.iter().zip(&motion.frames) {
+            let d = ((b.angles[j] - a.angles[j]) as f64).to_degrees().abs();
+            sq += d * d;
+            mx = mx.max(d);
+        }
+        all_sq += sq;
+        all_max = all_max.max(mx);
+        joint_change.insert(
+            joint.name.clone(),
+            JointChange {
+                rms_deg: (sq / n).sqrt(),
+                max_deg: mx,
+            },
+        );
+    }
+    let (mut shift_sq, mut shift_max, mut slip) = (0.0f64, 0.0f64, 0.0f64);
+    for ((a, b), c) in input.frames.iter().zip(&motion.frames).zip(touching) {
+        let d = (b.root_position - a.root_position).truncate().length() as f64;
+        shift_sq += d * d;
+        shift_max = shift_max.max(d);
+        let planted: Vec<Side> = [(Side::Left, c.left), (Side::Right, c.right)]
+            .iter()
+            .filter(|x| x.1)
+            .map(|x| x.0)
+            .collect();
+        if !planted.is_empty() {
+            let (ta, tb) = (model.fk(a)?, model.fk(b)?);
+            for side in planted {
+                let d = (feet.sole_centre(&ta, side) - feet.sole_centre(&tb, side)).length() as f64;
+                slip = slip.max(d);
+            }
+        }
+    }
+    Ok(BalanceStats {
+        frames: motion.len(),
+        supported_frames: supported,
+        zmp_inside_fraction: inside as f64 / supported.max(1) as f64,
+        zmp_inside_margin_fraction: inside_margin as f64 / supported.max(1) as f64,
+        worst_outside_m: worst.max(0.0),
+        joint_change,
+        rms_change_deg: (all_sq / (n * model.joints.len().max(1) as f64)).sqrt(),
+        max_change_deg: all_max,
+        waist_shift_rms_m: (shift_sq / n).sqrt(),
+        waist_shift_max_m: shift_max,
+        foot_slip_max_m: slip,
+    })
+}
+
+/// Each leg's hip joint (in the waist frame), ankle (in the foot frame) and full reach.
+struct Reach {
+    hip: [Vec3; 2],
+    ankle: [Vec3; 2],
+    length: [f32; 2],
+}
+
+impl Reach {
+    fn new(model: &Model, feet: &Feet) -> Result<Reach, SynthesisError> {
+        let rest = model.fk(&crate::humanoid::Pose::rest())?;
+        let root = rest.0[0].inverse();
+        let mut r = Reach {
+            hip: [Vec3::ZERO; 2],
+            ankle: [Vec3::ZERO; 2],
+            length: [0.0; 2],
+        };
+        for side in [Side::Left, Side::Right] {
+            let i = side.index();
+            let hip = model.joints[feet.leg_joints[i][0]].link;
+            let knee = model.joints[feet.leg_joints[i][3]].link;
+            let ankle = model.joints[feet.leg_joints[i][4]].link;
+            r.hip[i] = root.transform_point3(rest.origin(hip));
+            r.ankle[i] = rest.0[feet.link[i]]
+                .inverse()
+                .transform_point3(rest.origin(ankle));
+            r.length[i] = (rest.origin(knee) - rest.origin(hip)).length()
+                + (rest.origin(ankle) - rest.origin(knee)).length();
+        }
+        Ok(r)
+    }
+
+    /// How far the waist must come down so a planted foot stays within 99 % of its leg's
+    /// reach.
+    fn drop(&self, pose: &crate::humanoid::Pose, side: Side, foot: &glam::Affine3A) -> f32 {
+        let i = side.index();
+        let hip = pose.root_position + pose.root_orientation * self.hip[i];
+        let ankle = foot.transform_point3(self.ankle[i]);
+        let d = hip - ankle;
+        let (h, v, l) = (d.truncate().length(), d.z, 0.99 * self.length[i]);
+        if h >= l {
+            return v.max(0.0);
+        }
+        (v - (l * l - h * h).sqrt()).max(0.0)
+    }
+}
+
+/// Solves `(1 + 2k_i) x_i − k_i (x_{i−1} + x_{i+1}) = d_i` with zero-slope ends (Thomas).
+fn solve_compensation(k: &[f64], d: &[f64]) -> Vec<f64> {
+    let n = d.len();
+    if n == 0 {
+        return Vec::new();
+    }
+    if n == 1 {
+        return vec![d[0]];
+    }
+    let diag = |i: usize| {
+        1.0 + if i == 0 || i == n - 1 {
+            k[i]
+        } else {
+            2.0 * k[i]
+        }
+    };
+    let mut c = vec![0.0; n];
+    let mut y = vec![0.0; n];
+    let mut b = diag(0);
+    c[0] = -k[0] / b;
+    y[0] = d[0] / b;
+    for i in 1..n {
+        b = diag(i) + k[i] * c[i - 1];
+        c[i] = -k[i] / b;
+        y[i] = (d[i] + k[i] * y[i - 1]) / b;
+    }
+    for i in (0..n - 1).rev() {
+        y[i] -= c[i] * y[i + 1];
+    }
+    y
+}
+
+/// The balanced motion and what changed.
+pub fn balance(
+    model: &Model,
+    input: &Motion,
+    p: &BalanceParams,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<(Motion, BalanceReport), SynthesisError> {
+    if input.is_empty() {
+        return Err(SynthesisError::EmptyMotion);
+    }
+    let started = std::time::Instant::now();
+    let polygons = support_polygons(model, input, p)?;
+    let touching = filter_contacts(model, input, p)?;
+    let shrunk: Vec<Option<SupportPolygon>> = polygons
+        .iter()
+        .map(|q| {
+            q.as_ref()
+                .map(|q| q.shrink(p.margin).unwrap_or_else(|| q.clone()))
+        })
+        .collect();
+    let feet = Feet::new(model)?;
+    let reach = Reach::new(model, &feet)?;
+    let foot_targets: Vec<[glam::Affine3A; 2]> = input
+        .frames
+        .iter()
+        .map(|pose| {
+            let t = model.fk(pose)?;
+            Ok([feet.pose(&t, Side::Left), feet.pose(&t, Side::Right)])
+        })
+        .collect::<Result<_, SynthesisError>>()?;
+    let before = stats(model, input, input, &polygons, &touching, p)?;
+    let dt = 1.0 / input.frame_rate as f64;
+    let mut motion = input.clone();
+    let mut passes = 0;
+    // Where the limits stop the waist (a relevé on one foot), passes can make things worse:
+    // the best motion seen is the answer.
+    let inside = |track: &super::ZmpTrack| {
+        track
+            .frames
+            .iter()
+            .zip(&polygons)
+            .filter(|(z, q)| {
+                q.as_ref()
+                    .is_some_and(|q| q.signed_distance(DVec2::new(z.zmp.x, z.zmp.y)) <= 0.0)
+            })
+            .count()
+    };
+    let mut best: Option<(usize, Motion)> = None;
+    let mut stale = 0;
+    let supported = polygons.iter().filter(|q| q.is_some()).count();
+    for pass in 0..=p.iterations {
+        progress(pass, p.iterations);
+        let track = zmp_smoothed(model, &motion, p.zmp_smoothing_s)?;
+        let score = inside(&track);
+        if best.as_ref().is_none_or(|b| score > b.0) {
+            best = Some((score, motion.clone()));
+            stale = 0;
+        } else {
+            stale += 1;
+        }
+        // Done when every supported frame is inside, or nothing improved for a while.
+        if pass == p.iterations || stale >= 16 || best.as_ref().is_some_and(|b| b.0 == supported) {
+            break;
+        }
+        let mut need = false;
+        let (mut dx, mut dy) = (vec![0.0; motion.len()], vec![0.0; motion.len()]);
+        for (f, poly) in shrunk.iter().enumerate() {
+            let Some(poly) = poly else { continue };
+            let z = DVec2::new(track.frames[f].zmp.x, track.frames[f].zmp.y);
+            let target = poly.closest_point(z);
+            let d = target - z;
+            if d.length() > 1e-4 {
+                need = true;
+            }
+            dx[f] = d.x;
+            dy[f] = d.y;
+        }
+        if !need {
+            break;
+        }
+        passes += 1;
+        let k: Vec<f64> = track
+            .frames
+            .iter()
+            .map(|f| f.com.z.max(0.1) / (G * dt * dt))
+            .collect();
+        let (sx, sy) = (solve_compensation(&k, &dx), solve_compensation(&k, &dy));
+        // The shifted waists, then how far each must come down for planted legs that would
+        // otherwise over-stretch — spread smoothly over time so it adds no jerk of its own.
+        let shifted: Vec<Vec3> = (0..motion.len())
+            .map(|f| {
+                let current = motion.frames[f].root_position;
+                let mut shift = (current - input.frames[f].root_position)
+                    .truncate()
+                    .as_dvec2()
+                    + DVec2::new(sx[f], sy[f]) * GAIN;
+                if shift.length() > p.max_shift {
+                    shift *= p.max_shift / shift.length();
+                }
+                let base = input.frames[f].root_position;
+                Vec3::new(base.x + shift.x as f32, base.y + shift.y as f32, base.z)
+            })
+            .collect();
+        let need: Vec<f32> = (0..motion.len())
+            .map(|f| {
+                let mut pose = input.frames[f].clone();
+                pose.root_position = shifted[f];
+                let c = touching[f];
+                [(Side::Left, c.left), (Side::Right, c.right)]
+                    .iter()
+                    .filter(|x| x.1)
+                    .map(|x| reach.drop(&pose, x.0, &foot_targets[f][x.0.index()]))
+                    .fold(0.0, f32::max)
+            })
+            .collect();
+        let window = (0.1 * input.frame_rate).round() as usize;
+        let held: Vec<glam::DVec3> = (0..need.len())
+            .map(|f| {
+                let lo = f.saturating_sub(window);
+                let hi = (f + window + 1).min(need.len());
+                glam::DVec3::new(
+                    need[lo..hi].iter().copied().fold(0.0, f32::max) as f64,
+                    0.0,
+                    0.0,
+                )
+            })
+            .collect();
+        let drop = crate::analysis::smooth::gaussian(&held, 0.05, input.frame_rate as f64);
+        let solved: Vec<crate::humanoid::Pose> = motion
+            .frames
+            .par_iter()
+            .enumerate()
+            .map(|(f, pose)| {
+                let previous = pose.clone();
+                let mut pose = pose.clone();
+                pose.root_position = shifted[f] - Vec3::Z * (drop[f].x as f32 * 1.02);
+                let reference = pose.angles.clone();
+                // A foot on the floor stays where it is; a foot in the air moves with the
+                // waist (its leg keeps its angles). Where a planted foot cannot be reached
+                // (the leg would have to stretch), the shift is halved until it can.
+                for _ in 0..4 {
+                    let mut worst = 0.0f32;
+                    for side in [Side::Left, Side::Right] {
+                        let c = touching[f];
+                        if (side == Side::Left && c.left) || (side == Side::Right && c.right) {
+                            let e = feet.place(
+                                model,
+                                &mut pose,
+                                side,
+                                foot_targets[f][side.index()],
+                                Some(&reference),
+                            )?;
+                            worst = worst.max(e);
+                        }
+                    }
+                    if worst < 0.002 {
+                        return Ok(pose);
+                    }
+                    let half = (pose.root_position + previous.root_position) * 0.5;
+                    pose = previous.clone();
+                    pose.root_position = half;
+                }
+                Ok(previous)
+            })
+            .collect::<Result<_, SynthesisError>>()?;
+        motion.frames = solved;
+    }
+    let motion = best.map_or(motion, |b| b.1);
+    progress(p.iterations, p.iterations);
+    let after = stats(model, input, &motion, &polygons, &touching, p)?;
+    Ok((
+        motion,
+        BalanceReport {
+            motion: input.name.clone(),
+            margin_m: p.margin,
+            passes,
+            seconds: started.elapsed().as_secs_f64(),
+            before,
+            after,
+        },
+    ))
+}

@@ -1,0 +1,137 @@
+//! The feet as synthesis and balance see them: a foot is the ankle-roll link, its contact
+//! point is the centre of the sole, and a leg is placed by putting three points of the sole
+//! where a target foot pose wants them (which pins all six degrees of freedom of the foot,
+//! since the leg has exactly six joints).
+
+use super::support::sole_corners;
+use crate::humanoid::ik::{IkSolver, IkTarget};
+use crate::humanoid::{HumanoidError, LinkTransforms, Model, Pose};
+use glam::{Affine3A, Quat, Vec3};
+
+/// Left or right.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Side {
+    Left,
+    Right,
+}
+
+impl Side {
+    pub fn index(self) -> usize {
+        self as usize
+    }
+    pub fn other(self) -> Side {
+        match self {
+            Side::Left => Side::Right,
+            Side::Right => Side::Left,
+        }
+    }
+    pub fn name(self) -> &'static str {
+        match self {
+            Side::Left => "left",
+            Side::Right => "right",
+        }
+    }
+}
+
+const LEG: [&str; 6] = [
+    "hip_yaw",
+    "hip_roll",
+    "hip_pitch",
+    "knee_pitch",
+    "ankle_pitch",
+    "ankle_roll",
+];
+
+/// Where the feet are in the model.
+#[derive(Debug, Clone)]
+pub struct Feet {
+    pub link: [usize; 2],
+    /// Centre of the sole in the foot link's frame.
+    pub sole: [Vec3; 2],
+    pub leg_joints: [Vec<usize>; 2],
+}
+
+impl Feet {
+    pub fn new(model: &Model) -> Result<Feet, HumanoidError> {
+        let mut link = [0; 2];
+        let mut sole = [Vec3::ZERO; 2];
+        let mut leg_joints = [Vec::new(), Vec::new()];
+        for side in [Side::Left, Side::Right] {
+            let i = side.index();
+            link[i] = model.link_index(&format!("{}_ankle_roll", side.name()))?;
+            let c = sole_corners(model, link[i]);
+            sole[i] = c.iter().copied().sum::<Vec3>() / c.len() as f32;
+            leg_joints[i] = LEG
+                .iter()
+                .map(|j| model.joint_index(&format!("{}_{j}", side.name())))
+                .collect::<Result<_, _>>()?;
+        }
+        Ok(Feet {
+            link,
+            sole,
+            leg_joints,
+        })
+    }
+
+    /// The sole centre in the world.
+    pub fn sole_centre(&self, t: &LinkTransforms, side: Side) -> Vec3 {
+        t.point(self.link[side.index()], self.sole[side.index()])
+    }
+
+    /// The foot link's world transform.
+    pub fn pose(&self, t: &LinkTransforms, side: Side) -> Affine3A {
+        t.0[self.link[side.index()]]
+    }
+
+    /// The foot's heading: the turn about the vertical of its forward axis.
+    pub fn heading(&self, t: &LinkTransforms, side: Side) -> f32 {
+        let x = self.pose(t, side).transform_vector3(Vec3::X);
+        x.y.atan2(x.x)
+    }
+
+    /// The foot transform that has orientation `q` and its sole centre at `centre`.
+    pub fn foot_with_sole_at(&self, side: Side, q: Quat, centre: Vec3) -> Affine3A {
+        Affine3A::from_rotation_translation(q, centre - q * self.sole[side.index()])
+    }
+
+    /// Moves the leg's six joints so the foot has the world transform `target`, within
+    /// limits; returns the remaining RMS distance of the three sole points (metres).
+    pub fn place(
+        &self,
+        model: &Model,
+        pose: &mut Pose,
+        side: Side,
+        target: Affine3A,
+        reference: Option<&[f32]>,
+    ) -> Result<f32, HumanoidError> {
+        let i = side.index();
+        let probes = [
+            self.sole[i],
+            self.sole[i] + Vec3::new(0.1, 0.0, 0.0),
+            self.sole[i] + Vec3::new(0.0, 0.05, 0.0),
+        ];
+        let targets: Vec<IkTarget> = probes
+            .iter()
+            .map(|&p| IkTarget {
+                link: self.link[i],
+                point: p,
+                target: target.transform_point3(p),
+                weight: 1.0,
+            })
+            .collect();
+        let solver = IkSolver {
+            max_iterations: 80,
+            tolerance: 1e-7,
+            ..IkSolver::default()
+        };
+        solver.solve(model, pose, &self.leg_joints[i], &targets, reference)?;
+        // The solver reports the error before its last step; measure after it.
+        let t = model.fk(pose)?;
+        let sum: f32 = targets
+            .iter()
+            .map(|g| (t.point(g.link, g.point) - g.target).length_squared())
+            .sum();
+        Ok((sum / targets.len() as f32).sqrt())
+    }
+}
