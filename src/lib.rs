@@ -1,6 +1,7 @@
 #![doc = include_str!("../README.md")]
 
 pub mod analysis;
+pub mod archive;
 pub mod humanoid;
 pub mod mocap;
 pub mod output;

@@ -354,3 +354,113 @@ fn synth_then_balance_then_render_as_a_user_would() {
     ]);
     assert!(!ok && text.contains("x.txt"), "{text}");
 }
+
+#[test]
+fn archive_and_search_as_a_researcher_would() {
+    let d = tmp("cli-archive");
+    let arc = d.join("arc");
+    let a = arc.to_str().unwrap();
+    let (ok, text) = odori(&["archive", "init", a]);
+    assert!(ok, "{text}");
+    let (ok, text) = odori(&["archive", "init", a]);
+    assert!(!ok && text.contains("already an archive"), "{text}");
+    // Empty: search says what to do.
+    let (ok, text) = odori(&[
+        "search",
+        a,
+        "--query",
+        &data("01_01.bvh"),
+        "--frames",
+        "0..120",
+    ]);
+    assert!(!ok && text.contains("archive is empty"), "{text}");
+    // A broken file among good ones: reported, the rest added, exit status says so.
+    let (ok, text) = odori(&[
+        "archive",
+        "add",
+        a,
+        &data("01_01.bvh"),
+        &data("malformed/truncated.c3d"),
+        &data("test_mocapbank.bvh"),
+    ]);
+    assert!(
+        !ok && text.contains("truncated.c3d") && text.contains("2 added"),
+        "{text}"
+    );
+    let (ok, text) = odori(&["archive", "add", a, &data("01_01.bvh")]);
+    assert!(
+        ok && text.contains("already in the archive as 01_01.bvh"),
+        "{text}"
+    );
+    let (ok, text) = odori(&["archive", "list", a]);
+    assert!(
+        ok && text.contains("01_01.bvh") && text.contains("test_mocapbank.bvh"),
+        "{text}"
+    );
+    let png = d.join("matches.png");
+    let (ok, text) = odori(&[
+        "search",
+        a,
+        "--query",
+        &data("01_01.bvh"),
+        "--frames",
+        "240..480",
+        "--effector",
+        "left_hand",
+        "--top",
+        "3",
+        "--json",
+        "--plot",
+        png.to_str().unwrap(),
+    ]);
+    assert!(ok, "{text}");
+    let json_start = text.find('{').unwrap();
+    let v: serde_json::Value = serde_json::Deserializer::from_str(&text[json_start..])
+        .into_iter::<serde_json::Value>()
+        .next()
+        .unwrap()
+        .unwrap();
+    let m = v["matches"].as_array().unwrap();
+    assert_eq!(m.len(), 3);
+    assert_eq!(m[0]["capture"], "01_01.bvh");
+    assert_eq!(m[0]["distance"], 0.0);
+    assert!(png.exists());
+    // A query outside its file; a wrong effector name.
+    let (ok, text) = odori(&[
+        "search",
+        a,
+        "--query",
+        &data("01_01.bvh"),
+        "--frames",
+        "9000..9100",
+    ]);
+    assert!(!ok && text.contains("outside the motion"), "{text}");
+    let (ok, text) = odori(&[
+        "search",
+        a,
+        "--query",
+        &data("01_01.bvh"),
+        "--frames",
+        "0..100",
+        "--effector",
+        "nose",
+    ]);
+    assert!(!ok && text.contains("left_hand, right_hand"), "{text}");
+    let (ok, text) = odori(&["archive", "remove", a, "test_mocapbank.bvh"]);
+    assert!(ok, "{text}");
+    let (ok, text) = odori(&["archive", "remove", a, "test_mocapbank.bvh"]);
+    assert!(
+        !ok && text.contains("no capture named test_mocapbank.bvh"),
+        "{text}"
+    );
+    // Something that is not an archive.
+    let junk = d.join("junk");
+    std::fs::create_dir_all(&junk).unwrap();
+    std::fs::write(
+        junk.join("archive.sqlite"),
+        b"not a database at all, sorry, just some text here",
+    )
+    .unwrap();
+    let (ok, text) = odori(&["archive", "list", junk.to_str().unwrap()]);
+    assert!(!ok && text.contains("not an odori archive"), "{text}");
+}

@@ -177,3 +177,29 @@ fn built_in_dance_keeps_a_foot_on_the_floor_within_limits() {
     let b = ee(&m, &d.frames[30], "left_hand");
     assert!((a - b).length() > 0.2);
 }
+
+#[test]
+fn a_mirrored_pose_is_the_mirror_image_of_the_pose() {
+    let m = odori::humanoid::Model::builtin().unwrap();
+    let mut pose = odori::humanoid::Pose::rest();
+    for (i, a) in pose.angles.iter_mut().enumerate() {
+        *a = 0.05 * ((i * 7) % 11) as f32 - 0.2;
+    }
+    pose.root_position = glam::Vec3::new(0.3, 0.2, 0.9);
+    pose.root_orientation = glam::Quat::from_euler(glam::EulerRot::ZYX, 0.4, 0.1, -0.2);
+    let table = odori::humanoid::mirror::mirror_table(&m).unwrap();
+    let mirrored = odori::humanoid::mirror::mirror_pose(&table, &pose);
+    let (a, b) = (m.fk(&pose).unwrap(), m.fk(&mirrored).unwrap());
+    let flip = glam::Vec3::new(1.0, -1.0, 1.0);
+    for (i, link) in m.links.iter().enumerate() {
+        let other = if let Some(r) = link.name.strip_prefix("left_") {
+            m.link_index(&format!("right_{r}")).unwrap()
+        } else if let Some(r) = link.name.strip_prefix("right_") {
+            m.link_index(&format!("left_{r}")).unwrap()
+        } else {
+            i
+        };
+        let d = (a.origin(i) * flip - b.origin(other)).length();
+        assert!(d < 1e-5, "{}: {d}", link.name);
+    }
+}

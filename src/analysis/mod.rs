@@ -58,7 +58,8 @@ struct RawSegment {
     still: bool,
 }
 
-fn resample(x: &[DVec3], from: f64, to: f64) -> Vec<DVec3> {
+/// Linear resampling of a trajectory from `from` to `to` frames/s (only ever down).
+pub(crate) fn resample(x: &[DVec3], from: f64, to: f64) -> Vec<DVec3> {
     if to >= from || x.len() < 2 {
         return x.to_vec();
     }

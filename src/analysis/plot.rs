@@ -12,15 +12,15 @@ const LEFT: u32 = 130;
 const RIGHT: u32 = 24;
 const BAND: u32 = 34;
 const BG: [u8; 3] = [250, 250, 247];
-const INK: [u8; 3] = [30, 30, 34];
-const GRID: [u8; 3] = [215, 215, 210];
+pub(crate) const INK: [u8; 3] = [30, 30, 34];
+pub(crate) const GRID: [u8; 3] = [215, 215, 210];
 
-struct Canvas {
-    img: RgbaImage,
+pub(crate) struct Canvas {
+    pub(crate) img: RgbaImage,
 }
 
 impl Canvas {
-    fn new(w: u32, h: u32) -> Canvas {
+    pub(crate) fn new(w: u32, h: u32) -> Canvas {
         let mut pixels = Vec::with_capacity((w * h * 4) as usize);
         for _ in 0..w * h {
             pixels.extend_from_slice(&[BG[0], BG[1], BG[2], 255]);
@@ -34,7 +34,7 @@ impl Canvas {
         }
     }
 
-    fn rect(&mut self, x0: u32, y0: u32, x1: u32, y1: u32, c: [u8; 3]) {
+    pub(crate) fn rect(&mut self, x0: u32, y0: u32, x1: u32, y1: u32, c: [u8; 3]) {
         for y in y0.min(self.img.height)..y1.min(self.img.height) {
             for x in x0.min(self.img.width)..x1.min(self.img.width) {
                 let i = 4 * (y * self.img.width + x) as usize;
@@ -44,7 +44,7 @@ impl Canvas {
     }
 
     /// Text at (x, y), `scale` × 8 px high.
-    fn text(&mut self, x: u32, y: u32, s: &str, c: [u8; 3], scale: u32) -> u32 {
+    pub(crate) fn text(&mut self, x: u32, y: u32, s: &str, c: [u8; 3], scale: u32) -> u32 {
         let mut cx = x;
         for ch in s.chars() {
             let glyph = font8x8::BASIC_FONTS

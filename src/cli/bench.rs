@@ -1,5 +1,6 @@
 //! `odori bench`: throughput measurements whose figures go into BENCHMARKS.md.
 
+mod archive;
 mod dtw;
 mod floor;
 mod synthesis;
@@ -15,11 +16,14 @@ use std::time::Instant;
 pub struct BenchArgs {
     /// What to measure: `render` (stereo pairs per second), `parse` (capture files, MB/s)
     /// `retarget` (frames per second onto the humanoid), `dtw`, `analysis` or `synthesis`
-    /// (composing and balancing, per minute of motion).
+    /// (composing and balancing, per minute of motion) or `archive` (search against size).
     pub what: String,
     /// Stereo pairs to time per size (after a warm-up of 3).
     #[arg(long, default_value_t = 60)]
     pub frames: usize,
+    /// Archive sizes (hours of capture) for `archive`.
+    #[arg(long, value_delimiter = ',', default_value = "1,10,100")]
+    pub hours: Vec<f64>,
     /// Eye image sizes to measure.
     #[arg(long, value_delimiter = ',', default_value = "960x540,1920x1080")]
     pub sizes: Vec<super::render::Size>,
@@ -33,8 +37,9 @@ pub fn run(a: BenchArgs) -> anyhow::Result<()> {
         "dtw" => dtw::run(),
         "analysis" => dtw::analysis(),
         "synthesis" => synthesis::run(),
+        "archive" => archive::run(&a.hours),
         other => {
-            bail!("unknown benchmark {other:?} (known: render, parse, retarget, dtw, analysis, synthesis)")
+            bail!("unknown benchmark {other:?} (known: render, parse, retarget, dtw, analysis, synthesis, archive)")
         }
     }
 }

@@ -1,12 +1,14 @@
 //! Subcommands of the `odori` binary.
 
 mod analyze;
+mod archive;
 mod balance;
 mod bench;
 mod convert;
 mod info;
 mod model;
 mod render;
+mod search;
 mod synth;
 
 use clap::{Parser, Subcommand};
@@ -33,6 +35,10 @@ pub enum Command {
     Synth(synth::SynthArgs),
     /// Move the waist so the ZMP stays inside the support polygon (SPEC §4).
     Balance(balance::BalanceArgs),
+    /// Keep many captures in an archive (SQLite) for search by example.
+    Archive(archive::ArchiveArgs),
+    /// Find where a movement occurs across the archive.
+    Search(search::SearchArgs),
     /// Write the humanoid's glTF model (models/humanoid31.gltf + .bin) from its design table.
     Model(model::ModelArgs),
     /// Measure the program's speed.
@@ -47,6 +53,8 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Some(Command::Analyze(a)) => analyze::run(a),
         Some(Command::Convert(a)) => convert::run(a),
         Some(Command::Synth(a)) => synth::run(a),
+        Some(Command::Archive(a)) => archive::run(a),
+        Some(Command::Search(a)) => search::run(a),
         Some(Command::Balance(a)) => balance::run(a),
         Some(Command::Bench(a)) => bench::run(a),
         None => {

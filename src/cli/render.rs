@@ -325,3 +325,35 @@ fn progress(n: u64) -> ProgressBar {
     );
     bar
 }
+
+/// Renders `frames` of `motion` as a side-by-side stereo PNG sequence into `dir` (the
+/// default screen and stage), for short clips such as search matches. Returns the images.
+pub fn render_clip(
+    ctx: &GpuContext,
+    renderer: &mut Renderer,
+    model: &Model,
+    motion: &Motion,
+    frames: impl Iterator<Item = usize>,
+    size: Size,
+    dir: &std::path::Path,
+) -> anyhow::Result<usize> {
+    std::fs::create_dir_all(dir)
+        .with_context(|| format!("{}: cannot create the output folder", dir.display()))?;
+    let rig = StereoRig::default().check()?;
+    let plan = Layout::Sbs.plan(size.0, size.1, false)?.remove(0);
+    let placement = StagePlacement {
+        centre: mean_floor_point(motion),
+        yaw: -mean_heading(motion),
+        ..StagePlacement::behind_screen(rig.screen_height)
+    };
+    let mut offscreen = Offscreen::default();
+    let mut n = 0;
+    for f in frames.filter(|&f| f < motion.len()) {
+        let links = model.fk(&motion.frames[f])?;
+        let scene = humanoid_scene(model, &links, &placement);
+        let image = offscreen.render(ctx, renderer, &plan, &scene, &rig)?;
+        odori::output::write_png(&dir.join(odori::output::sequence_name(n)), &image)?;
+        n += 1;
+    }
+    Ok(n)
+}

@@ -14,6 +14,7 @@ pub mod gltf_anim;
 pub mod gltf_gen;
 pub mod ik;
 mod limb;
+pub mod mirror;
 mod model;
 mod motion;
 pub mod retarget;

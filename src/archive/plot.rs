@@ -1,0 +1,82 @@
+//! The answer to a search drawn on the captures' timelines: for each capture that has a
+//! match, two lanes over its whole duration — the query's own side, and the other side
+//! (mirrored matches) — each match a block at its time with its rank, and a time axis in
+//! seconds. Hops and steps match on both feet at once, so the lanes keep them apart.
+
+use super::search::Match;
+use super::CaptureInfo;
+use crate::analysis::plot::{Canvas, GRID, INK};
+use crate::output::RgbaImage;
+
+const W: u32 = 1400;
+const LEFT: u32 = 260;
+const RIGHT: u32 = 30;
+const LANE: u32 = 26;
+const ROW: u32 = 2 * LANE + 14;
+
+/// The timeline image of `matches` over `captures` (those without a match are left out).
+pub fn matches_timeline(query: &str, matches: &[Match], captures: &[CaptureInfo]) -> RgbaImage {
+    let rows: Vec<&CaptureInfo> = captures
+        .iter()
+        .filter(|c| matches.iter().any(|m| m.capture == c.name))
+        .collect();
+    let h = 60 + ROW * rows.len().max(1) as u32 + 30;
+    let mut c = Canvas::new(W, h);
+    c.text(16, 14, &format!("matches of {query}"), INK, 2);
+    let longest = rows.iter().map(|r| r.duration_s()).fold(1.0f64, f64::max);
+    let span = (W - LEFT - RIGHT) as f64;
+    let x_of = |t: f64| LEFT + (t / longest * span).round().clamp(0.0, span) as u32;
+    for (i, cap) in rows.iter().enumerate() {
+        let y = 50 + ROW * i as u32;
+        let mut name = cap.name.clone();
+        if name.len() > 30 {
+            name.truncate(29);
+            name.push('~');
+        }
+        c.text(16, y + 4, &name, INK, 1);
+        for (lane, mirrored) in [(0u32, false), (1, true)] {
+            let ly = y + lane * LANE;
+            c.text(
+                150,
+                ly + 9,
+                if mirrored { "mirrored" } else { "same side" },
+                INK,
+                1,
+            );
+            c.rect(LEFT, ly + 4, x_of(cap.duration_s()), ly + LANE - 6, GRID);
+            // Worst first, so a better match is drawn over one it overlaps.
+            let mut lane_matches: Vec<(usize, &Match)> = matches
+                .iter()
+                .enumerate()
+                .filter(|(_, m)| m.capture == cap.name && m.mirrored == mirrored)
+                .collect();
+            lane_matches.reverse();
+            for (rank, m) in lane_matches {
+                let colour = if mirrored {
+                    [230, 120, 20]
+                } else {
+                    [40, 70, 160]
+                };
+                let (a, b) = (x_of(m.start_s), x_of(m.end_s).max(x_of(m.start_s) + 2));
+                c.rect(a, ly + 2, b, ly + LANE - 4, colour);
+                // Adjacent matches stay apart: a light edge where each begins.
+                c.rect(a, ly + 2, a + 1, ly + LANE - 4, [250, 250, 247]);
+                c.text(a + 3, ly + 8, &format!("{}", rank + 1), [255, 255, 255], 1);
+            }
+        }
+    }
+    let axis = 50 + ROW * rows.len().max(1) as u32 + 4;
+    c.rect(LEFT, axis, W - RIGHT, axis + 1, INK);
+    let step = [1.0, 2.0, 5.0, 10.0, 20.0, 30.0, 60.0, 120.0, 300.0, 600.0]
+        .into_iter()
+        .find(|s| longest / s <= 12.0)
+        .unwrap_or(1200.0);
+    let mut t = 0.0;
+    while t <= longest + 1e-9 {
+        let x = x_of(t);
+        c.rect(x, axis, x + 1, axis + 6, INK);
+        c.text(x.saturating_sub(8), axis + 10, &format!("{t:.0}s"), INK, 1);
+        t += step;
+    }
+    c.img
+}

@@ -1,0 +1,298 @@
+use super::render::{FrameRange, Size};
+use anyhow::{bail, Context};
+use odori::analysis::frames::EFFECTORS;
+use odori::archive::search::search;
+use odori::archive::{query_trajectory, Archive, Query, SearchParams};
+use odori::humanoid::Model;
+use std::path::PathBuf;
+
+#[derive(clap::Args, Debug)]
+pub struct SearchArgs {
+    /// The archive folder.
+    pub dir: PathBuf,
+    /// The capture (any file odori reads) the query is cut from.
+    #[arg(long)]
+    pub query: Option<PathBuf>,
+    /// The query's frames in that file, half-open A..B.
+    #[arg(long)]
+    pub frames: Option<FrameRange>,
+    /// Or: a primitive of a library as the query (with --library).
+    #[arg(long, conflicts_with_all = ["query", "frames"])]
+    pub primitive: Option<String>,
+    #[arg(long, requires = "primitive")]
+    pub library: Option<PathBuf>,
+    /// left_hand, right_hand, left_foot or right_foot (default: the one that moves most).
+    #[arg(long)]
+    pub effector: Option<String>,
+    /// How many matches.
+    #[arg(long, default_value_t = 10)]
+    pub top: usize,
+    /// Print the matches as JSON.
+    #[arg(long)]
+    pub json: bool,
+    /// Compute every window in full (slow; for checking).
+    #[arg(long)]
+    pub brute_force: bool,
+    /// Write a side-by-side stereo clip (PNG sequence) of each match under this folder.
+    #[arg(long)]
+    pub render: Option<PathBuf>,
+    /// Eye image size of the clips.
+    #[arg(long, default_value = "480x270")]
+    pub render_size: Size,
+    /// Draw the matches on the captures' timelines (PNG).
+    #[arg(long)]
+    pub plot: Option<PathBuf>,
+}
+
+fn effector_index(name: &str) -> anyhow::Result<usize> {
+    EFFECTORS
+        .iter()
+        .position(|e| e.name() == name)
+        .with_context(|| {
+            format!(
+                "--effector {name}: expected one of {}",
+                EFFECTORS.map(|e| e.name()).join(", ")
+            )
+        })
+}
+
+fn path_length(p: &[glam::DVec3]) -> f64 {
+    p.windows(2).map(|w| (w[1] - w[0]).length()).sum()
+}
+
+fn build_query(a: &SearchArgs, model: &Model) -> anyhow::Result<(Query, String)> {
+    if let Some(name) = &a.primitive {
+        let lib_path = a.library.as_ref().expect("clap requires --library");
+        let text = std::fs::read_to_string(lib_path)
+            .with_context(|| format!("{}: cannot read", lib_path.display()))?;
+        let lib = odori::analysis::library::Library::from_json(&text, lib_path)?;
+        let p = lib
+            .primitives
+            .iter()
+            .find(|p| p.name.eq_ignore_ascii_case(name))
+            .with_context(|| {
+                format!(
+                    "no primitive {name} in {} (it has: {})",
+                    lib_path.display(),
+                    lib.primitives
+                        .iter()
+                        .map(|p| p.name.as_str())
+                        .collect::<Vec<_>>()
+                        .join(" ")
+                )
+            })?;
+        let members: Vec<usize> = p
+            .members
+            .iter()
+            .filter_map(|m| EFFECTORS.iter().position(|e| e.name() == m.effector))
+            .collect();
+        let effector = match &a.effector {
+            Some(e) => effector_index(e)?,
+            None => *members.first().context("the primitive has no members")?,
+        };
+        let pts: Vec<glam::DVec3> = p
+            .average
+            .effectors
+            .get(EFFECTORS[effector].name())
+            .context("the primitive's average lacks that effector")?
+            .iter()
+            .map(|v| glam::DVec3::from_array(*v))
+            .collect();
+        let rate = p.average.frame_rate;
+        let pts = odori::analysis::smooth::gaussian(&pts, lib.params.sigma_s, rate);
+        let n = (((pts.len().max(2) - 1) as f64 * odori::archive::SEARCH_RATE / rate).round()
+            as usize)
+            .max(1)
+            + 1;
+        let points = (0..n)
+            .map(|k| {
+                let t = k as f64 * (pts.len() - 1) as f64 / (n - 1) as f64;
+                let i = (t.floor() as usize).min(pts.len().saturating_sub(2));
+                pts[i]
+                    .lerp(pts[(i + 1).min(pts.len() - 1)], t - i as f64)
+                    .as_vec3()
+                    .as_dvec3()
+            })
+            .collect();
+        let label = format!(
+            "primitive {} ({}) of {}",
+            p.name,
+            EFFECTORS[effector].name(),
+            lib_path.display()
+        );
+        return Ok((
+            Query {
+                effector,
+                points,
+                rate: odori::archive::SEARCH_RATE,
+            },
+            label,
+        ));
+    }
+    let Some(file) = &a.query else {
+        bail!("give the query: --query FILE --frames A..B, or --primitive NAME --library L.json");
+    };
+    let Some(range) = a.frames else {
+        bail!(
+            "--query needs --frames A..B (the stretch of {} to look for)",
+            file.display()
+        );
+    };
+    let motion = super::load(model, file, None)?.motion;
+    let frames = range
+        .resolve(motion.len())
+        .with_context(|| format!("{}: --frames", file.display()))?;
+    let effector = match &a.effector {
+        Some(e) => effector_index(e)?,
+        None => (0..4)
+            .map(|k| {
+                let t = query_trajectory(model, &motion, k, frames.clone())?;
+                Ok((k, path_length(&t.points)))
+            })
+            .collect::<anyhow::Result<Vec<_>>>()?
+            .into_iter()
+            .max_by(|x, y| x.1.total_cmp(&y.1))
+            .map(|x| x.0)
+            .expect("four effectors"),
+    };
+    let t = query_trajectory(model, &motion, effector, frames.clone())?;
+    let label = format!(
+        "{} frames {}..{} ({})",
+        file.file_name()
+            .map_or("?".into(), |n| n.to_string_lossy().into_owned()),
+        frames.start,
+        frames.end,
+        EFFECTORS[effector].name()
+    );
+    Ok((
+        Query {
+            effector,
+            points: t.points,
+            rate: t.rate,
+        },
+        label,
+    ))
+}
+
+pub fn run(a: SearchArgs) -> anyhow::Result<()> {
+    let archive = Archive::open(&a.dir)?;
+    let captures = archive.list()?;
+    if captures.is_empty() {
+        return Err(odori::archive::ArchiveError::Empty.into());
+    }
+    let model = Model::builtin()?;
+    let (query, label) = build_query(&a, &model)?;
+    let stored = archive.trajectories(EFFECTORS[query.effector].is_hand())?;
+    let p = SearchParams {
+        top: a.top,
+        brute_force: a.brute_force,
+        ..SearchParams::default()
+    };
+    let (matches, stats) = search(&query, &stored, &p)?;
+    if a.json {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(
+                &serde_json::json!({ "query": label, "matches": matches, "stats": stats })
+            )?
+        );
+    } else {
+        println!(
+            "query: {label}, {:.2} s",
+            query.points.len() as f64 / query.rate
+        );
+        println!(
+            "{:>3}  {:<32} {:<11} {:>9} {:>9} {:>9}  mirrored",
+            "#", "capture", "effector", "start s", "end s", "distance"
+        );
+        for (i, m) in matches.iter().enumerate() {
+            println!(
+                "{:>3}  {:<32} {:<11} {:>9.2} {:>9.2} {:>9.4}  {}",
+                i + 1,
+                m.capture,
+                m.effector,
+                m.start_s,
+                m.end_s,
+                m.distance,
+                if m.mirrored { "yes" } else { "" }
+            );
+        }
+    }
+    eprintln!(
+        "odori: searched {} trajectories ({} windows) in {:.3} s; {:.1}% of the DTW cells pruned",
+        stats.trajectories,
+        stats.windows,
+        stats.seconds,
+        100.0 * stats.pruned_fraction()
+    );
+    if let Some(path) = &a.plot {
+        odori::output::write_png(
+            path,
+            &odori::archive::plot::matches_timeline(&label, &matches, &captures),
+        )?;
+        eprintln!(
+            "odori: wrote the timeline of the matches to {}",
+            path.display()
+        );
+    }
+    if let Some(dir) = &a.render {
+        let ctx = odori::render::GpuContext::headless()?;
+        let library = odori::render::scene::MeshLibrary::for_model(&model);
+        let mut renderer = odori::render::Renderer::new(
+            &ctx,
+            &library.meshes,
+            wgpu::TextureFormat::Rgba8UnormSrgb,
+        );
+        let mut loaded: std::collections::HashMap<String, odori::humanoid::Motion> =
+            Default::default();
+        for (i, m) in matches.iter().enumerate() {
+            let info = captures
+                .iter()
+                .find(|c| c.name == m.capture)
+                .expect("listed");
+            if !loaded.contains_key(&info.path) {
+                let motion = super::load(&model, std::path::Path::new(&info.path), None)
+                    .with_context(|| {
+                        format!(
+                            "match {}: the capture {} was stored from {}, which cannot be read now",
+                            i + 1,
+                            m.capture,
+                            info.path
+                        )
+                    })?
+                    .motion;
+                loaded.insert(info.path.clone(), motion);
+            }
+            let motion = &loaded[&info.path];
+            let rate = motion.frame_rate as f64;
+            let (f0, f1) = (
+                (m.start_s * rate).round() as usize,
+                (m.end_s * rate).round() as usize,
+            );
+            let step = (rate / 30.0).round().max(1.0) as usize;
+            let sub = dir.join(format!(
+                "{:02}-{}-{}-{:.2}s{}",
+                i + 1,
+                m.capture.replace(['/', ' '], "_"),
+                m.effector,
+                m.start_s,
+                if m.mirrored { "-mirrored" } else { "" }
+            ));
+            let n = super::render::render_clip(
+                &ctx,
+                &mut renderer,
+                &model,
+                motion,
+                (f0..f1).step_by(step),
+                a.render_size,
+                &sub,
+            )?;
+            eprintln!(
+                "odori: match {}: {n} stereo images in {}",
+                i + 1,
+                sub.display()
+            );
+        }
+    }
+    Ok(())
+}
