@@ -205,6 +205,15 @@ fn every_layout_has_its_size_and_eye_order() {
         let (t, b) = (tb.crop(0, 0, w, h), tb.crop(0, h, w, h));
         assert_eq!(order(green_x(&t), green_x(&b)), want, "tb swap={swap}");
 
+        // HDMI 1.4a frame packing: the eyes of tb with a blank gap of h/24 lines.
+        let fp = render_layout(&mut gpu, Layout::FramePacking, w, h, swap, &scene).remove(0);
+        let gap = odori::stereo::layout::frame_packing_gap(h);
+        assert_eq!(gap, 6, "135 × 45 / 1080 rounded");
+        assert_eq!((fp.width, fp.height), (w, 2 * h + gap));
+        assert_same(&fp.crop(0, 0, w, h), &t, "frame-packing top vs tb top");
+        assert_same(&fp.crop(0, h + gap, w, h), &b, "frame-packing bottom vs tb bottom");
+        assert_eq!(odori::stereo::layout::frame_packing_gap(1080), 45);
+
         let tbh = render_layout(&mut gpu, Layout::TbHalf, w, h, swap, &scene).remove(0);
         assert_eq!((tbh.width, tbh.height), (w, h));
         let (t, b) = (tbh.crop(0, 0, w, h / 2), tbh.crop(0, h / 2, w, h - h / 2));

@@ -5,6 +5,7 @@ mod archive;
 mod balance;
 mod bench;
 mod convert;
+mod export;
 mod info;
 mod model;
 mod render;
@@ -25,6 +26,8 @@ pub struct Cli {
 pub enum Command {
     /// Render a motion (or the calibration scene) on the humanoid as stereo PNG images.
     Render(render::RenderArgs),
+    /// Export a motion as stereo video (.mkv/.mp4 through ffmpeg) or a PNG folder.
+    Export(export::ExportArgs),
     /// Describe a capture file: format, frames, rate, joints or markers, gaps, conversions.
     Info(info::InfoArgs),
     /// Convert a capture to a humanoid motion (.bvh on the humanoid's skeleton, or .csv).
@@ -50,6 +53,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Some(Command::Render(a)) => render::run(a),
         Some(Command::Model(a)) => model::run(a),
         Some(Command::Info(a)) => info::run(a),
+        Some(Command::Export(a)) => export::run(a),
         Some(Command::Analyze(a)) => analyze::run(a),
         Some(Command::Convert(a)) => convert::run(a),
         Some(Command::Synth(a)) => synth::run(a),

@@ -1,6 +1,8 @@
 //! Writing images where the user asked, never leaving a half-written file under its final
 //! name: each file is written to a temporary name beside it and renamed into place.
 
+pub mod video;
+
 use std::path::{Path, PathBuf};
 
 #[derive(Debug, thiserror::Error)]
@@ -14,6 +16,14 @@ pub enum OutputError {
     },
     #[error("{path}: PNG encoding failed: {why}")]
     Encode { path: PathBuf, why: String },
+    #[error("{}: video export needs ffmpeg, which was not found on PATH (Debian/Ubuntu: `sudo apt-get install ffmpeg`), or export to a PNG folder instead", path.display())]
+    FfmpegMissing { path: PathBuf },
+    #[error("{}: ffmpeg failed ({status}): {stderr}", path.display())]
+    Ffmpeg {
+        path: PathBuf,
+        status: String,
+        stderr: String,
+    },
 }
 
 /// A tightly packed 8-bit RGBA image (sRGB-encoded), rows top to bottom.

@@ -18,9 +18,17 @@ pub enum Layout {
     FrameSeq,
     /// Red (left) / cyan (right) in one image.
     Anaglyph,
+    /// HDMI 1.4a frame packing: left eye on top, then a blank gap of H/24 lines (45 for
+    /// 1080p, 30 for 720p), then the right eye: 1920 × 2205 for 1080p eyes.
+    FramePacking,
 }
 
-pub const ALL_LAYOUTS: [Layout; 7] = [
+/// The blank lines between the eyes in HDMI frame packing for eyes `h` lines high.
+pub fn frame_packing_gap(h: u32) -> u32 {
+    (h as f64 * 45.0 / 1080.0).round() as u32
+}
+
+pub const ALL_LAYOUTS: [Layout; 8] = [
     Layout::Mono,
     Layout::Sbs,
     Layout::SbsHalf,
@@ -28,6 +36,7 @@ pub const ALL_LAYOUTS: [Layout; 7] = [
     Layout::TbHalf,
     Layout::FrameSeq,
     Layout::Anaglyph,
+    Layout::FramePacking,
 ];
 
 impl FromStr for Layout {
@@ -83,6 +92,7 @@ impl Layout {
             Layout::TbHalf => "tb-half",
             Layout::FrameSeq => "frame-seq",
             Layout::Anaglyph => "anaglyph",
+            Layout::FramePacking => "frame-packing",
         }
     }
 
@@ -165,6 +175,10 @@ impl Layout {
             }
             Layout::FrameSeq => vec![one(l, vp(0, 0, w, h)), one(r, vp(0, 0, w, h))],
             Layout::Anaglyph => vec![pair(w, h, vp(0, 0, w, h), vp(w, 0, w, h), true)],
+            Layout::FramePacking => {
+                let gap = frame_packing_gap(h);
+                vec![pair(w, 2 * h + gap, vp(0, 0, w, h), vp(0, h + gap, w, h), false)]
+            }
         })
     }
 }

@@ -5,7 +5,7 @@
 //! the formulas are tested exactly and the renderer only consumes matrices and viewports.
 
 mod camera;
-mod layout;
+pub mod layout;
 mod placement;
 
 pub use camera::{Eye, EyeCamera, ParallaxReport, StereoRig};

@@ -1,0 +1,192 @@
+use super::render::{mean_floor_point, mean_heading, FrameRange, Size};
+use anyhow::{bail, Context};
+use indicatif::{ProgressBar, ProgressStyle};
+use odori::humanoid::Model;
+use odori::output::video::{Container, Stereo, VideoWriter};
+use odori::output::RgbaImage;
+use odori::render::scene::{humanoid_scene, MeshLibrary};
+use odori::render::{GpuContext, Offscreen, Renderer};
+use odori::stereo::{Layout, StagePlacement, StereoRig};
+use std::path::{Path, PathBuf};
+use std::sync::mpsc::sync_channel;
+
+#[derive(clap::Args, Debug)]
+pub struct ExportArgs {
+    /// Motion to export (any file odori reads); without one, the built-in dance.
+    pub motion: Option<PathBuf>,
+    /// `.mkv` or `.mp4` (through ffmpeg), or a folder for a PNG sequence.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Stereo layout: mono, sbs, sbs-half, tb, tb-half, frame-seq (two video frames per
+    /// motion frame, at twice the rate), anaglyph, frame-packing.
+    #[arg(long, default_value = "sbs")]
+    pub layout: Layout,
+    /// Size of ONE eye's image, WxH pixels.
+    #[arg(long, default_value = "960x540")]
+    pub size: Size,
+    /// Motion frames to export, half-open A..B (default: all). Images are numbered by their
+    /// place in the whole export, so parts exported on several machines join up.
+    #[arg(long)]
+    pub frames: Option<FrameRange>,
+    /// Frames per second of the video (default: the motion's); frames are the nearest ones.
+    #[arg(long)]
+    pub fps: Option<f64>,
+    /// Separation of the two eye cameras, metres.
+    #[arg(long, default_value_t = 0.065)]
+    pub eye_sep: f32,
+    /// Show each eye the other's image.
+    #[arg(long)]
+    pub swap_eyes: bool,
+    /// TOML file mapping the capture's joints or markers to body landmarks.
+    #[arg(long)]
+    pub mapping: Option<PathBuf>,
+}
+
+/// The stereo signalling of a layout in a video file.
+pub fn stereo_of(layout: Layout) -> Stereo {
+    match layout {
+        Layout::Sbs | Layout::SbsHalf => Stereo::SideBySide,
+        Layout::Tb | Layout::TbHalf => Stereo::TopBottom,
+        Layout::FrameSeq => Stereo::FrameAlternate,
+        Layout::Anaglyph => Stereo::Anaglyph,
+        // The gap of HDMI frame packing has no file signalling; it is for the cable.
+        Layout::Mono | Layout::FramePacking => Stereo::Mono,
+    }
+}
+
+enum Sink {
+    Video(VideoWriter),
+    Folder(PathBuf),
+}
+
+pub fn run(a: ExportArgs) -> anyhow::Result<()> {
+    let container = Container::from_path(&a.out);
+    if container.is_none() && a.out.extension().is_some() {
+        bail!(
+            "{}: export to .mkv or .mp4, or give a folder (no extension) for PNG images",
+            a.out.display()
+        );
+    }
+    let model = Model::builtin()?;
+    let motion = match &a.motion {
+        Some(p) => super::load(&model, p, a.mapping.as_deref())?.motion,
+        None => odori::pipeline::default_dance(&model)?,
+    };
+    let range = a.frames.unwrap_or(FrameRange(0, None)).resolve(motion.len())?;
+    let rate = motion.frame_rate as f64;
+    let fps = a.fps.unwrap_or(rate);
+    if !(fps.is_finite() && fps > 0.0 && fps <= 1000.0) {
+        bail!("--fps {fps}: must be in (0, 1000]");
+    }
+    // Output frame k shows the motion at k / fps: the motion frames of this part.
+    let first = (range.start as f64 * fps / rate).ceil() as usize;
+    let last = (range.end as f64 * fps / rate).ceil() as usize;
+    let frames: Vec<(usize, usize)> = (first..last)
+        .map(|k| (k, ((k as f64 * rate / fps).round() as usize).min(motion.len() - 1)))
+        .collect();
+    let rig = StereoRig {
+        eye_separation: a.eye_sep,
+        ..StereoRig::default()
+    }
+    .check()?;
+    let Size(w, h) = a.size;
+    let plans = a.layout.plan(w, h, a.swap_eyes)?;
+    let per_frame = plans.len();
+    let sink = match container {
+        Some(_) => Sink::Video(VideoWriter::start(
+            &a.out,
+            plans[0].width,
+            plans[0].height,
+            fps * per_frame as f64,
+            stereo_of(a.layout),
+        )?),
+        None => {
+            std::fs::create_dir_all(&a.out)
+                .with_context(|| format!("{}: cannot create the folder", a.out.display()))?;
+            Sink::Folder(a.out.clone())
+        }
+    };
+    // A PNG export resumes: images already there (written whole, then renamed) stay.
+    let name = |k: usize, p: usize| odori::output::sequence_name(k * per_frame + p);
+    let todo: Vec<(usize, usize)> = match &sink {
+        Sink::Folder(dir) => frames
+            .iter()
+            .copied()
+            .filter(|&(k, _)| (0..per_frame).any(|p| !dir.join(name(k, p)).exists()))
+            .collect(),
+        Sink::Video(_) => frames.clone(),
+    };
+    if todo.len() < frames.len() {
+        eprintln!(
+            "odori: {} of {} frames are already in {}; exporting the other {}",
+            frames.len() - todo.len(),
+            frames.len(),
+            a.out.display(),
+            todo.len()
+        );
+    }
+    let ctx = GpuContext::headless()?;
+    let library = MeshLibrary::for_model(&model);
+    let mut renderer = Renderer::new(&ctx, &library.meshes, wgpu::TextureFormat::Rgba8UnormSrgb);
+    let mut offscreen = Offscreen::default();
+    let placement = StagePlacement {
+        centre: mean_floor_point(&motion),
+        yaw: -mean_heading(&motion),
+        ..StagePlacement::behind_screen(rig.screen_height)
+    };
+    let bar = ProgressBar::new((todo.len() * per_frame) as u64);
+    bar.set_style(
+        ProgressStyle::with_template("{bar:40} {pos}/{len} images, {per_sec}, eta {eta}").expect("valid template"),
+    );
+    // Rendering and encoding overlap: a writer thread takes finished images, with a few
+    // in flight, while the next ones render.
+    let (tx, rx) = sync_channel::<(usize, RgbaImage)>(4);
+    let writer = std::thread::spawn(move || -> anyhow::Result<Option<PathBuf>> {
+        match sink {
+            Sink::Video(mut v) => {
+                for (_, img) in rx {
+                    v.write(&img)?;
+                }
+                Ok(Some(v.finish()?))
+            }
+            Sink::Folder(dir) => {
+                for (i, img) in rx {
+                    odori::output::write_png(&dir.join(odori::output::sequence_name(i)), &img)?;
+                }
+                Ok(None)
+            }
+        }
+    });
+    let mut sent = 0usize;
+    let result = (|| -> anyhow::Result<()> {
+        for &(k, f) in &todo {
+            let links = model.fk(&motion.frames[f])?;
+            let scene = humanoid_scene(&model, &links, &placement);
+            for (p, plan) in plans.iter().enumerate() {
+                let img = offscreen.render(&ctx, &mut renderer, plan, &scene, &rig)?;
+                if tx.send((k * per_frame + p, img)).is_err() {
+                    return Ok(()); // the writer stopped: its error says why
+                }
+                sent += 1;
+                bar.inc(1);
+            }
+        }
+        Ok(())
+    })();
+    drop(tx);
+    let written = writer.join().map_err(|_| anyhow::anyhow!("the writer thread panicked"))?;
+    bar.finish_and_clear();
+    result?;
+    let written = written?;
+    eprintln!(
+        "odori: exported {sent} images ({} layout, {}x{} each, {:.3} frames/s) of {} to {} on {}",
+        a.layout,
+        plans[0].width,
+        plans[0].height,
+        fps * per_frame as f64,
+        motion.name,
+        written.as_deref().unwrap_or(Path::new(&a.out)).display(),
+        ctx.adapter_name()
+    );
+    Ok(())
+}
