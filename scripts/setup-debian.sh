@@ -4,14 +4,14 @@
 #  - Node.js and the Khronos glTF-Validator (npm), used by the model test;
 #  - Rust (rustup, with rustfmt and clippy) when cargo is not already there;
 #  - python3-venv, for `odori bench dtw` (it installs dtaidistance in a venv);
-#  - ffmpeg (video export and its tests), Xvfb and xauth (the window tests run headless).
+#  - ffmpeg (video export and its tests), Xvfb, xauth and xdotool (the window tests run headless and press keys).
 # Safe to run again. Uses sudo for apt when not run as root.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 SUDO=""
 if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
 export DEBIAN_FRONTEND=noninteractive
-pkgs="mesa-vulkan-drivers libvulkan1 build-essential pkg-config curl ca-certificates python3 python3-venv ffmpeg xvfb xauth"
+pkgs="mesa-vulkan-drivers libvulkan1 build-essential pkg-config curl ca-certificates python3 python3-venv ffmpeg xvfb xauth xdotool"
 command -v node >/dev/null 2>&1 || pkgs="$pkgs nodejs"
 command -v npm >/dev/null 2>&1 || pkgs="$pkgs npm"
 $SUDO apt-get update -qq

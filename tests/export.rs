@@ -6,8 +6,12 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 fn odori(args: &[&str]) -> (bool, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_odori")).args(args).output().expect("runs");
-    let text = String::from_utf8_lossy(&out.stdout).to_string() + &String::from_utf8_lossy(&out.stderr);
+    let out = Command::new(env!("CARGO_BIN_EXE_odori"))
+        .args(args)
+        .output()
+        .expect("runs");
+    let text =
+        String::from_utf8_lossy(&out.stdout).to_string() + &String::from_utf8_lossy(&out.stderr);
     (out.status.success(), text)
 }
 
@@ -25,50 +29,122 @@ fn probe(file: &Path, extra: &[&str]) -> serde_json::Value {
         .arg(file)
         .output()
         .expect("ffprobe runs (scripts/setup-debian.sh installs ffmpeg)");
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     serde_json::from_slice(&out.stdout).unwrap()
 }
 
 fn stream(file: &Path) -> serde_json::Value {
-    probe(file, &["-count_frames", "-select_streams", "v:0", "-show_streams"])["streams"][0].clone()
+    probe(
+        file,
+        &["-count_frames", "-select_streams", "v:0", "-show_streams"],
+    )["streams"][0]
+        .clone()
 }
 
 #[test]
 fn mkv_and_mp4_carry_size_count_rate_and_stereo_mode() {
     let d = tmp("export-video");
     let mkv = d.join("dance.mkv");
-    let (ok, text) = odori(&["export", "--out", mkv.to_str().unwrap(), "--layout", "sbs", "--size", "160x90", "--frames", "0..24"]);
+    let (ok, text) = odori(&[
+        "export",
+        "--out",
+        mkv.to_str().unwrap(),
+        "--layout",
+        "sbs",
+        "--size",
+        "160x90",
+        "--frames",
+        "0..24",
+    ]);
     assert!(ok, "{text}");
     let s = stream(&mkv);
-    assert_eq!((s["width"].as_i64(), s["height"].as_i64()), (Some(320), Some(90)));
+    assert_eq!(
+        (s["width"].as_i64(), s["height"].as_i64()),
+        (Some(320), Some(90))
+    );
     assert_eq!(s["nb_read_frames"], "24");
     assert_eq!(s["r_frame_rate"], "120/1");
     assert_eq!(s["tags"]["stereo_mode"], "left_right", "{s:#}");
     assert_eq!(s["side_data_list"][0]["type"], "side by side", "{s:#}");
 
     let mp4 = d.join("dance.mp4");
-    let (ok, text) = odori(&["export", "--out", mp4.to_str().unwrap(), "--layout", "tb", "--size", "160x90", "--frames", "0..24", "--fps", "60"]);
+    let (ok, text) = odori(&[
+        "export",
+        "--out",
+        mp4.to_str().unwrap(),
+        "--layout",
+        "tb",
+        "--size",
+        "160x90",
+        "--frames",
+        "0..24",
+        "--fps",
+        "60",
+    ]);
     assert!(ok, "{text}");
     let s = stream(&mp4);
-    assert_eq!((s["width"].as_i64(), s["height"].as_i64()), (Some(160), Some(180)));
-    assert_eq!(s["nb_read_frames"], "12", "0..24 at 120 frames/s is 0.2 s: 12 frames at 60");
+    assert_eq!(
+        (s["width"].as_i64(), s["height"].as_i64()),
+        (Some(160), Some(180))
+    );
+    assert_eq!(
+        s["nb_read_frames"], "12",
+        "0..24 at 120 frames/s is 0.2 s: 12 frames at 60"
+    );
     assert_eq!(s["r_frame_rate"], "60/1");
     // The H.264 frame-packing SEI: ffprobe reports it as Stereo 3D side data per frame.
-    let f = probe(&mp4, &["-select_streams", "v:0", "-read_intervals", "%+#1", "-show_frames"]);
-    let sd = f["frames"][0]["side_data_list"].as_array().cloned().unwrap_or_default();
-    assert!(sd.iter().any(|x| x["side_data_type"] == "Stereo 3D"), "{f:#}");
+    let f = probe(
+        &mp4,
+        &[
+            "-select_streams",
+            "v:0",
+            "-read_intervals",
+            "%+#1",
+            "-show_frames",
+        ],
+    );
+    let sd = f["frames"][0]["side_data_list"]
+        .as_array()
+        .cloned()
+        .unwrap_or_default();
+    assert!(
+        sd.iter().any(|x| x["side_data_type"] == "Stereo 3D"),
+        "{f:#}"
+    );
 
     // Frame-sequential: two video frames per motion frame, at twice the rate.
     let seq = d.join("seq.mkv");
-    let (ok, text) = odori(&["export", "--out", seq.to_str().unwrap(), "--layout", "frame-seq", "--size", "160x90", "--frames", "0..24", "--fps", "60"]);
+    let (ok, text) = odori(&[
+        "export",
+        "--out",
+        seq.to_str().unwrap(),
+        "--layout",
+        "frame-seq",
+        "--size",
+        "160x90",
+        "--frames",
+        "0..24",
+        "--fps",
+        "60",
+    ]);
     assert!(ok, "{text}");
     let s = stream(&seq);
-    assert_eq!((s["width"].as_i64(), s["height"].as_i64()), (Some(160), Some(90)));
+    assert_eq!(
+        (s["width"].as_i64(), s["height"].as_i64()),
+        (Some(160), Some(90))
+    );
     assert_eq!(s["nb_read_frames"], "24");
     assert_eq!(s["r_frame_rate"], "120/1");
     assert_eq!(s["tags"]["stereo_mode"], "block_lr", "{s:#}");
     // Nothing but the finished files is left beside them.
-    let mut names: Vec<String> = std::fs::read_dir(&d).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+    let mut names: Vec<String> = std::fs::read_dir(&d)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
     names.sort();
     assert_eq!(names, ["dance.mkv", "dance.mp4", "seq.mkv"]);
 }
@@ -77,10 +153,20 @@ fn mkv_and_mp4_carry_size_count_rate_and_stereo_mode() {
 fn a_killed_export_leaves_no_corrupt_file_and_a_png_export_resumes_to_the_same_result() {
     let d = tmp("export-kill");
     let args = |out: &Path| -> Vec<String> {
-        ["export", "--out", out.to_str().unwrap(), "--layout", "sbs-half", "--size", "96x54", "--frames", "0..240"]
-            .iter()
-            .map(|s| s.to_string())
-            .collect()
+        [
+            "export",
+            "--out",
+            out.to_str().unwrap(),
+            "--layout",
+            "sbs-half",
+            "--size",
+            "96x54",
+            "--frames",
+            "0..240",
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .collect()
     };
     // Uninterrupted reference.
     let whole = d.join("whole");
@@ -108,7 +194,11 @@ fn a_killed_export_leaves_no_corrupt_file_and_a_png_export_resumes_to_the_same_r
         .map(|e| e.unwrap().path())
         .filter(|p| p.extension().is_some_and(|e| e == "png"))
         .collect();
-    assert!(!pngs.is_empty() && pngs.len() < 240, "{} images after the kill", pngs.len());
+    assert!(
+        !pngs.is_empty() && pngs.len() < 240,
+        "{} images after the kill",
+        pngs.len()
+    );
     for p in &pngs {
         odori::output::read_png(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
     }
@@ -117,10 +207,17 @@ fn a_killed_export_leaves_no_corrupt_file_and_a_png_export_resumes_to_the_same_r
     assert!(ok && text.contains("already in"), "{text}");
     for i in 0..240 {
         let n = odori::output::sequence_name(i);
-        let (a, b) = (odori::output::read_png(&whole.join(&n)).unwrap(), odori::output::read_png(&part.join(&n)).unwrap());
+        let (a, b) = (
+            odori::output::read_png(&whole.join(&n)).unwrap(),
+            odori::output::read_png(&part.join(&n)).unwrap(),
+        );
         assert!(a == b, "{n} differs after resuming");
     }
-    let extra: Vec<_> = std::fs::read_dir(&part).unwrap().filter(|e| !e.as_ref().unwrap().path().extension().is_some_and(|x| x == "png")).collect();
+    let extra: Vec<_> = std::fs::read_dir(&part)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_none_or(|x| x != "png"))
+        .collect();
     assert!(extra.is_empty(), "temporary files left: {extra:?}");
 
     // A video killed part-way leaves nothing under its name.
@@ -140,14 +237,29 @@ fn a_killed_export_leaves_no_corrupt_file_and_a_png_export_resumes_to_the_same_r
 fn export_says_what_is_wrong() {
     let d = tmp("export-errors");
     let out = Command::new(env!("CARGO_BIN_EXE_odori"))
-        .args(["export", "--out", d.join("x.mkv").to_str().unwrap(), "--frames", "0..2"])
+        .args([
+            "export",
+            "--out",
+            d.join("x.mkv").to_str().unwrap(),
+            "--frames",
+            "0..2",
+        ])
         .env("ODORI_FFMPEG", "/nonexistent/ffmpeg")
         .output()
         .unwrap();
     let text = String::from_utf8_lossy(&out.stderr);
-    assert!(!out.status.success() && text.contains("needs ffmpeg") && text.contains("x.mkv"), "{text}");
+    assert!(
+        !out.status.success() && text.contains("needs ffmpeg") && text.contains("x.mkv"),
+        "{text}"
+    );
     let (ok, text) = odori(&["export", "--out", d.join("x.avi").to_str().unwrap()]);
     assert!(!ok && text.contains(".mkv or .mp4"), "{text}");
-    let (ok, text) = odori(&["export", "--out", d.join("f").to_str().unwrap(), "--frames", "900..1000"]);
+    let (ok, text) = odori(&[
+        "export",
+        "--out",
+        d.join("f").to_str().unwrap(),
+        "--frames",
+        "900..1000",
+    ]);
     assert!(!ok && text.contains("outside the motion"), "{text}");
 }

@@ -211,7 +211,11 @@ fn every_layout_has_its_size_and_eye_order() {
         assert_eq!(gap, 6, "135 × 45 / 1080 rounded");
         assert_eq!((fp.width, fp.height), (w, 2 * h + gap));
         assert_same(&fp.crop(0, 0, w, h), &t, "frame-packing top vs tb top");
-        assert_same(&fp.crop(0, h + gap, w, h), &b, "frame-packing bottom vs tb bottom");
+        assert_same(
+            &fp.crop(0, h + gap, w, h),
+            &b,
+            "frame-packing bottom vs tb bottom",
+        );
         assert_eq!(odori::stereo::layout::frame_packing_gap(1080), 45);
 
         let tbh = render_layout(&mut gpu, Layout::TbHalf, w, h, swap, &scene).remove(0);

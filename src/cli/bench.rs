@@ -2,6 +2,7 @@
 
 mod archive;
 mod dtw;
+mod export;
 mod floor;
 mod synthesis;
 
@@ -16,7 +17,7 @@ use std::time::Instant;
 pub struct BenchArgs {
     /// What to measure: `render` (stereo pairs per second), `parse` (capture files, MB/s)
     /// `retarget` (frames per second onto the humanoid), `dtw`, `analysis` or `synthesis`
-    /// (composing and balancing, per minute of motion) or `archive` (search against size).
+    /// (composing and balancing, per minute of motion) `archive` (search against size) or `export` (video export against ffmpeg alone).
     pub what: String,
     /// Stereo pairs to time per size (after a warm-up of 3).
     #[arg(long, default_value_t = 60)]
@@ -38,8 +39,9 @@ pub fn run(a: BenchArgs) -> anyhow::Result<()> {
         "analysis" => dtw::analysis(),
         "synthesis" => synthesis::run(),
         "archive" => archive::run(&a.hours),
+        "export" => export::run(a.frames, &a.sizes),
         other => {
-            bail!("unknown benchmark {other:?} (known: render, parse, retarget, dtw, analysis, synthesis, archive)")
+            bail!("unknown benchmark {other:?} (known: render, parse, retarget, dtw, analysis, synthesis, archive, export)")
         }
     }
 }

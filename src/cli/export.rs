@@ -72,9 +72,17 @@ pub fn run(a: ExportArgs) -> anyhow::Result<()> {
         Some(p) => super::load(&model, p, a.mapping.as_deref())?.motion,
         None => odori::pipeline::default_dance(&model)?,
     };
-    let range = a.frames.unwrap_or(FrameRange(0, None)).resolve(motion.len())?;
+    let range = a
+        .frames
+        .unwrap_or(FrameRange(0, None))
+        .resolve(motion.len())?;
     let rate = motion.frame_rate as f64;
-    let fps = a.fps.unwrap_or(rate);
+    // A BVH's frame time in text (0.00833333) makes 120.0004 frames/s: players want 120.
+    let fps = a.fps.unwrap_or(if (rate - rate.round()).abs() < 1e-3 * rate {
+        rate.round()
+    } else {
+        rate
+    });
     if !(fps.is_finite() && fps > 0.0 && fps <= 1000.0) {
         bail!("--fps {fps}: must be in (0, 1000]");
     }
@@ -82,7 +90,12 @@ pub fn run(a: ExportArgs) -> anyhow::Result<()> {
     let first = (range.start as f64 * fps / rate).ceil() as usize;
     let last = (range.end as f64 * fps / rate).ceil() as usize;
     let frames: Vec<(usize, usize)> = (first..last)
-        .map(|k| (k, ((k as f64 * rate / fps).round() as usize).min(motion.len() - 1)))
+        .map(|k| {
+            (
+                k,
+                ((k as f64 * rate / fps).round() as usize).min(motion.len() - 1),
+            )
+        })
         .collect();
     let rig = StereoRig {
         eye_separation: a.eye_sep,
@@ -136,7 +149,8 @@ pub fn run(a: ExportArgs) -> anyhow::Result<()> {
     };
     let bar = ProgressBar::new((todo.len() * per_frame) as u64);
     bar.set_style(
-        ProgressStyle::with_template("{bar:40} {pos}/{len} images, {per_sec}, eta {eta}").expect("valid template"),
+        ProgressStyle::with_template("{bar:40} {pos}/{len} images, {per_sec}, eta {eta}")
+            .expect("valid template"),
     );
     // Rendering and encoding overlap: a writer thread takes finished images, with a few
     // in flight, while the next ones render.
@@ -174,12 +188,14 @@ pub fn run(a: ExportArgs) -> anyhow::Result<()> {
         Ok(())
     })();
     drop(tx);
-    let written = writer.join().map_err(|_| anyhow::anyhow!("the writer thread panicked"))?;
+    let written = writer
+        .join()
+        .map_err(|_| anyhow::anyhow!("the writer thread panicked"))?;
     bar.finish_and_clear();
     result?;
     let written = written?;
     eprintln!(
-        "odori: exported {sent} images ({} layout, {}x{} each, {:.3} frames/s) of {} to {} on {}",
+        "odori: exported {sent} images ({} layout, {}x{} each, {:.2} frames/s) of {} to {} on {}",
         a.layout,
         plans[0].width,
         plans[0].height,

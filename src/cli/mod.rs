@@ -8,6 +8,7 @@ mod convert;
 mod export;
 mod info;
 mod model;
+mod play;
 mod render;
 mod search;
 mod synth;
@@ -28,6 +29,8 @@ pub enum Command {
     Render(render::RenderArgs),
     /// Export a motion as stereo video (.mkv/.mp4 through ffmpeg) or a PNG folder.
     Export(export::ExportArgs),
+    /// Play motions in a window or fullscreen, in stereo, for a theatre.
+    Play(play::PlayArgs),
     /// Describe a capture file: format, frames, rate, joints or markers, gaps, conversions.
     Info(info::InfoArgs),
     /// Convert a capture to a humanoid motion (.bvh on the humanoid's skeleton, or .csv).
@@ -53,6 +56,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Some(Command::Render(a)) => render::run(a),
         Some(Command::Model(a)) => model::run(a),
         Some(Command::Info(a)) => info::run(a),
+        Some(Command::Play(a)) => play::run(a),
         Some(Command::Export(a)) => export::run(a),
         Some(Command::Analyze(a)) => analyze::run(a),
         Some(Command::Convert(a)) => convert::run(a),

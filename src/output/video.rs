@@ -76,21 +76,48 @@ pub struct VideoWriter {
 
 /// The name an export is written under until it is complete.
 pub fn partial_name(path: &Path) -> PathBuf {
-    let name = path.file_name().map_or_else(|| "video".into(), |n| n.to_string_lossy().into_owned());
+    let name = path
+        .file_name()
+        .map_or_else(|| "video".into(), |n| n.to_string_lossy().into_owned());
     path.with_file_name(format!(".{name}.odori-partial"))
 }
 
 impl VideoWriter {
     /// Starts ffmpeg for `width × height` frames at `fps`.
-    pub fn start(path: &Path, width: u32, height: u32, fps: f64, stereo: Stereo) -> Result<VideoWriter, OutputError> {
+    pub fn start(
+        path: &Path,
+        width: u32,
+        height: u32,
+        fps: f64,
+        stereo: Stereo,
+    ) -> Result<VideoWriter, OutputError> {
         let container = Container::from_path(path).unwrap_or(Container::Mkv);
         let temp = partial_name(path);
-        let mut cmd = Command::new(std::env::var_os("ODORI_FFMPEG").unwrap_or_else(|| "ffmpeg".into()));
-        cmd.args(["-hide_banner", "-loglevel", "error", "-y", "-f", "rawvideo", "-pix_fmt", "rgba"])
-            .args(["-s", &format!("{width}x{height}"), "-framerate", &format!("{fps}"), "-i", "-"])
-            // 4:2:0 needs even sides: an odd one gets one black line or column.
-            .args(["-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2"])
-            .args(["-c:v", "libx264", "-preset", "veryfast", "-crf", "18", "-pix_fmt", "yuv420p"]);
+        let mut cmd =
+            Command::new(std::env::var_os("ODORI_FFMPEG").unwrap_or_else(|| "ffmpeg".into()));
+        cmd.args([
+            "-hide_banner",
+            "-loglevel",
+            "error",
+            "-y",
+            "-f",
+            "rawvideo",
+            "-pix_fmt",
+            "rgba",
+        ])
+        .args([
+            "-s",
+            &format!("{width}x{height}"),
+            "-framerate",
+            &format!("{fps}"),
+            "-i",
+            "-",
+        ])
+        // 4:2:0 needs even sides: an odd one gets one black line or column.
+        .args(["-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2"])
+        .args([
+            "-c:v", "libx264", "-preset", "veryfast", "-crf", "18", "-pix_fmt", "yuv420p",
+        ]);
         if let Some(t) = stereo.h264_frame_packing() {
             cmd.args(["-x264-params", &format!("frame-packing={t}")]);
         }
@@ -105,7 +132,10 @@ impl VideoWriter {
                 cmd.args(["-movflags", "+faststart", "-f", "mp4"]);
             }
         }
-        cmd.arg(&temp).stdin(Stdio::piped()).stdout(Stdio::null()).stderr(Stdio::piped());
+        cmd.arg(&temp)
+            .stdin(Stdio::piped())
+            .stdout(Stdio::null())
+            .stderr(Stdio::piped());
         let mut child = cmd.spawn().map_err(|e| {
             if e.kind() == std::io::ErrorKind::NotFound {
                 OutputError::FfmpegMissing {
@@ -132,7 +162,10 @@ impl VideoWriter {
     fn failed(&mut self) -> OutputError {
         self.stdin = None;
         let (status, stderr) = match self.child.take().map(|c| c.wait_with_output()) {
-            Some(Ok(out)) => (out.status.to_string(), String::from_utf8_lossy(&out.stderr).trim().to_string()),
+            Some(Ok(out)) => (
+                out.status.to_string(),
+                String::from_utf8_lossy(&out.stderr).trim().to_string(),
+            ),
             Some(Err(e)) => ("not waited for".into(), e.to_string()),
             None => ("gone".into(), String::new()),
         };
@@ -146,7 +179,11 @@ impl VideoWriter {
 
     /// Sends one frame (it must have the size given at the start).
     pub fn write(&mut self, image: &RgbaImage) -> Result<(), OutputError> {
-        assert_eq!((image.width, image.height), self.size, "frame size changed mid-video");
+        assert_eq!(
+            (image.width, image.height),
+            self.size,
+            "frame size changed mid-video"
+        );
         let Some(stdin) = self.stdin.as_mut() else {
             return Err(self.failed());
         };

@@ -9,6 +9,7 @@ mod context;
 mod pipeline;
 mod renderer;
 pub mod scene;
+pub mod surface;
 mod target;
 
 pub use context::GpuContext;

@@ -177,7 +177,13 @@ impl Layout {
             Layout::Anaglyph => vec![pair(w, h, vp(0, 0, w, h), vp(w, 0, w, h), true)],
             Layout::FramePacking => {
                 let gap = frame_packing_gap(h);
-                vec![pair(w, 2 * h + gap, vp(0, 0, w, h), vp(0, h + gap, w, h), false)]
+                vec![pair(
+                    w,
+                    2 * h + gap,
+                    vp(0, 0, w, h),
+                    vp(0, h + gap, w, h),
+                    false,
+                )]
             }
         })
     }

@@ -1,0 +1,504 @@
+//! `odori play`: the theatre. A window (or a fullscreen monitor) presenting with vsync in
+//! any stereo layout; in frame-sequential mode one eye per display refresh for shutter
+//! glasses, with the eye chosen by the refresh count measured from presentation times, so a
+//! dropped refresh costs one wrong frame and never swaps the eyes for the rest of the show.
+
+mod hud;
+mod keys;
+pub mod session;
+mod start;
+
+pub use start::run;
+
+use super::render::Size;
+use anyhow::{bail, Context};
+use odori::humanoid::{Model, Motion};
+use odori::render::scene::{humanoid_scene, MeshLibrary};
+use odori::render::surface::{FrameGrab, Overlay, SurfaceTarget};
+use odori::render::{GpuContext, Renderer};
+use odori::stereo::{layout::frame_packing_gap, Eye, ImagePlan, Layout, StagePlacement, StereoRig};
+use std::io::Write;
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::time::Instant;
+use winit::application::ApplicationHandler;
+use winit::event::{ElementState, WindowEvent};
+use winit::event_loop::ActiveEventLoop;
+use winit::keyboard::ModifiersState;
+use winit::window::{Fullscreen, Window, WindowId};
+
+pub use hud::KEYS;
+
+#[derive(clap::Args, Debug)]
+pub struct PlayArgs {
+    /// Motions to play in order (any file odori reads); without any, the built-in dance.
+    pub motions: Vec<PathBuf>,
+    /// A session file (TOML): screen, stereo, display and playlist.
+    #[arg(long)]
+    pub session: Option<PathBuf>,
+    /// mono, sbs, sbs-half, tb, tb-half, frame-seq, anaglyph, frame-packing.
+    #[arg(long)]
+    pub layout: Option<Layout>,
+    /// Window size (ignored fullscreen).
+    #[arg(long)]
+    pub size: Option<Size>,
+    #[arg(long)]
+    pub fullscreen: bool,
+    /// Monitor for fullscreen: its index in the system's list or part of its name.
+    #[arg(long)]
+    pub monitor: Option<String>,
+    #[arg(long)]
+    pub eye_sep: Option<f32>,
+    #[arg(long)]
+    pub swap_eyes: bool,
+    /// A corner square, white on left-eye frames, black on right-eye ones.
+    #[arg(long)]
+    pub sync_mark: bool,
+    /// Start with the heads-up line hidden.
+    #[arg(long)]
+    pub no_hud: bool,
+    /// Start paused at this frame of the first motion.
+    #[arg(long)]
+    pub start_frame: Option<usize>,
+    #[arg(long)]
+    pub paused: bool,
+    /// Quit after presenting this many frames (for tests and timing).
+    #[arg(long)]
+    pub quit_after: Option<u64>,
+    /// Write one JSON line per presented frame (index, refresh, eye, time, interval).
+    #[arg(long)]
+    pub log: Option<PathBuf>,
+    /// Save what the window shows at presented frame K to FILE (`K:FILE.png`).
+    #[arg(long)]
+    pub screenshot: Option<String>,
+}
+
+struct Item {
+    motion: Motion,
+    placement: StagePlacement,
+    repeat: u32,
+}
+
+struct Gpu {
+    window: Arc<Window>,
+    surface: wgpu::Surface<'static>,
+    config: wgpu::SurfaceConfiguration,
+    renderer: Renderer,
+    hud_overlay: Option<(Overlay, String)>,
+    help_overlay: Option<Overlay>,
+    marks: Option<(Overlay, Overlay)>,
+}
+
+struct App {
+    ctx: GpuContext,
+    model: Model,
+    library: MeshLibrary,
+    items: Vec<Item>,
+    rig: StereoRig,
+    base_eye_sep: f32,
+    layout: Layout,
+    swap: bool,
+    sync_mark: bool,
+    hud: bool,
+    help: bool,
+    fullscreen: bool,
+    monitor: Option<String>,
+    size: Size,
+    playlist_loop: bool,
+    pause_s: f64,
+    // Playback.
+    current: usize,
+    played: u32,
+    time_s: f64,
+    playing: bool,
+    speed: f64,
+    looping: bool,
+    hold_until: Option<Instant>,
+    // Presentation.
+    last_present: Option<Instant>,
+    refresh_period: f64,
+    refresh: u64,
+    presents: u64,
+    dropped: u64,
+    fps: f64,
+    pair_time: f64,
+    intervals: Vec<f64>,
+    mods: ModifiersState,
+    quit_after: Option<u64>,
+    log: Option<std::io::BufWriter<std::fs::File>>,
+    screenshot: Option<(u64, PathBuf)>,
+    gpu: Option<Gpu>,
+    error: Option<anyhow::Error>,
+}
+
+const LAYOUT_CYCLE: [Layout; 8] = [
+    Layout::FrameSeq,
+    Layout::Sbs,
+    Layout::SbsHalf,
+    Layout::Tb,
+    Layout::TbHalf,
+    Layout::FramePacking,
+    Layout::Anaglyph,
+    Layout::Mono,
+];
+
+/// The image plan filling a `w × h` surface in `layout` (per eye the largest size that
+/// fits; frame-seq returns both eyes' plans).
+pub fn surface_plans(layout: Layout, w: u32, h: u32, swap: bool) -> anyhow::Result<Vec<ImagePlan>> {
+    let (ew, eh) = match layout {
+        Layout::Sbs => (w / 2, h),
+        Layout::Tb => (w, h / 2),
+        Layout::FramePacking => {
+            // Largest eye height with 2·e + gap(e) ≤ h.
+            let mut e = (h as f64 * 1080.0 / 2205.0).floor() as u32;
+            while e > 1 && 2 * e + frame_packing_gap(e) > h {
+                e -= 1;
+            }
+            (w, e.max(1))
+        }
+        _ => (w, h),
+    };
+    let mut plans = layout.plan(ew.max(1), eh.max(1), swap)?;
+    for p in &mut plans {
+        p.width = w;
+        p.height = h;
+    }
+    Ok(plans)
+}
+
+impl App {
+    fn item(&self) -> &Item {
+        &self.items[self.current]
+    }
+
+    fn duration(&self) -> f64 {
+        self.item().motion.duration() as f64
+    }
+
+    fn frame_index(&self, t: f64) -> usize {
+        let m = &self.item().motion;
+        ((t * m.frame_rate as f64).floor() as usize).min(m.len().saturating_sub(1))
+    }
+
+    fn go_to(&mut self, index: usize) {
+        self.current = index % self.items.len();
+        self.time_s = 0.0;
+        self.played = 0;
+    }
+
+    /// Time passes: loops, the pause between items, the next item.
+    fn advance(&mut self, dt: f64) {
+        if let Some(until) = self.hold_until {
+            if Instant::now() < until {
+                return;
+            }
+            self.hold_until = None;
+            let next = self.current + 1;
+            if next >= self.items.len() && !self.playlist_loop {
+                self.playing = false;
+                return;
+            }
+            self.go_to(next);
+            return;
+        }
+        if !self.playing {
+            return;
+        }
+        self.time_s += dt * self.speed;
+        let d = self.duration();
+        if self.time_s >= d {
+            if self.looping {
+                self.time_s %= d.max(1e-6);
+                return;
+            }
+            self.played += 1;
+            if self.played < self.item().repeat {
+                self.time_s %= d.max(1e-6);
+                return;
+            }
+            self.time_s = d - 1e-9;
+            if self.items.len() > 1 || self.playlist_loop {
+                self.hold_until =
+                    Some(Instant::now() + std::time::Duration::from_secs_f64(self.pause_s));
+            } else {
+                self.playing = false;
+            }
+        }
+    }
+
+    fn open(&mut self, event_loop: &ActiveEventLoop) -> anyhow::Result<()> {
+        let monitor = match &self.monitor {
+            None => None,
+            Some(m) => {
+                let all: Vec<_> = event_loop.available_monitors().collect();
+                let found = match m.parse::<usize>() {
+                    Ok(i) => all.get(i).cloned(),
+                    Err(_) => all
+                        .iter()
+                        .find(|h| h.name().is_some_and(|n| n.contains(m.as_str())))
+                        .cloned(),
+                };
+                let names: Vec<String> = all
+                    .iter()
+                    .enumerate()
+                    .map(|(i, h)| format!("{i}: {}", h.name().unwrap_or_default()))
+                    .collect();
+                Some(found.with_context(|| {
+                    format!(
+                        "--monitor {m}: no such monitor (there are: {})",
+                        names.join(", ")
+                    )
+                })?)
+            }
+        };
+        let mut attrs = Window::default_attributes()
+            .with_title("odori")
+            .with_inner_size(winit::dpi::PhysicalSize::new(self.size.0, self.size.1));
+        if self.fullscreen {
+            attrs = attrs.with_fullscreen(Some(Fullscreen::Borderless(monitor.clone())));
+        }
+        let window = Arc::new(
+            event_loop
+                .create_window(attrs)
+                .context("cannot open a window")?,
+        );
+        if let Some(hz) = window
+            .current_monitor()
+            .and_then(|m| m.refresh_rate_millihertz())
+        {
+            self.refresh_period = 1000.0 / hz as f64;
+        }
+        let surface = self
+            .ctx
+            .instance
+            .create_surface(window.clone())
+            .context("cannot make a drawing surface for the window")?;
+        if !self.ctx.adapter.is_surface_supported(&surface) {
+            bail!(
+                "the GPU adapter {} cannot present to this window",
+                self.ctx.adapter_name()
+            );
+        }
+        let caps = surface.get_capabilities(&self.ctx.adapter);
+        let format = caps
+            .formats
+            .iter()
+            .copied()
+            .find(|f| f.is_srgb())
+            .or(caps.formats.first().copied())
+            .context("the surface offers no formats")?;
+        let size = window.inner_size();
+        let mut config = surface
+            .get_default_config(&self.ctx.adapter, size.width.max(1), size.height.max(1))
+            .context("the surface cannot be configured")?;
+        config.format = format;
+        config.present_mode = wgpu::PresentMode::Fifo;
+        config.usage = wgpu::TextureUsages::RENDER_ATTACHMENT
+            | (caps.usages & (wgpu::TextureUsages::COPY_DST | wgpu::TextureUsages::COPY_SRC));
+        config.desired_maximum_frame_latency = 2;
+        surface.configure(&self.ctx.device, &config);
+        let renderer = Renderer::new(&self.ctx, &self.library.meshes, format);
+        let marks = config
+            .usage
+            .contains(wgpu::TextureUsages::COPY_DST)
+            .then(|| {
+                (
+                    Overlay::new(&self.ctx, &hud::square(48, true), format),
+                    Overlay::new(&self.ctx, &hud::square(48, false), format),
+                )
+            });
+        if marks.is_none() {
+            eprintln!(
+                "odori: warning: this surface cannot take copies: no heads-up line or sync mark"
+            );
+        }
+        let help: Vec<String> = std::iter::once("keys:".to_string())
+            .chain(KEYS.iter().map(|(k, v)| format!("  {k:<14} {v}")))
+            .collect();
+        let help_overlay = marks
+            .is_some()
+            .then(|| Overlay::new(&self.ctx, &hud::text_image(&help, size.width, 2), format));
+        eprintln!(
+            "odori: playing on {} in a {}x{} {format:?} surface, {} layout; press ? for the keys",
+            self.ctx.adapter_name(),
+            size.width,
+            size.height,
+            self.layout
+        );
+        self.gpu = Some(Gpu {
+            window,
+            surface,
+            config,
+            renderer,
+            hud_overlay: None,
+            help_overlay,
+            marks,
+        });
+        Ok(())
+    }
+
+    fn frame(&mut self, event_loop: &ActiveEventLoop) -> anyhow::Result<()> {
+        let now = Instant::now();
+        // Which refresh this present lands on: intervals in units of the refresh period.
+        let interval = self.last_present.map(|t| (now - t).as_secs_f64());
+        if let Some(dt) = interval {
+            // The first interval includes mapping the window: not a drop.
+            let k = if self.presents <= 1 {
+                1
+            } else {
+                ((dt / self.refresh_period).round() as u64).max(1)
+            };
+            self.dropped += k - 1;
+            self.refresh += k;
+            self.fps = if self.fps == 0.0 {
+                1.0 / dt
+            } else {
+                0.9 * self.fps + 0.1 / dt.max(1e-6)
+            };
+            self.intervals.push(dt);
+        }
+        self.last_present = Some(now);
+        self.advance(interval.unwrap_or(0.0));
+        let frame_seq = self.layout == Layout::FrameSeq;
+        let parity = (self.refresh % 2) as usize;
+        // Both eyes of a frame-sequential pair show the same instant.
+        if !frame_seq || parity == 0 {
+            self.pair_time = self.time_s;
+        }
+        let hud_text = self.hud.then(|| self.hud_text());
+        let gpu = self.gpu.as_mut().expect("window open");
+        let (w, h) = (gpu.config.width, gpu.config.height);
+        let plans = surface_plans(self.layout, w, h, self.swap)?;
+        let plan = if frame_seq { &plans[parity] } else { &plans[0] };
+        let eye = if frame_seq {
+            plan.views[0].eye
+        } else {
+            Eye::Centre
+        };
+        let item = &self.items[self.current];
+        let f = ((self.pair_time * item.motion.frame_rate as f64).floor() as usize)
+            .min(item.motion.len() - 1);
+        let links = self.model.fk(&item.motion.frames[f])?;
+        let scene = humanoid_scene(&self.model, &links, &item.placement);
+        let surface_texture = match gpu.surface.get_current_texture() {
+            wgpu::CurrentSurfaceTexture::Success(t)
+            | wgpu::CurrentSurfaceTexture::Suboptimal(t) => t,
+            wgpu::CurrentSurfaceTexture::Outdated | wgpu::CurrentSurfaceTexture::Lost => {
+                gpu.surface.configure(&self.ctx.device, &gpu.config);
+                return Ok(());
+            }
+            _ => return Ok(()),
+        };
+        let target = SurfaceTarget::new(surface_texture);
+        if let Some(text) = &hud_text {
+            let stale = gpu.hud_overlay.as_ref().is_none_or(|(_, t)| t != text);
+            if stale && gpu.marks.is_some() && self.presents.is_multiple_of(15) {
+                let img = hud::text_image(std::slice::from_ref(text), w, 1);
+                gpu.hud_overlay = Some((
+                    Overlay::new(&self.ctx, &img, gpu.config.format),
+                    text.clone(),
+                ));
+            }
+        }
+        let shoot = self
+            .screenshot
+            .as_ref()
+            .is_some_and(|(k, _)| *k == self.presents);
+        let mut grab = None;
+        let ctx = &self.ctx;
+        let (hud_on, help_on, mark_on) = (self.hud, self.help, self.sync_mark);
+        let texture = &target.texture.texture;
+        gpu.renderer
+            .render(ctx, &target, plan, &scene, &self.rig, |enc| {
+                if mark_on {
+                    if let Some((white, black)) = &gpu.marks {
+                        // Left-eye frames white; in packed layouts the left eye's own corner.
+                        let left = if frame_seq { eye == Eye::Left } else { true };
+                        let m = if left { white } else { black };
+                        let y = h.saturating_sub(48);
+                        m.copy_into(enc, texture, 0, y);
+                    }
+                }
+                if hud_on {
+                    if let Some((o, _)) = &gpu.hud_overlay {
+                        o.copy_into(enc, texture, 0, 0);
+                    }
+                }
+                if help_on {
+                    if let Some(o) = &gpu.help_overlay {
+                        o.copy_into(enc, texture, 20, 30);
+                    }
+                }
+                if shoot && gpu.config.usage.contains(wgpu::TextureUsages::COPY_SRC) {
+                    grab = Some(FrameGrab::record(ctx, enc, texture));
+                }
+            })?;
+        if let Some(g) = grab {
+            let img = g.read(&self.ctx)?;
+            let path = &self.screenshot.as_ref().expect("asked").1;
+            odori::output::write_png(path, &img)?;
+        } else if shoot {
+            eprintln!("odori: warning: this surface cannot be read back: no screenshot");
+        }
+        gpu.window.pre_present_notify();
+        self.ctx.queue.present(target.texture);
+        if let Some(log) = &mut self.log {
+            let line = serde_json::json!({
+                "present": self.presents, "refresh": self.refresh, "eye": format!("{eye:?}"),
+                "layout": self.layout.to_string(), "item": self.current, "motion_frame": f,
+                "time_s": self.time_s, "playing": self.playing, "speed": self.speed,
+                "looping": self.looping, "swap": self.swap,
+                "eye_sep_mm": (self.rig.eye_separation * 1000.0).round(),
+                "hud": self.hud, "help": self.help, "sync_mark": self.sync_mark,
+                "fullscreen": self.fullscreen,
+                "interval_s": interval.unwrap_or(0.0), "dropped": self.dropped,
+            });
+            writeln!(log, "{line}")?;
+            // Whole lines as they happen, for a tool (or a test) following the log.
+            log.flush()?;
+        }
+        self.presents += 1;
+        if self.quit_after.is_some_and(|n| self.presents >= n) {
+            event_loop.exit();
+        }
+        Ok(())
+    }
+}
+
+impl ApplicationHandler for App {
+    fn resumed(&mut self, event_loop: &ActiveEventLoop) {
+        if self.gpu.is_none() {
+            if let Err(e) = self.open(event_loop) {
+                self.error = Some(e);
+                event_loop.exit();
+            }
+        }
+    }
+
+    fn window_event(&mut self, event_loop: &ActiveEventLoop, _id: WindowId, event: WindowEvent) {
+        match event {
+            WindowEvent::CloseRequested => event_loop.exit(),
+            WindowEvent::Resized(size) => {
+                if let Some(g) = &mut self.gpu {
+                    g.config.width = size.width.max(1);
+                    g.config.height = size.height.max(1);
+                    g.surface.configure(&self.ctx.device, &g.config);
+                }
+            }
+            WindowEvent::ModifiersChanged(m) => self.mods = m.state(),
+            WindowEvent::KeyboardInput { event, .. } if event.state == ElementState::Pressed => {
+                self.key(event_loop, &event.logical_key);
+            }
+            WindowEvent::RedrawRequested => {
+                if let Err(e) = self.frame(event_loop) {
+                    self.error = Some(e);
+                    event_loop.exit();
+                }
+                if let Some(g) = &self.gpu {
+                    g.window.request_redraw();
+                }
+            }
+            _ => {}
+        }
+    }
+}

@@ -1,0 +1,169 @@
+//! Starting a show: the session and the command line merged into the player's state, the
+//! playlist loaded, the event loop run, and the frame-time summary printed at the end.
+
+use super::{session, App, Item, PlayArgs};
+use crate::cli::render::{mean_floor_point, mean_heading, Size};
+use anyhow::{bail, Context};
+use odori::humanoid::{Model, Motion};
+use odori::render::scene::MeshLibrary;
+use odori::render::GpuContext;
+use odori::stereo::{Layout, StagePlacement, StereoRig};
+use std::io::Write;
+use std::path::PathBuf;
+use winit::event_loop::EventLoop;
+use winit::keyboard::ModifiersState;
+
+fn placement_for(m: &Motion, rig: &StereoRig) -> StagePlacement {
+    StagePlacement {
+        centre: mean_floor_point(m),
+        yaw: -mean_heading(m),
+        ..StagePlacement::behind_screen(rig.screen_height)
+    }
+}
+
+pub fn run(a: PlayArgs) -> anyhow::Result<()> {
+    let session = a.session.as_deref().map(session::read).transpose()?;
+    let model = Model::builtin()?;
+    let screen = session.as_ref().map(|s| s.screen).unwrap_or_default();
+    let eye_sep = a
+        .eye_sep
+        .or(session.as_ref().and_then(|s| s.eye_separation))
+        .unwrap_or(0.065);
+    let rig = StereoRig {
+        screen_width: screen.width,
+        screen_height: screen.height,
+        viewer_distance: screen.distance,
+        eye_separation: eye_sep,
+        ..StereoRig::default()
+    }
+    .check()?;
+    let mut files: Vec<(PathBuf, u32)> = a.motions.iter().map(|p| (p.clone(), 1)).collect();
+    if files.is_empty() {
+        if let Some(s) = &session {
+            files = s.items.clone();
+        }
+    }
+    let mut items = Vec::new();
+    for (path, repeat) in &files {
+        let motion = crate::cli::load(&model, path, None)?.motion;
+        if motion.is_empty() {
+            bail!("{}: no frames to play", path.display());
+        }
+        items.push(Item {
+            placement: placement_for(&motion, &rig),
+            motion,
+            repeat: *repeat,
+        });
+    }
+    if items.is_empty() {
+        let motion = odori::pipeline::default_dance(&model)?;
+        items.push(Item {
+            placement: placement_for(&motion, &rig),
+            motion,
+            repeat: 1,
+        });
+    }
+    let size = match (a.size, session.as_ref().and_then(|s| s.size.clone())) {
+        (Some(s), _) => s,
+        (None, Some(s)) => s
+            .parse::<Size>()
+            .map_err(|e| anyhow::anyhow!("session [display] size: {e}"))?,
+        (None, None) => Size(1280, 720),
+    };
+    let screenshot = match &a.screenshot {
+        None => None,
+        Some(s) => {
+            let (k, f) = s
+                .split_once(':')
+                .with_context(|| format!("--screenshot {s}: expected K:FILE.png"))?;
+            Some((
+                k.parse::<u64>()
+                    .with_context(|| format!("--screenshot {s}: K must be a frame count"))?,
+                PathBuf::from(f),
+            ))
+        }
+    };
+    let log = a
+        .log
+        .as_ref()
+        .map(|p| {
+            std::fs::File::create(p)
+                .map(std::io::BufWriter::new)
+                .with_context(|| format!("{}: cannot write", p.display()))
+        })
+        .transpose()?;
+    let start = a.start_frame.unwrap_or(0);
+    let first_rate = items[0].motion.frame_rate as f64;
+    let mut app = App {
+        ctx: GpuContext::headless()?,
+        library: MeshLibrary::for_model(&model),
+        model,
+        items,
+        rig,
+        base_eye_sep: eye_sep,
+        layout: a
+            .layout
+            .or(session.as_ref().and_then(|s| s.layout))
+            .unwrap_or(Layout::FrameSeq),
+        swap: a.swap_eyes || session.as_ref().is_some_and(|s| s.swap_eyes),
+        sync_mark: a.sync_mark || session.as_ref().is_some_and(|s| s.sync_mark),
+        hud: !a.no_hud,
+        help: false,
+        fullscreen: a.fullscreen || session.as_ref().is_some_and(|s| s.fullscreen),
+        monitor: a.monitor.clone().or(session.as_ref().and_then(|s| {
+            s.monitor.as_ref().map(|m| match m {
+                toml::Value::String(s) => s.clone(),
+                other => other.to_string(),
+            })
+        })),
+        size,
+        playlist_loop: session.as_ref().is_some_and(|s| s.looping),
+        pause_s: session.as_ref().map_or(0.0, |s| s.pause_s),
+        current: 0,
+        played: 0,
+        time_s: start as f64 / first_rate,
+        playing: !a.paused,
+        speed: 1.0,
+        looping: false,
+        hold_until: None,
+        last_present: None,
+        refresh_period: 1.0 / 60.0,
+        refresh: 0,
+        presents: 0,
+        dropped: 0,
+        fps: 0.0,
+        pair_time: 0.0,
+        intervals: Vec::new(),
+        mods: ModifiersState::empty(),
+        quit_after: a.quit_after,
+        log,
+        screenshot,
+        gpu: None,
+        error: None,
+    };
+    let event_loop = EventLoop::new().context(
+        "cannot reach the display (is DISPLAY set? under no desktop, run inside xvfb-run)",
+    )?;
+    event_loop
+        .run_app(&mut app)
+        .context("the window's event loop failed")?;
+    if let Some(e) = app.error.take() {
+        return Err(e);
+    }
+    if let Some(l) = &mut app.log {
+        l.flush()?;
+    }
+    let mut iv = app.intervals.clone();
+    if !iv.is_empty() {
+        iv.sort_by(f64::total_cmp);
+        let q = |p: f64| iv[((iv.len() - 1) as f64 * p).round() as usize] * 1000.0;
+        eprintln!(
+            "odori: {} frames presented, {} dropped; frame time median {:.2} ms, 99th percentile {:.2} ms",
+            app.presents,
+            app.dropped,
+            q(0.5),
+            q(0.99)
+        );
+    }
+    Ok(())
+}

@@ -1,0 +1,390 @@
+//! The theatre window under Xvfb with lavapipe: what the window shows equals the offscreen
+//! render of the same frame in every layout, frame-sequential eyes follow the refresh
+//! count, and session files are read (and refused with the line) as a technician writes
+//! them. Needs Xvfb (scripts/setup-debian.sh installs it).
+
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command};
+
+struct Xvfb(Child, String);
+
+impl Xvfb {
+    fn start(display: u32) -> Xvfb {
+        let name = format!(":{display}");
+        let child = Command::new("Xvfb")
+            .args([
+                name.as_str(),
+                "-screen",
+                "0",
+                "1280x800x24",
+                "-nolisten",
+                "tcp",
+            ])
+            .stdout(std::process::Stdio::null())
+            .stderr(std::process::Stdio::null())
+            .spawn()
+            .expect("Xvfb runs (scripts/setup-debian.sh installs it)");
+        let sock = format!("/tmp/.X11-unix/X{display}");
+        for _ in 0..100 {
+            if Path::new(&sock).exists() {
+                break;
+            }
+            std::thread::sleep(std::time::Duration::from_millis(50));
+        }
+        Xvfb(child, name)
+    }
+}
+
+impl Drop for Xvfb {
+    fn drop(&mut self) {
+        let _ = self.0.kill();
+        let _ = self.0.wait();
+    }
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = Path::new(env!("CARGO_TARGET_TMPDIR")).join(name);
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn odori(display: Option<&str>, args: &[&str]) -> (bool, String) {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_odori"));
+    c.args(args).env("XDG_RUNTIME_DIR", std::env::temp_dir());
+    if let Some(d) = display {
+        c.env("DISPLAY", d);
+    }
+    let out = c.output().expect("runs");
+    let text =
+        String::from_utf8_lossy(&out.stdout).to_string() + &String::from_utf8_lossy(&out.stderr);
+    (out.status.success(), text)
+}
+
+fn log_lines(p: &Path) -> Vec<serde_json::Value> {
+    std::fs::read_to_string(p)
+        .unwrap()
+        .lines()
+        .filter_map(|l| serde_json::from_str(l).ok())
+        .collect()
+}
+
+#[test]
+fn the_window_shows_the_offscreen_render_in_every_layout() {
+    let x = Xvfb::start(97);
+    let d = tmp("play-layouts");
+    // layout, window size, eye size for `odori render`.
+    let cases = [
+        ("mono", "320x180", "320x180"),
+        ("sbs", "320x180", "160x180"),
+        ("sbs-half", "320x180", "320x180"),
+        ("tb", "320x180", "320x90"),
+        ("tb-half", "320x180", "320x180"),
+        ("anaglyph", "320x180", "320x180"),
+        ("frame-packing", "320x368", "320x180"),
+        ("frame-seq", "320x180", "320x180"),
+    ];
+    for (layout, window, eye) in cases {
+        let shot = d.join(format!("{layout}-window.png"));
+        let log = d.join(format!("{layout}.jsonl"));
+        let (ok, text) = odori(
+            Some(&x.1),
+            &[
+                "play",
+                "--layout",
+                layout,
+                "--size",
+                window,
+                "--start-frame",
+                "100",
+                "--paused",
+                "--no-hud",
+                "--quit-after",
+                "8",
+                "--screenshot",
+                &format!("5:{}", shot.display()),
+                "--log",
+                log.to_str().unwrap(),
+            ],
+        );
+        assert!(ok, "{layout}: {text}");
+        let reference = d.join(format!("{layout}-offscreen"));
+        let (ok, text) = odori(
+            None,
+            &[
+                "render",
+                "--layout",
+                layout,
+                "--size",
+                eye,
+                "--frames",
+                "100..101",
+                "--out",
+                reference.to_str().unwrap(),
+            ],
+        );
+        assert!(ok, "{layout}: {text}");
+        let lines = log_lines(&log);
+        // frame-seq: compare with the eye that present 5 showed.
+        let index = if layout == "frame-seq" && lines[5]["eye"] == "Right" {
+            1
+        } else {
+            0
+        };
+        let want =
+            odori::output::read_png(&reference.join(odori::output::sequence_name(index))).unwrap();
+        let got = odori::output::read_png(&shot).unwrap();
+        assert_eq!(
+            (got.width, got.height),
+            (want.width, want.height),
+            "{layout}"
+        );
+        let differ = got
+            .pixels
+            .chunks(4)
+            .zip(want.pixels.chunks(4))
+            .filter(|(a, b)| {
+                a.iter()
+                    .zip(b.iter())
+                    .take(3)
+                    .any(|(x, y)| x.abs_diff(*y) > 2)
+            })
+            .count();
+        println!("{layout}: {differ} pixels differ by more than 2");
+        assert!(
+            differ <= (got.width * got.height / 100) as usize,
+            "{layout}: {differ} pixels differ"
+        );
+    }
+}
+
+#[test]
+fn frame_sequential_eyes_follow_the_refresh_count() {
+    let x = Xvfb::start(98);
+    let d = tmp("play-eyes");
+    for swap in [false, true] {
+        let log = d.join(format!("eyes-{swap}.jsonl"));
+        let mut args = vec![
+            "play",
+            "--layout",
+            "frame-seq",
+            "--size",
+            "160x90",
+            "--quit-after",
+            "240",
+            "--no-hud",
+            "--sync-mark",
+            "--log",
+            log.to_str().unwrap(),
+        ];
+        if swap {
+            args.push("--swap-eyes");
+        }
+        let (ok, text) = odori(Some(&x.1), &args);
+        assert!(ok, "{text}");
+        let lines = log_lines(&log);
+        assert_eq!(lines.len(), 240);
+        let mut alternations = 0;
+        for (i, l) in lines.iter().enumerate() {
+            let refresh = l["refresh"].as_u64().unwrap();
+            let left = (refresh % 2 == 0) != swap;
+            assert_eq!(
+                l["eye"],
+                if left { "Left" } else { "Right" },
+                "present {i}: {l}"
+            );
+            if i > 0 && lines[i - 1]["eye"] != l["eye"] {
+                alternations += 1;
+            }
+        }
+        // Without drops every present alternates; a drop repeats an eye once, never swaps
+        // the order (checked above against the refresh count).
+        let dropped = lines.last().unwrap()["dropped"].as_u64().unwrap();
+        println!(
+            "swap {swap}: {alternations} alternations in 240 presents, {dropped} refreshes dropped"
+        );
+        assert!(
+            alternations as u64 + 2 * dropped >= 239,
+            "{alternations} alternations, {dropped} dropped"
+        );
+    }
+}
+
+#[test]
+fn sessions_play_and_bad_ones_name_the_line() {
+    let x = Xvfb::start(99);
+    let d = tmp("play-session");
+    let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data");
+    let good = d.join("show.toml");
+    std::fs::write(
+        &good,
+        format!(
+            "[screen]\nwidth = 3.2\nheight = 1.8\ndistance = 4.0\n\n[stereo]\neye_separation = 0.06\nlayout = \"sbs-half\"\nsync_mark = true\n\n[display]\nsize = \"320x180\"\n\n[playlist]\nloop = true\npause_s = 0.0\nitems = [\"{}\", {{ file = \"{}\", repeat = 2 }}]\n",
+            data.join("test_mocapbank.bvh").display(),
+            data.join("cmu_05_02_pirouette.bvh").display()
+        ),
+    )
+    .unwrap();
+    let log = d.join("show.jsonl");
+    let (ok, text) = odori(
+        Some(&x.1),
+        &[
+            "play",
+            "--session",
+            good.to_str().unwrap(),
+            "--quit-after",
+            "20",
+            "--log",
+            log.to_str().unwrap(),
+        ],
+    );
+    assert!(ok && text.contains("sbs-half"), "{text}");
+    assert!(log_lines(&log).iter().all(|l| l["layout"] == "sbs-half"));
+    for (body, line, what) in [
+        (
+            "[screen]\nwidth = 3.2\n\n[stereo]\nlayout = \"sideways\"\n",
+            5,
+            "sideways",
+        ),
+        ("[stereo]\neye_separation = 0.06\ncolour = 3\n", 3, "colour"),
+        (
+            "[playlist]\nitems = [\n  \"nowhere.bvh\",\n]\n",
+            3,
+            "nowhere.bvh",
+        ),
+        ("[display]\nsize = 320x180\n", 2, ""),
+    ] {
+        let bad = d.join("bad.toml");
+        std::fs::write(&bad, body).unwrap();
+        let (ok, text) = odori(
+            Some(&x.1),
+            &[
+                "play",
+                "--session",
+                bad.to_str().unwrap(),
+                "--quit-after",
+                "2",
+            ],
+        );
+        assert!(
+            !ok && text.contains(&format!("bad.toml line {line}")) && text.contains(what),
+            "{body}: {text}"
+        );
+    }
+}
+
+#[test]
+fn the_keys_do_what_the_list_says() {
+    let x = Xvfb::start(96);
+    let d = tmp("play-keys");
+    let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data");
+    let log = d.join("keys.jsonl");
+    let mut player = Command::new(env!("CARGO_BIN_EXE_odori"))
+        .args([
+            "play",
+            data.join("test_mocapbank.bvh").to_str().unwrap(),
+            data.join("cmu_05_02_pirouette.bvh").to_str().unwrap(),
+        ])
+        .args([
+            "--size",
+            "320x180",
+            "--quit-after",
+            "100000",
+            "--log",
+            log.to_str().unwrap(),
+        ])
+        .env("DISPLAY", &x.1)
+        .env("XDG_RUNTIME_DIR", std::env::temp_dir())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let xdo = |args: &[&str]| {
+        Command::new("xdotool")
+            .args(args)
+            .env("DISPLAY", &x.1)
+            .stderr(std::process::Stdio::null())
+            .output()
+            .expect("xdotool runs (scripts/setup-debian.sh installs it)")
+    };
+    let mut window = String::new();
+    for _ in 0..100 {
+        window = String::from_utf8_lossy(&xdo(&["search", "--name", "^odori$"]).stdout)
+            .lines()
+            .next()
+            .unwrap_or("")
+            .to_string();
+        if !window.is_empty() {
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(100));
+    }
+    assert!(!window.is_empty(), "no odori window appeared");
+    // No window manager under Xvfb: give the window the keyboard by hand.
+    xdo(&["windowfocus", &window]);
+    xdo(&["mousemove", "--window", &window, "50", "50"]);
+    std::thread::sleep(std::time::Duration::from_millis(500));
+    let keys = [
+        "space",
+        "bracketright",
+        "s",
+        "minus",
+        "Tab",
+        "n",
+        "h",
+        "m",
+        "question",
+        "l",
+    ];
+    for k in keys {
+        xdo(&["key", k]);
+        std::thread::sleep(std::time::Duration::from_millis(250));
+    }
+    let state = |l: &serde_json::Value| {
+        (
+            l["playing"].as_bool().unwrap(),
+            l["speed"].as_f64().unwrap(),
+            l["swap"].as_bool().unwrap(),
+            l["eye_sep_mm"].as_f64().unwrap(),
+            l["layout"].as_str().unwrap().to_string(),
+            l["item"].as_u64().unwrap(),
+            (
+                l["hud"].as_bool().unwrap(),
+                l["sync_mark"].as_bool().unwrap(),
+                l["help"].as_bool().unwrap(),
+                l["looping"].as_bool().unwrap(),
+            ),
+        )
+    };
+    let after = state(log_lines(&log).last().unwrap());
+    assert_eq!(
+        after,
+        (
+            false,
+            1.1,
+            true,
+            60.0,
+            "sbs".to_string(),
+            1,
+            (false, true, true, true)
+        ),
+        "after {keys:?}"
+    );
+    xdo(&["key", "0"]);
+    std::thread::sleep(std::time::Duration::from_millis(250));
+    let reset = state(log_lines(&log).last().unwrap());
+    assert_eq!(
+        (reset.1, reset.3),
+        (1.0, 65.0),
+        "0 resets speed and eye separation"
+    );
+    xdo(&["key", "q"]);
+    let t0 = std::time::Instant::now();
+    loop {
+        if let Some(status) = player.try_wait().unwrap() {
+            assert!(status.success(), "q quits cleanly: {status}");
+            break;
+        }
+        assert!(t0.elapsed().as_secs() < 20, "q did not quit the player");
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    }
+}
