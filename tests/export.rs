@@ -45,52 +45,36 @@ fn stream(file: &Path) -> serde_json::Value {
         .clone()
 }
 
+/// Exports frames 0..24 of the built-in dance (eyes 160×90) and probes the video stream.
+fn export(out: &Path, layout: &str, fps: Option<&str>) -> serde_json::Value {
+    let mut args = vec!["export", "--out", out.to_str().unwrap(), "--layout", layout];
+    args.extend(["--size", "160x90", "--frames", "0..24"]);
+    if let Some(f) = fps {
+        args.extend(["--fps", f]);
+    }
+    let (ok, text) = odori(&args);
+    assert!(ok, "{layout}: {text}");
+    stream(out)
+}
+
+fn size(s: &serde_json::Value) -> (i64, i64) {
+    (s["width"].as_i64().unwrap(), s["height"].as_i64().unwrap())
+}
+
 #[test]
 fn mkv_and_mp4_carry_size_count_rate_and_stereo_mode() {
     let d = tmp("export-video");
     let mkv = d.join("dance.mkv");
-    let (ok, text) = odori(&[
-        "export",
-        "--out",
-        mkv.to_str().unwrap(),
-        "--layout",
-        "sbs",
-        "--size",
-        "160x90",
-        "--frames",
-        "0..24",
-    ]);
-    assert!(ok, "{text}");
-    let s = stream(&mkv);
-    assert_eq!(
-        (s["width"].as_i64(), s["height"].as_i64()),
-        (Some(320), Some(90))
-    );
+    let s = export(&mkv, "sbs", None);
+    assert_eq!(size(&s), (320, 90));
     assert_eq!(s["nb_read_frames"], "24");
     assert_eq!(s["r_frame_rate"], "120/1");
     assert_eq!(s["tags"]["stereo_mode"], "left_right", "{s:#}");
     assert_eq!(s["side_data_list"][0]["type"], "side by side", "{s:#}");
 
     let mp4 = d.join("dance.mp4");
-    let (ok, text) = odori(&[
-        "export",
-        "--out",
-        mp4.to_str().unwrap(),
-        "--layout",
-        "tb",
-        "--size",
-        "160x90",
-        "--frames",
-        "0..24",
-        "--fps",
-        "60",
-    ]);
-    assert!(ok, "{text}");
-    let s = stream(&mp4);
-    assert_eq!(
-        (s["width"].as_i64(), s["height"].as_i64()),
-        (Some(160), Some(180))
-    );
+    let s = export(&mp4, "tb", Some("60"));
+    assert_eq!(size(&s), (160, 180));
     assert_eq!(
         s["nb_read_frames"], "12",
         "0..24 at 120 frames/s is 0.2 s: 12 frames at 60"
@@ -118,25 +102,8 @@ fn mkv_and_mp4_carry_size_count_rate_and_stereo_mode() {
 
     // Frame-sequential: two video frames per motion frame, at twice the rate.
     let seq = d.join("seq.mkv");
-    let (ok, text) = odori(&[
-        "export",
-        "--out",
-        seq.to_str().unwrap(),
-        "--layout",
-        "frame-seq",
-        "--size",
-        "160x90",
-        "--frames",
-        "0..24",
-        "--fps",
-        "60",
-    ]);
-    assert!(ok, "{text}");
-    let s = stream(&seq);
-    assert_eq!(
-        (s["width"].as_i64(), s["height"].as_i64()),
-        (Some(160), Some(90))
-    );
+    let s = export(&seq, "frame-seq", Some("60"));
+    assert_eq!(size(&s), (160, 90));
     assert_eq!(s["nb_read_frames"], "24");
     assert_eq!(s["r_frame_rate"], "120/1");
     assert_eq!(s["tags"]["stereo_mode"], "block_lr", "{s:#}");

@@ -78,11 +78,13 @@ pub fn run(a: ExportArgs) -> anyhow::Result<()> {
         .resolve(motion.len())?;
     let rate = motion.frame_rate as f64;
     // A BVH's frame time in text (0.00833333) makes 120.0004 frames/s: players want 120.
-    let fps = a.fps.unwrap_or(if (rate - rate.round()).abs() < 1e-3 * rate {
-        rate.round()
-    } else {
-        rate
-    });
+    let fps = a
+        .fps
+        .unwrap_or(if (rate - rate.round()).abs() < 1e-3 * rate {
+            rate.round()
+        } else {
+            rate
+        });
     if !(fps.is_finite() && fps > 0.0 && fps <= 1000.0) {
         bail!("--fps {fps}: must be in (0, 1000]");
     }

@@ -4,7 +4,7 @@
 //! frame (what the window shows, for checks). winit stays out of this module: the surface
 //! is made by the caller from whatever window it has.
 
-use super::target::{padded_row_bytes, read_buffer, RenderTarget};
+use super::target::{copy_to_buffer, padded_row_bytes, read_buffer, RenderTarget};
 use super::{GpuContext, RenderError};
 use crate::output::RgbaImage;
 
@@ -149,27 +149,7 @@ impl FrameGrab {
             usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
-        encoder.copy_texture_to_buffer(
-            wgpu::TexelCopyTextureInfo {
-                texture: target,
-                mip_level: 0,
-                origin: wgpu::Origin3d::ZERO,
-                aspect: wgpu::TextureAspect::All,
-            },
-            wgpu::TexelCopyBufferInfo {
-                buffer: &buffer,
-                layout: wgpu::TexelCopyBufferLayout {
-                    offset: 0,
-                    bytes_per_row: Some(row),
-                    rows_per_image: Some(h),
-                },
-            },
-            wgpu::Extent3d {
-                width: w,
-                height: h,
-                depth_or_array_layers: 1,
-            },
-        );
+        copy_to_buffer(encoder, target, &buffer, row);
         FrameGrab {
             buffer,
             size: (w, h),

@@ -99,33 +99,44 @@ impl Offscreen {
         let buffer = self.readback.as_ref().expect("just created");
         let scope = ctx.device.push_error_scope(wgpu::ErrorFilter::Validation);
         renderer.render(ctx, target, plan, scene, rig, |enc| {
-            enc.copy_texture_to_buffer(
-                wgpu::TexelCopyTextureInfo {
-                    texture: &target.texture,
-                    mip_level: 0,
-                    origin: wgpu::Origin3d::ZERO,
-                    aspect: wgpu::TextureAspect::All,
-                },
-                wgpu::TexelCopyBufferInfo {
-                    buffer,
-                    layout: wgpu::TexelCopyBufferLayout {
-                        offset: 0,
-                        bytes_per_row: Some(row),
-                        rows_per_image: Some(h),
-                    },
-                },
-                wgpu::Extent3d {
-                    width: w,
-                    height: h,
-                    depth_or_array_layers: 1,
-                },
-            );
+            copy_to_buffer(enc, &target.texture, buffer, row);
         })?;
         if let Some(e) = pollster::block_on(scope.pop()) {
             return Err(RenderError::Validation(e.to_string()));
         }
         read_buffer(ctx, buffer, w, h, row)
     }
+}
+
+/// Records the copy of a whole texture into a buffer with `row` bytes per row.
+pub fn copy_to_buffer(
+    encoder: &mut wgpu::CommandEncoder,
+    texture: &wgpu::Texture,
+    buffer: &wgpu::Buffer,
+    row: u32,
+) {
+    let (w, h) = (texture.width(), texture.height());
+    encoder.copy_texture_to_buffer(
+        wgpu::TexelCopyTextureInfo {
+            texture,
+            mip_level: 0,
+            origin: wgpu::Origin3d::ZERO,
+            aspect: wgpu::TextureAspect::All,
+        },
+        wgpu::TexelCopyBufferInfo {
+            buffer,
+            layout: wgpu::TexelCopyBufferLayout {
+                offset: 0,
+                bytes_per_row: Some(row),
+                rows_per_image: Some(h),
+            },
+        },
+        wgpu::Extent3d {
+            width: w,
+            height: h,
+            depth_or_array_layers: 1,
+        },
+    );
 }
 
 /// Maps a readback buffer and strips the row padding.
