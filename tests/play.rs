@@ -388,3 +388,89 @@ fn the_keys_do_what_the_list_says() {
         std::thread::sleep(std::time::Duration::from_millis(50));
     }
 }
+
+#[test]
+fn an_x_server_screenshot_of_the_window_equals_the_offscreen_render() {
+    // The X server's own pixels (ffmpeg's x11grab), not the swap chain's.
+    let x = Xvfb::start(95);
+    let d = tmp("play-x11grab");
+    let mut player = Command::new(env!("CARGO_BIN_EXE_odori"))
+        .args([
+            "play",
+            "--layout",
+            "sbs",
+            "--size",
+            "320x180",
+            "--start-frame",
+            "100",
+            "--paused",
+            "--no-hud",
+            "--quit-after",
+            "100000",
+        ])
+        .env("DISPLAY", &x.1)
+        .env("XDG_RUNTIME_DIR", std::env::temp_dir())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(2500));
+    let shot = d.join("x11grab.png");
+    let grab = Command::new("ffmpeg")
+        .args([
+            "-v",
+            "error",
+            "-y",
+            "-f",
+            "x11grab",
+            "-video_size",
+            "320x180",
+            "-i",
+            &format!("{}+0,0", x.1),
+            "-frames:v",
+            "1",
+        ])
+        .arg(&shot)
+        .output()
+        .expect("ffmpeg runs");
+    let _ = player.kill();
+    let _ = player.wait();
+    assert!(
+        grab.status.success(),
+        "{}",
+        String::from_utf8_lossy(&grab.stderr)
+    );
+    let reference = d.join("offscreen.png");
+    let (ok, text) = odori(
+        None,
+        &[
+            "render",
+            "--layout",
+            "sbs",
+            "--size",
+            "160x180",
+            "--frames",
+            "100..101",
+            "--out",
+            reference.to_str().unwrap(),
+        ],
+    );
+    assert!(ok, "{text}");
+    let (a, b) = (
+        odori::output::read_png(&shot).unwrap(),
+        odori::output::read_png(&reference).unwrap(),
+    );
+    assert_eq!((a.width, a.height), (b.width, b.height));
+    let differ = a
+        .pixels
+        .chunks(4)
+        .zip(b.pixels.chunks(4))
+        .filter(|(p, q)| {
+            p.iter()
+                .zip(q.iter())
+                .take(3)
+                .any(|(x, y)| x.abs_diff(*y) > 2)
+        })
+        .count();
+    println!("x11grab: {differ} pixels differ by more than 2");
+    assert!(differ <= 576, "{differ} pixels differ (1 % allowed)");
+}
