@@ -44,6 +44,10 @@ pub struct PlayArgs {
     pub size: Option<Size>,
     #[arg(long)]
     pub fullscreen: bool,
+    /// With --fullscreen: take the monitor exclusively in its fastest video mode at its
+    /// size (e.g. 120 Hz for shutter glasses) instead of a borderless window.
+    #[arg(long, requires = "fullscreen")]
+    pub exclusive: bool,
     /// Monitor for fullscreen: its index in the system's list or part of its name.
     #[arg(long)]
     pub monitor: Option<String>,
@@ -102,6 +106,7 @@ struct App {
     hud: bool,
     help: bool,
     fullscreen: bool,
+    exclusive: bool,
     monitor: Option<String>,
     size: Size,
     playlist_loop: bool,
@@ -255,7 +260,34 @@ impl App {
             .with_title("odori")
             .with_inner_size(winit::dpi::PhysicalSize::new(self.size.0, self.size.1));
         if self.fullscreen {
-            attrs = attrs.with_fullscreen(Some(Fullscreen::Borderless(monitor.clone())));
+            let chosen = monitor.clone().or_else(|| event_loop.primary_monitor());
+            let mode = self
+                .exclusive
+                .then(|| chosen.as_ref())
+                .flatten()
+                .and_then(|m| {
+                    let size = m.size();
+                    m.video_modes()
+                        .filter(|v| v.size() == size)
+                        .max_by_key(|v| v.refresh_rate_millihertz())
+                });
+            match mode {
+                Some(v) => {
+                    eprintln!(
+                        "odori: exclusive fullscreen {}x{} at {:.2} Hz",
+                        v.size().width,
+                        v.size().height,
+                        v.refresh_rate_millihertz() as f64 / 1000.0
+                    );
+                    attrs = attrs.with_fullscreen(Some(Fullscreen::Exclusive(v)));
+                }
+                None => {
+                    if self.exclusive {
+                        eprintln!("odori: warning: no exclusive video mode found; borderless fullscreen instead");
+                    }
+                    attrs = attrs.with_fullscreen(Some(Fullscreen::Borderless(monitor.clone())));
+                }
+            }
         }
         let window = Arc::new(
             event_loop

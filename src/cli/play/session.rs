@@ -55,6 +55,9 @@ pub struct Display {
     pub monitor: Option<Spanned<toml::Value>>,
     #[serde(default)]
     pub fullscreen: bool,
+    /// Fullscreen in the monitor's fastest video mode at its size.
+    #[serde(default)]
+    pub exclusive: bool,
     /// Window size when not fullscreen, "WxH".
     pub size: Option<String>,
 }
@@ -98,6 +101,7 @@ pub struct Session {
     pub sync_mark: bool,
     pub monitor: Option<toml::Value>,
     pub fullscreen: bool,
+    pub exclusive: bool,
     pub size: Option<String>,
     pub looping: bool,
     pub pause_s: f64,
@@ -176,6 +180,7 @@ pub fn read(path: &Path) -> anyhow::Result<Session> {
         sync_mark: f.stereo.sync_mark,
         monitor: f.display.monitor.map(|m| m.into_inner()),
         fullscreen: f.display.fullscreen,
+        exclusive: f.display.exclusive,
         size: f.display.size,
         looping: f.playlist.looping,
         pause_s: f.playlist.pause_s,

@@ -110,6 +110,7 @@ pub fn run(a: PlayArgs) -> anyhow::Result<()> {
         hud: !a.no_hud,
         help: false,
         fullscreen: a.fullscreen || session.as_ref().is_some_and(|s| s.fullscreen),
+        exclusive: a.exclusive || session.as_ref().is_some_and(|s| s.exclusive),
         monitor: a.monitor.clone().or(session.as_ref().and_then(|s| {
             s.monitor.as_ref().map(|m| match m {
                 toml::Value::String(s) => s.clone(),
