@@ -263,7 +263,7 @@ impl App {
             let chosen = monitor.clone().or_else(|| event_loop.primary_monitor());
             let mode = self
                 .exclusive
-                .then(|| chosen.as_ref())
+                .then_some(chosen.as_ref())
                 .flatten()
                 .and_then(|m| {
                     let size = m.size();
