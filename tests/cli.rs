@@ -1,17 +1,10 @@
 //! The `odori` command as a user runs it: outputs, file names, and error messages.
 
+mod common;
+
+use common::odori;
 use std::path::Path;
 use std::process::Command;
-
-fn odori(args: &[&str]) -> (bool, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_odori"))
-        .args(args)
-        .output()
-        .expect("runs");
-    let text =
-        String::from_utf8_lossy(&out.stdout).to_string() + &String::from_utf8_lossy(&out.stderr);
-    (out.status.success(), text)
-}
 
 fn tmp(name: &str) -> std::path::PathBuf {
     let d = Path::new(env!("CARGO_TARGET_TMPDIR")).join(name);

@@ -2,18 +2,11 @@
 //! stereo signalling that were asked for; an interrupted export leaves no corrupt file and
 //! a PNG export resumes to the same images. Needs ffmpeg/ffprobe (scripts/setup-debian.sh).
 
+mod common;
+
+use common::odori;
 use std::path::{Path, PathBuf};
 use std::process::Command;
-
-fn odori(args: &[&str]) -> (bool, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_odori"))
-        .args(args)
-        .output()
-        .expect("runs");
-    let text =
-        String::from_utf8_lossy(&out.stdout).to_string() + &String::from_utf8_lossy(&out.stderr);
-    (out.status.success(), text)
-}
 
 fn tmp(name: &str) -> PathBuf {
     let d = Path::new(env!("CARGO_TARGET_TMPDIR")).join(name);

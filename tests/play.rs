@@ -3,6 +3,9 @@
 //! count, and session files are read (and refused with the line) as a technician writes
 //! them. Needs Xvfb (scripts/setup-debian.sh installs it).
 
+mod common;
+
+use common::odori_on;
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command};
 
@@ -49,18 +52,6 @@ fn tmp(name: &str) -> PathBuf {
     d
 }
 
-fn odori(display: Option<&str>, args: &[&str]) -> (bool, String) {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_odori"));
-    c.args(args).env("XDG_RUNTIME_DIR", std::env::temp_dir());
-    if let Some(d) = display {
-        c.env("DISPLAY", d);
-    }
-    let out = c.output().expect("runs");
-    let text =
-        String::from_utf8_lossy(&out.stdout).to_string() + &String::from_utf8_lossy(&out.stderr);
-    (out.status.success(), text)
-}
-
 fn log_lines(p: &Path) -> Vec<serde_json::Value> {
     std::fs::read_to_string(p)
         .unwrap()
@@ -87,7 +78,7 @@ fn the_window_shows_the_offscreen_render_in_every_layout() {
     for (layout, window, eye) in cases {
         let shot = d.join(format!("{layout}-window.png"));
         let log = d.join(format!("{layout}.jsonl"));
-        let (ok, text) = odori(
+        let (ok, text) = odori_on(
             Some(&x.1),
             &[
                 "play",
@@ -109,7 +100,7 @@ fn the_window_shows_the_offscreen_render_in_every_layout() {
         );
         assert!(ok, "{layout}: {text}");
         let reference = d.join(format!("{layout}-offscreen"));
-        let (ok, text) = odori(
+        let (ok, text) = odori_on(
             None,
             &[
                 "render",
@@ -180,7 +171,7 @@ fn frame_sequential_eyes_follow_the_refresh_count() {
         if swap {
             args.push("--swap-eyes");
         }
-        let (ok, text) = odori(Some(&x.1), &args);
+        let (ok, text) = odori_on(Some(&x.1), &args);
         assert!(ok, "{text}");
         let lines = log_lines(&log);
         assert_eq!(lines.len(), 240);
@@ -226,7 +217,7 @@ fn sessions_play_and_bad_ones_name_the_line() {
     )
     .unwrap();
     let log = d.join("show.jsonl");
-    let (ok, text) = odori(
+    let (ok, text) = odori_on(
         Some(&x.1),
         &[
             "play",
@@ -256,7 +247,7 @@ fn sessions_play_and_bad_ones_name_the_line() {
     ] {
         let bad = d.join("bad.toml");
         std::fs::write(&bad, body).unwrap();
-        let (ok, text) = odori(
+        let (ok, text) = odori_on(
             Some(&x.1),
             &[
                 "play",
@@ -440,7 +431,7 @@ fn an_x_server_screenshot_of_the_window_equals_the_offscreen_render() {
         String::from_utf8_lossy(&grab.stderr)
     );
     let reference = d.join("offscreen.png");
-    let (ok, text) = odori(
+    let (ok, text) = odori_on(
         None,
         &[
             "render",

@@ -35,23 +35,27 @@ pub struct Prepared {
     pub trajectories: Vec<Trajectory>,
 }
 
+/// A body-frame trajectory sampled at `rate` as search compares it: smoothed with σ =
+/// `sigma_s` seconds, resampled down to [`SEARCH_RATE`], with its real sample rate.
+pub fn search_trajectory(points: &[DVec3], rate: f64, sigma_s: f64) -> Trajectory {
+    let sm = crate::analysis::smooth::gaussian(points, sigma_s, rate);
+    let points = crate::analysis::resample(&sm, rate, SEARCH_RATE);
+    let real = if points.len() > 1 && sm.len() > 1 {
+        (points.len() - 1) as f64 * rate / (sm.len() - 1) as f64
+    } else {
+        rate
+    };
+    Trajectory { rate: real, points }
+}
+
 /// The four search trajectories of a motion.
 pub fn trajectories(model: &Model, motion: &Motion) -> Result<Vec<Trajectory>, ArchiveError> {
-    let p = AnalysisParams::default();
+    let sigma = AnalysisParams::default().sigma_s;
     let rate = motion.frame_rate as f64;
     let body = to_body_frames(&from_motion(model, motion)?);
     Ok(body
         .iter()
-        .map(|t| {
-            let sm = crate::analysis::smooth::gaussian(t, p.sigma_s, rate);
-            let points = crate::analysis::resample(&sm, rate, SEARCH_RATE);
-            let real = if points.len() > 1 && sm.len() > 1 {
-                (points.len() - 1) as f64 * rate / (sm.len() - 1) as f64
-            } else {
-                rate
-            };
-            Trajectory { rate: real, points }
-        })
+        .map(|t| search_trajectory(t, rate, sigma))
         .collect())
 }
 

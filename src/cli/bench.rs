@@ -46,38 +46,77 @@ pub fn run(a: BenchArgs) -> anyhow::Result<()> {
     }
 }
 
+/// What the render benchmarks draw: the procedural dance on the default stage, with an
+/// offscreen renderer.
+pub(super) struct Stage {
+    pub ctx: GpuContext,
+    pub model: Model,
+    pub library: MeshLibrary,
+    pub renderer: Renderer,
+    pub motion: odori::humanoid::Motion,
+    pub rig: StereoRig,
+    pub placement: StagePlacement,
+}
+
+impl Stage {
+    pub fn new() -> anyhow::Result<Stage> {
+        let model = Model::builtin()?;
+        let (ctx, library, renderer) = super::render::headless_renderer(&model)?;
+        let motion = dance::procedural_dance(&model)?;
+        let rig = StereoRig::default();
+        Ok(Stage {
+            ctx,
+            library,
+            renderer,
+            motion,
+            placement: StagePlacement::behind_screen(rig.screen_height),
+            rig,
+            model,
+        })
+    }
+
+    /// The scene of frame `i` (wrapping around the dance).
+    pub fn scene(&self, i: usize) -> anyhow::Result<odori::render::Scene> {
+        let pose = &self.motion.frames[i % self.motion.len()];
+        let links = self.model.fk(pose)?;
+        Ok(humanoid_scene(&self.model, &links, &self.placement))
+    }
+}
+
 fn render(a: &BenchArgs) -> anyhow::Result<()> {
-    let ctx = GpuContext::headless()?;
-    let model = Model::builtin()?;
-    let library = MeshLibrary::for_model(&model);
-    let mut renderer = Renderer::new(&ctx, &library.meshes, wgpu::TextureFormat::Rgba8UnormSrgb);
-    let motion = dance::procedural_dance(&model)?;
-    let rig = StereoRig::default();
-    let placement = StagePlacement::behind_screen(rig.screen_height);
-    println!("adapter: {}", ctx.adapter_name());
+    let mut stage = Stage::new()?;
+    println!("adapter: {}", stage.ctx.adapter_name());
     println!("| eye size | odori pairs/s | floor pairs/s | odori / floor | triangles per pair |");
     println!("|---|---|---|---|---|");
     for &super::render::Size(w, h) in &a.sizes {
         let plan = Layout::Sbs.plan(w, h, false)?.remove(0);
         let mut offscreen = Offscreen::default();
         let scenes: Vec<_> = (0..a.frames + 3)
-            .map(|i| {
-                let pose = &motion.frames[i % motion.len()];
-                model
-                    .fk(pose)
-                    .map(|l| humanoid_scene(&model, &l, &placement))
-            })
+            .map(|i| stage.scene(i))
             .collect::<Result<_, _>>()?;
         let mut t0 = Instant::now();
         for (i, scene) in scenes.iter().enumerate() {
             if i == 3 {
                 t0 = Instant::now();
             }
-            std::hint::black_box(offscreen.render(&ctx, &mut renderer, &plan, scene, &rig)?);
+            std::hint::black_box(offscreen.render(
+                &stage.ctx,
+                &mut stage.renderer,
+                &plan,
+                scene,
+                &stage.rig,
+            )?);
         }
         let odori = a.frames as f64 / t0.elapsed().as_secs_f64();
-        let triangles = renderer.last_triangles;
-        let floor = floor::pairs_per_second(&ctx, &library, &scenes[0], &rig, &plan, a.frames)?;
+        let triangles = stage.renderer.last_triangles;
+        let floor = floor::pairs_per_second(
+            &stage.ctx,
+            &stage.library,
+            &scenes[0],
+            &stage.rig,
+            &plan,
+            a.frames,
+        )?;
         println!(
             "| {w}×{h} | {odori:.1} | {floor:.1} | {:.2} | {triangles} |",
             odori / floor

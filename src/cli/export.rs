@@ -1,12 +1,12 @@
-use super::render::{mean_floor_point, mean_heading, FrameRange, Size};
+use super::render::{headless_renderer, stage_for, FrameRange, Size};
 use anyhow::{bail, Context};
 use indicatif::{ProgressBar, ProgressStyle};
 use odori::humanoid::Model;
 use odori::output::video::{Container, Stereo, VideoWriter};
 use odori::output::RgbaImage;
-use odori::render::scene::{humanoid_scene, MeshLibrary};
-use odori::render::{GpuContext, Offscreen, Renderer};
-use odori::stereo::{Layout, StagePlacement, StereoRig};
+use odori::render::scene::humanoid_scene;
+use odori::render::Offscreen;
+use odori::stereo::{Layout, StereoRig};
 use std::path::{Path, PathBuf};
 use std::sync::mpsc::sync_channel;
 
@@ -140,15 +140,9 @@ pub fn run(a: ExportArgs) -> anyhow::Result<()> {
             todo.len()
         );
     }
-    let ctx = GpuContext::headless()?;
-    let library = MeshLibrary::for_model(&model);
-    let mut renderer = Renderer::new(&ctx, &library.meshes, wgpu::TextureFormat::Rgba8UnormSrgb);
+    let (ctx, _, mut renderer) = headless_renderer(&model)?;
     let mut offscreen = Offscreen::default();
-    let placement = StagePlacement {
-        centre: mean_floor_point(&motion),
-        yaw: -mean_heading(&motion),
-        ..StagePlacement::behind_screen(rig.screen_height)
-    };
+    let placement = stage_for(&motion, &rig);
     let bar = ProgressBar::new((todo.len() * per_frame) as u64);
     bar.set_style(
         ProgressStyle::with_template("{bar:40} {pos}/{len} images, {per_sec}, eta {eta}")

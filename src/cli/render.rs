@@ -182,20 +182,17 @@ pub fn run(a: RenderArgs) -> anyhow::Result<()> {
             .with_context(|| format!("{}: cannot create the output folder", a.out.display()))?;
     }
 
-    let ctx = GpuContext::headless()?;
-    let library = MeshLibrary::for_model(&model);
-    let mut renderer = Renderer::new(&ctx, &library.meshes, wgpu::TextureFormat::Rgba8UnormSrgb);
+    let (ctx, library, mut renderer) = headless_renderer(&model)?;
     let mut offscreen = Offscreen::default();
     let placement = StagePlacement {
-        centre: mean_floor_point(&motion),
         depth: a.stage_depth,
-        yaw: -mean_heading(&motion),
-        ..StagePlacement::behind_screen(rig.screen_height)
+        ..stage_for(&motion, &rig)
     };
     let balance = if a.overlay == Overlay::Balance && a.scene == SceneKind::Motion {
         let p = odori::synthesis::balance::BalanceParams::default();
         let track = odori::synthesis::zmp::zmp_smoothed(&model, &motion, p.zmp_smoothing_s)?;
-        let polygons = odori::synthesis::balance::support_polygons(&model, &motion, &p)?;
+        let contacts = odori::synthesis::balance::filter_contacts(&model, &motion, &p)?;
+        let polygons = odori::synthesis::balance::support_polygons(&model, &motion, &contacts)?;
         Some((track, polygons))
     } else {
         None
@@ -257,8 +254,26 @@ pub fn run(a: RenderArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// The GPU, the meshes and a renderer for offscreen images (RGBA, sRGB).
+pub fn headless_renderer(model: &Model) -> anyhow::Result<(GpuContext, MeshLibrary, Renderer)> {
+    let ctx = GpuContext::headless()?;
+    let library = MeshLibrary::for_model(model);
+    let renderer = Renderer::new(&ctx, &library.meshes, wgpu::TextureFormat::Rgba8UnormSrgb);
+    Ok((ctx, library, renderer))
+}
+
+/// The stage for a motion behind the rig's screen: centred under its mean waist position
+/// and turned so the dancer faces the audience on average.
+pub fn stage_for(m: &Motion, rig: &StereoRig) -> StagePlacement {
+    StagePlacement {
+        centre: mean_floor_point(m),
+        yaw: -mean_heading(m),
+        ..StagePlacement::behind_screen(rig.screen_height)
+    }
+}
+
 /// The floor point under the motion's mean waist position: where the stage is centred.
-pub fn mean_floor_point(m: &Motion) -> glam::Vec3 {
+fn mean_floor_point(m: &Motion) -> glam::Vec3 {
     if m.is_empty() {
         return glam::Vec3::ZERO;
     }
@@ -269,7 +284,7 @@ pub fn mean_floor_point(m: &Motion) -> glam::Vec3 {
 
 /// The motion's mean facing direction (radians about the vertical, 0 = +x): the stage is
 /// turned so that the dancer faces the audience on average, whatever the capture's axes.
-pub fn mean_heading(m: &Motion) -> f32 {
+fn mean_heading(m: &Motion) -> f32 {
     let f: glam::Vec3 = m
         .frames
         .iter()
@@ -341,11 +356,7 @@ pub fn render_clip(
         .with_context(|| format!("{}: cannot create the output folder", dir.display()))?;
     let rig = StereoRig::default().check()?;
     let plan = Layout::Sbs.plan(size.0, size.1, false)?.remove(0);
-    let placement = StagePlacement {
-        centre: mean_floor_point(motion),
-        yaw: -mean_heading(motion),
-        ..StagePlacement::behind_screen(rig.screen_height)
-    };
+    let placement = stage_for(motion, &rig);
     let mut offscreen = Offscreen::default();
     let mut n = 0;
     for f in frames.filter(|&f| f < motion.len()) {

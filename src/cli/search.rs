@@ -98,22 +98,9 @@ fn build_query(a: &SearchArgs, model: &Model) -> anyhow::Result<(Query, String)>
             .iter()
             .map(|v| glam::DVec3::from_array(*v))
             .collect();
-        let rate = p.average.frame_rate;
-        let pts = odori::analysis::smooth::gaussian(&pts, lib.params.sigma_s, rate);
-        let n = (((pts.len().max(2) - 1) as f64 * odori::archive::SEARCH_RATE / rate).round()
-            as usize)
-            .max(1)
-            + 1;
-        let points = (0..n)
-            .map(|k| {
-                let t = k as f64 * (pts.len() - 1) as f64 / (n - 1) as f64;
-                let i = (t.floor() as usize).min(pts.len().saturating_sub(2));
-                pts[i]
-                    .lerp(pts[(i + 1).min(pts.len() - 1)], t - i as f64)
-                    .as_vec3()
-                    .as_dvec3()
-            })
-            .collect();
+        // As the archive stores trajectories (smoothed, 30 Hz, rounded to f32).
+        let t = odori::archive::search_trajectory(&pts, p.average.frame_rate, lib.params.sigma_s);
+        let points = t.points.iter().map(|v| v.as_vec3().as_dvec3()).collect();
         let label = format!(
             "primitive {} ({}) of {}",
             p.name,
@@ -124,7 +111,7 @@ fn build_query(a: &SearchArgs, model: &Model) -> anyhow::Result<(Query, String)>
             Query {
                 effector,
                 points,
-                rate: odori::archive::SEARCH_RATE,
+                rate: t.rate,
             },
             label,
         ));
@@ -236,13 +223,7 @@ pub fn run(a: SearchArgs) -> anyhow::Result<()> {
         );
     }
     if let Some(dir) = &a.render {
-        let ctx = odori::render::GpuContext::headless()?;
-        let library = odori::render::scene::MeshLibrary::for_model(&model);
-        let mut renderer = odori::render::Renderer::new(
-            &ctx,
-            &library.meshes,
-            wgpu::TextureFormat::Rgba8UnormSrgb,
-        );
+        let (ctx, _, mut renderer) = super::render::headless_renderer(&model)?;
         let mut loaded: std::collections::HashMap<String, odori::humanoid::Motion> =
             Default::default();
         for (i, m) in matches.iter().enumerate() {

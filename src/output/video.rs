@@ -71,7 +71,6 @@ pub struct VideoWriter {
     temp: PathBuf,
     path: PathBuf,
     size: (u32, u32),
-    pub frames: usize,
 }
 
 /// The name an export is written under until it is complete.
@@ -155,7 +154,6 @@ impl VideoWriter {
             temp,
             path: path.to_path_buf(),
             size: (width, height),
-            frames: 0,
         })
     }
 
@@ -190,7 +188,6 @@ impl VideoWriter {
         if stdin.write_all(&image.pixels).is_err() {
             return Err(self.failed());
         }
-        self.frames += 1;
         Ok(())
     }
 

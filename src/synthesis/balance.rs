@@ -112,17 +112,16 @@ pub fn filter_contacts(
     Ok(steady_contacts(&raw, motion.frame_rate, p.contact_min_s))
 }
 
-/// Per frame: the support polygon (from the input, which the filter keeps) or none.
+/// Per frame: the support polygon of the feet `contacts` says touch, or none.
 pub fn support_polygons(
     model: &Model,
     motion: &Motion,
-    p: &BalanceParams,
+    contacts: &[Contact],
 ) -> Result<Vec<Option<SupportPolygon>>, SynthesisError> {
-    let c = filter_contacts(model, motion, p)?;
     motion
         .frames
         .iter()
-        .zip(c)
+        .zip(contacts.iter().copied())
         .map(|(pose, c)| {
             if !c.left && !c.right {
                 return Ok(None);
@@ -301,8 +300,9 @@ pub fn balance(
         return Err(SynthesisError::EmptyMotion);
     }
     let started = std::time::Instant::now();
-    let polygons = support_polygons(model, input, p)?;
+    // From the input, which the filter keeps the planted feet of.
     let touching = filter_contacts(model, input, p)?;
+    let polygons = support_polygons(model, input, &touching)?;
     let shrunk: Vec<Option<SupportPolygon>> = polygons
         .iter()
         .map(|q| {

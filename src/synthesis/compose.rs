@@ -90,16 +90,12 @@ pub fn compose(
     for clip in (0..loops).flat_map(|_| clips.iter()) {
         if let Some(last) = pieces.last() {
             let a = &out[last.start..last.end];
-            let fa = [
-                model.fk(a.first().expect("frames"))?,
-                model.fk(&a[a.len() - 1])?,
-            ];
             let head = &clip.frames[..clip.frames.len().min(4)];
             let tail = &a[a.len().saturating_sub(4)..];
             let ta: Vec<_> = tail.iter().map(|x| model.fk(x)).collect::<Result<_, _>>()?;
             let tb: Vec<_> = head.iter().map(|x| model.fk(x)).collect::<Result<_, _>>()?;
             let support = choose_support(&feet, &ta, &tb, rate);
-            let placement = align(&feet, &fa[1], &tb[0], support);
+            let placement = align(&feet, ta.last().expect("frames"), &tb[0], support);
             let b: Vec<_> = clip.frames.iter().map(|x| placement.apply(x)).collect();
             let (frames, report) = transition(model, &feet, a, &b, support, rate, params)?;
             let start = out.len();

@@ -148,13 +148,16 @@ pub fn transition(
     let (pa, pb) = (a.last().expect("frames"), &b[0]);
     let pa0 = if a.len() > 1 { &a[a.len() - 2] } else { pa };
     let pb1 = if b.len() > 1 { &b[1] } else { pb };
-    let (ta, tb) = (model.fk(pa)?, model.fk(pb)?);
-    let (ta0, tb1) = (model.fk(pa0)?, model.fk(pb1)?);
+    let ta_all: Vec<LinkTransforms> = a.iter().map(|x| model.fk(x)).collect::<Result<_, _>>()?;
+    let tb_all: Vec<LinkTransforms> = b.iter().map(|x| model.fk(x)).collect::<Result<_, _>>()?;
+    let (ta, tb) = (&ta_all[a.len() - 1], &tb_all[0]);
+    let (ta0, tb1) = (
+        &ta_all[a.len().saturating_sub(2)],
+        &tb_all[1.min(b.len() - 1)],
+    );
     let free = support.other();
 
     // How long: no faster than the primitives themselves move each quantity.
-    let ta_all: Vec<LinkTransforms> = a.iter().map(|x| model.fk(x)).collect::<Result<_, _>>()?;
-    let tb_all: Vec<LinkTransforms> = b.iter().map(|x| model.fk(x)).collect::<Result<_, _>>()?;
     let foot_v = sole_speeds(feet, &ta_all, rate)
         .iter()
         .chain(sole_speeds(feet, &tb_all, rate).iter())
@@ -179,7 +182,7 @@ pub fn transition(
             0.0
         }
     };
-    let foot_d = (feet.sole_centre(&tb, free) - feet.sole_centre(&ta, free)).length();
+    let foot_d = (feet.sole_centre(tb, free) - feet.sole_centre(ta, free)).length();
     let duration = need(foot_d, foot_v)
         .max(need((pb.root_position - pa.root_position).length(), root_v))
         .max(need(joint_v(pa, pb), angle_v))
@@ -189,8 +192,8 @@ pub fn transition(
     let span = (n + 1) as f64 / rate as f64;
 
     // The support foot's frame at the join.
-    let c_s = feet.sole_centre(&ta, support);
-    let r_s = Quat::from_rotation_z(feet.heading(&ta, support));
+    let c_s = feet.sole_centre(ta, support);
+    let r_s = Quat::from_rotation_z(feet.heading(ta, support));
     let local = |v: Vec3| r_s.inverse() * v;
     let (wa, wb) = (local(pa.root_position - c_s), local(pb.root_position - c_s));
     let (va, vb) = (
@@ -205,9 +208,9 @@ pub fn transition(
 
     let foot_q =
         |t: &LinkTransforms, side: Side| Quat::from_mat3a(&feet.pose(t, side).matrix3).normalize();
-    let (qs_a, qs_b) = (foot_q(&ta, support), foot_q(&tb, support));
-    let (qf_a, qf_b) = (foot_q(&ta, free), foot_q(&tb, free));
-    let (cf_a, cf_b) = (feet.sole_centre(&ta, free), feet.sole_centre(&tb, free));
+    let (qs_a, qs_b) = (foot_q(ta, support), foot_q(tb, support));
+    let (qf_a, qf_b) = (foot_q(ta, free), foot_q(tb, free));
+    let (cf_a, cf_b) = (feet.sole_centre(ta, free), feet.sole_centre(tb, free));
     let horizontal = (cf_b - cf_a).truncate().length();
     let lift = if horizontal > 0.01 {
         p.lift.min(0.3 * horizontal)
@@ -291,9 +294,9 @@ pub fn transition(
         if p.arms == ArmBlend::MinJerk {
             let yaw_now = Quat::from_rotation_z(heading(pose.root_orientation));
             for (link, point, joints) in &arms {
-                let (ha, hb) = (body(pa, &ta, *link, *point), body(pb, &tb, *link, *point));
-                let hva = (ha - body(pa0, &ta0, *link, *point)) * rate;
-                let hvb = (body(pb1, &tb1, *link, *point) - hb) * rate;
+                let (ha, hb) = (body(pa, ta, *link, *point), body(pb, tb, *link, *point));
+                let hva = (ha - body(pa0, ta0, *link, *point)) * rate;
+                let hvb = (body(pb1, tb1, *link, *point) - hb) * rate;
                 let h = Vec3::from_array(std::array::from_fn(|c| {
                     quintic(
                         ha[c] as f64,

@@ -187,3 +187,22 @@ pub fn srgb_to_linear(c: f64) -> f64 {
         ((c + 0.055) / 1.055).powf(2.4)
     }
 }
+
+/// Runs the `odori` binary; returns whether it succeeded and its stdout then stderr.
+pub fn odori(args: &[&str]) -> (bool, String) {
+    odori_on(None, args)
+}
+
+/// As [`odori`], on X display `display` when given (for the window).
+pub fn odori_on(display: Option<&str>, args: &[&str]) -> (bool, String) {
+    let mut c = std::process::Command::new(env!("CARGO_BIN_EXE_odori"));
+    c.args(args);
+    if let Some(d) = display {
+        c.env("DISPLAY", d)
+            .env("XDG_RUNTIME_DIR", std::env::temp_dir());
+    }
+    let out = c.output().expect("runs");
+    let text =
+        String::from_utf8_lossy(&out.stdout).to_string() + &String::from_utf8_lossy(&out.stderr);
+    (out.status.success(), text)
+}

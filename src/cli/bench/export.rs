@@ -2,24 +2,16 @@
 //! encode — overlapped) against the encode-only bound, ffmpeg encoding the same number of
 //! ready images from memory, in the same run.
 
-use odori::humanoid::{dance, Model};
 use odori::output::video::{Stereo, VideoWriter};
-use odori::render::scene::{humanoid_scene, MeshLibrary};
-use odori::render::{GpuContext, Offscreen, Renderer};
-use odori::stereo::{Layout, StagePlacement, StereoRig};
+use odori::render::Offscreen;
+use odori::stereo::Layout;
 use std::time::Instant;
 
 pub fn run(frames: usize, sizes: &[super::super::render::Size]) -> anyhow::Result<()> {
-    let ctx = GpuContext::headless()?;
-    let model = Model::builtin()?;
-    let library = MeshLibrary::for_model(&model);
-    let mut renderer = Renderer::new(&ctx, &library.meshes, wgpu::TextureFormat::Rgba8UnormSrgb);
-    let motion = dance::procedural_dance(&model)?;
-    let rig = StereoRig::default();
-    let placement = StagePlacement::behind_screen(rig.screen_height);
+    let mut stage = super::Stage::new()?;
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("target/bench-export");
     std::fs::create_dir_all(&dir)?;
-    println!("adapter: {}; {frames} side-by-side images per size, H.264 (x264 veryfast, crf 18) in Matroska", ctx.adapter_name());
+    println!("adapter: {}; {frames} side-by-side images per size, H.264 (x264 veryfast, crf 18) in Matroska", stage.ctx.adapter_name());
     println!("| eye size | export images/s | encode-only images/s | export / encode-only |");
     println!("|---|---|---|---|");
     for &super::super::render::Size(w, h) in sizes {
@@ -39,9 +31,9 @@ pub fn run(frames: usize, sizes: &[super::super::render::Size]) -> anyhow::Resul
         });
         let mut kept = Vec::with_capacity(frames);
         for i in 0..frames {
-            let links = model.fk(&motion.frames[i % motion.len()])?;
-            let scene = humanoid_scene(&model, &links, &placement);
-            let img = offscreen.render(&ctx, &mut renderer, &plan, &scene, &rig)?;
+            let scene = stage.scene(i)?;
+            let img =
+                offscreen.render(&stage.ctx, &mut stage.renderer, &plan, &scene, &stage.rig)?;
             kept.push(img.clone());
             if tx.send(img).is_err() {
                 break;

@@ -27,7 +27,7 @@ use winit::event_loop::ActiveEventLoop;
 use winit::keyboard::ModifiersState;
 use winit::window::{Fullscreen, Window, WindowId};
 
-pub use hud::KEYS;
+use hud::KEYS;
 
 #[derive(clap::Args, Debug)]
 pub struct PlayArgs {

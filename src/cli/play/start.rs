@@ -2,24 +2,16 @@
 //! playlist loaded, the event loop run, and the frame-time summary printed at the end.
 
 use super::{session, App, Item, PlayArgs};
-use crate::cli::render::{mean_floor_point, mean_heading, Size};
+use crate::cli::render::{stage_for, Size};
 use anyhow::{bail, Context};
-use odori::humanoid::{Model, Motion};
+use odori::humanoid::Model;
 use odori::render::scene::MeshLibrary;
 use odori::render::GpuContext;
-use odori::stereo::{Layout, StagePlacement, StereoRig};
+use odori::stereo::{Layout, StereoRig};
 use std::io::Write;
 use std::path::PathBuf;
 use winit::event_loop::EventLoop;
 use winit::keyboard::ModifiersState;
-
-fn placement_for(m: &Motion, rig: &StereoRig) -> StagePlacement {
-    StagePlacement {
-        centre: mean_floor_point(m),
-        yaw: -mean_heading(m),
-        ..StagePlacement::behind_screen(rig.screen_height)
-    }
-}
 
 pub fn run(a: PlayArgs) -> anyhow::Result<()> {
     let session = a.session.as_deref().map(session::read).transpose()?;
@@ -50,7 +42,7 @@ pub fn run(a: PlayArgs) -> anyhow::Result<()> {
             bail!("{}: no frames to play", path.display());
         }
         items.push(Item {
-            placement: placement_for(&motion, &rig),
+            placement: stage_for(&motion, &rig),
             motion,
             repeat: *repeat,
         });
@@ -58,7 +50,7 @@ pub fn run(a: PlayArgs) -> anyhow::Result<()> {
     if items.is_empty() {
         let motion = odori::pipeline::default_dance(&model)?;
         items.push(Item {
-            placement: placement_for(&motion, &rig),
+            placement: stage_for(&motion, &rig),
             motion,
             repeat: 1,
         });
