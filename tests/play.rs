@@ -298,7 +298,8 @@ fn the_keys_do_what_the_list_says() {
             .expect("xdotool runs (scripts/setup-debian.sh installs it)")
     };
     let mut window = String::new();
-    for _ in 0..100 {
+    // Generous: under a loaded CI machine the player may take a while to open.
+    for _ in 0..600 {
         window = String::from_utf8_lossy(&xdo(&["search", "--name", "^odori$"]).stdout)
             .lines()
             .next()
@@ -313,6 +314,11 @@ fn the_keys_do_what_the_list_says() {
     // No window manager under Xvfb: give the window the keyboard by hand.
     xdo(&["windowfocus", &window]);
     xdo(&["mousemove", "--window", &window, "50", "50"]);
+    // Keys go in once the player is presenting (its log has lines).
+    let t0 = std::time::Instant::now();
+    while log_lines(&log).len() < 5 && t0.elapsed().as_secs() < 60 {
+        std::thread::sleep(std::time::Duration::from_millis(100));
+    }
     std::thread::sleep(std::time::Duration::from_millis(500));
     let keys = [
         "space",
@@ -346,7 +352,18 @@ fn the_keys_do_what_the_list_says() {
             ),
         )
     };
-    let after = state(log_lines(&log).last().unwrap());
+    // The last presented frame's state, once the player has caught up with the keys.
+    let settled = |want: &dyn Fn(&serde_json::Value) -> bool| {
+        let t0 = std::time::Instant::now();
+        loop {
+            let last = log_lines(&log).last().cloned().unwrap();
+            if want(&last) || t0.elapsed().as_secs() > 30 {
+                return last;
+            }
+            std::thread::sleep(std::time::Duration::from_millis(100));
+        }
+    };
+    let after = state(&settled(&|l: &serde_json::Value| l["looping"] == true));
     assert_eq!(
         after,
         (
@@ -362,7 +379,7 @@ fn the_keys_do_what_the_list_says() {
     );
     xdo(&["key", "0"]);
     std::thread::sleep(std::time::Duration::from_millis(250));
-    let reset = state(log_lines(&log).last().unwrap());
+    let reset = state(&settled(&|l: &serde_json::Value| l["speed"] == 1.0));
     assert_eq!(
         (reset.1, reset.3),
         (1.0, 65.0),
