@@ -7,5 +7,6 @@ pub mod mocap;
 pub mod output;
 pub mod pipeline;
 pub mod render;
+pub mod simulation;
 pub mod stereo;
 pub mod synthesis;

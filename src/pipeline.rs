@@ -129,8 +129,9 @@ pub fn check_motion_output(path: &Path) -> Result<String, WriteError> {
 }
 
 /// Writes a humanoid motion by the output's extension: `.bvh` (the humanoid's skeleton),
-/// `.csv` (root pose + angles), `.seq` (Choreonoid, with the ZMP) or `.glb` (the model with
-/// a glTF animation). Written to a temporary name, then renamed.
+/// `.csv` (root pose + angles), `.seq` (Choreonoid, with the ZMP, and the humanoid's
+/// `humanoid31.body` beside it) or `.glb` (the model with a glTF animation). Written to a
+/// temporary name, then renamed.
 pub fn write_motion(model: &Model, motion: &Motion, path: &Path) -> Result<(), WriteError> {
     let ext = check_motion_output(path)?;
     let bytes = match ext.as_str() {
@@ -143,6 +144,12 @@ pub fn write_motion(model: &Model, motion: &Motion, path: &Path) -> Result<(), W
                 crate::synthesis::balance::ZMP_SMOOTHING_S,
             )?;
             let zmp: Vec<[f64; 3]> = track.frames.iter().map(|f| f.zmp.to_array()).collect();
+            // The robot the motion is for, beside it, so Choreonoid loads the two together.
+            let body = path.with_file_name(crate::humanoid::body_file::BODY_NAME);
+            crate::output::write_atomic(
+                &body,
+                crate::humanoid::body_file::to_body(model).as_bytes(),
+            )?;
             crate::humanoid::choreonoid::to_seq(motion, Some(&zmp)).into_bytes()
         }
         _ => crate::humanoid::gltf_anim::to_glb(model, motion)?,

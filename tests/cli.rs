@@ -249,7 +249,7 @@ fn synth_then_balance_then_render_as_a_user_would() {
         "--library",
         lib.to_str().unwrap(),
         "--sequence",
-        "P3 P0",
+        "P0 P2",
         "--loop",
         "2",
         "--out",
@@ -456,4 +456,30 @@ fn archive_and_search_as_a_researcher_would() {
     .unwrap();
     let (ok, text) = odori(&["archive", "list", junk.to_str().unwrap()]);
     assert!(!ok && text.contains("not an odori archive"), "{text}");
+}
+
+#[test]
+fn search_by_primitive_without_its_library_says_so() {
+    // It used to panic ("clap requires --library": the requirement was on the other flag).
+    let d = tmp("search-primitive");
+    let (ok, text) = odori(&["search", d.to_str().unwrap(), "--primitive", "P0"]);
+    assert!(!ok, "{text}");
+    assert!(text.contains("--library"), "{text}");
+    assert!(!text.contains("panicked"), "{text}");
+}
+
+#[test]
+fn the_first_readme_command_prints_no_error_without_xdg_runtime_dir() {
+    // Vulkan's loader opens libwayland, which used to print "error: XDG_RUNTIME_DIR is
+    // invalid or not set" twice before a render that succeeded.
+    let out = tmp("xdg").join("one.png");
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_odori"))
+        .args(["render", "--size", "161x91", "--out", out.to_str().unwrap()])
+        .env_remove("XDG_RUNTIME_DIR")
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&o.stdout).to_string() + &String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{text}");
+    assert!(!text.to_lowercase().contains("error"), "{text}");
+    assert!(out.exists());
 }

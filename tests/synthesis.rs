@@ -55,22 +55,36 @@ fn sole(m: &Model, pose: &odori::humanoid::Pose, side: Side) -> Vec3 {
 #[test]
 fn at_every_join_the_support_foot_stays_within_a_millimetre() {
     for arms in [ArmBlend::MinJerk, ArmBlend::MinAngleChange] {
-        let c = dance("P3 P5 P3 P1 P0 P2", arms);
+        let c = dance("P0 P2 P1 P0 P8 P2", arms);
         assert_eq!(c.joins.len(), 5);
         for j in &c.joins {
-            // From the first primitive's last frame to the second's first, inclusive.
+            // From the first primitive's last frame to the second's first, inclusive:
+            // horizontally it stays put; vertically it goes no further than from its height
+            // at one end to its height at the other (each primitive keeps its own floor).
             let side = j.report.support;
             let anchor = sole(model(), &c.motion.frames[j.start - 1], side);
-            let worst = (j.start..=j.end)
-                .map(|f| (sole(model(), &c.motion.frames[f], side) - anchor).length())
-                .fold(0.0f32, f32::max);
+            let end = sole(model(), &c.motion.frames[j.end], side);
+            let (lo, hi) = (anchor.z.min(end.z), anchor.z.max(end.z));
+            let (mut worst, mut outside) = (0.0f32, 0.0f32);
+            for f in j.start..=j.end {
+                let p = sole(model(), &c.motion.frames[f], side);
+                worst = worst.max((p - anchor).truncate().length());
+                outside = outside.max(lo - p.z).max(p.z - hi);
+            }
             println!(
-                "{arms:?} join {}..{} ({side:?}): support foot moved {:.4} mm",
+                "{arms:?} join {}..{} ({side:?}): support foot moved {:.4} mm horizontally, \
+                 {:.4} mm outside its two heights ({:.1} mm apart)",
                 j.start,
                 j.end,
-                worst * 1000.0
+                worst * 1000.0,
+                outside * 1000.0,
+                (hi - lo) * 1000.0
             );
             assert!(worst < 0.001, "support foot moved {worst} m");
+            assert!(
+                outside < 0.001,
+                "support foot went {outside} m past its heights"
+            );
         }
     }
 }
@@ -111,7 +125,7 @@ fn steps(m: &Motion, range: std::ops::Range<usize>) -> (f32, f32) {
 
 #[test]
 fn joins_jump_no_more_than_the_dance_itself() {
-    let c = dance("P3 P5 P3 P1 P0 P2", ArmBlend::MinJerk);
+    let c = dance("P0 P2 P1 P0 P8 P2", ArmBlend::MinJerk);
     // The motion's own largest frame-to-frame change, inside the primitives.
     let (mut own1, mut own2) = (0.0f32, 0.0f32);
     for p in &c.pieces {
@@ -131,9 +145,146 @@ fn joins_jump_no_more_than_the_dance_itself() {
     }
 }
 
+fn check_on_the_floor(label: &str, c: &Composition) {
+    // Every piece at the height its primitive was captured at: no vertical drift, however
+    // many joins came before it.
+    let mut drift = 0.0f32;
+    for p in &c.pieces {
+        let own = hops().primitives.iter().find(|x| x.name == p.name).unwrap();
+        let own = primitive_motion(own, "01_01.json").unwrap();
+        assert_eq!(own.len(), p.end - p.start);
+        for (a, b) in own.frames.iter().zip(&c.motion.frames[p.start..p.end]) {
+            drift = drift.max((a.root_position.z - b.root_position.z).abs());
+        }
+    }
+    // Across every join the support sole stays where it was, horizontally.
+    let mut slip = 0.0f32;
+    for j in &c.joins {
+        let side = j.report.support;
+        let a = sole(model(), &c.motion.frames[j.start - 1], side);
+        let b = sole(model(), &c.motion.frames[j.end], side);
+        slip = slip.max((b - a).truncate().length());
+    }
+    println!(
+        "{label}: {} joins, vertical drift {:.4} mm, support slip {:.4} mm",
+        c.joins.len(),
+        drift * 1000.0,
+        slip * 1000.0
+    );
+    assert!(
+        drift < 0.001,
+        "{label}: the pieces drifted {drift} m vertically"
+    );
+    assert!(slip < 0.001, "{label}: a support foot slipped {slip} m");
+}
+
+#[test]
+fn fifty_joins_and_twenty_loops_stay_on_the_floor() {
+    let p = JoinParams::default();
+    let long = compose(
+        model(),
+        hops(),
+        "01_01.json",
+        &names("P0 P2 P1 P0 P8 P2"),
+        9,
+        &p,
+    )
+    .unwrap();
+    assert!(long.joins.len() >= 50);
+    check_on_the_floor("P0 P2 P1 P0 P8 P2 ×9", &long);
+    let looped = compose(model(), hops(), "01_01.json", &names("P0 P2"), 20, &p).unwrap();
+    assert_eq!(looped.joins.len(), 39);
+    check_on_the_floor("P0 P2 --loop 20", &looped);
+}
+
+/// The waist's angular velocity between frames f and f+1 (rad/s, world axes).
+fn waist_omega(m: &Motion, f: usize) -> Vec3 {
+    odori::synthesis::minjerk::angular_velocity(
+        m.frames[f].root_orientation,
+        m.frames[f + 1].root_orientation,
+        1.0 / m.frame_rate as f64,
+    )
+}
+
+/// The largest change of the waist's angular velocity from one frame to the next.
+fn omega_jump(m: &Motion, range: std::ops::Range<usize>) -> f32 {
+    (range.start.max(1)..range.end.min(m.len() - 1))
+        .map(|f| (waist_omega(m, f) - waist_omega(m, f - 1)).length())
+        .fold(0.0, f32::max)
+}
+
+#[test]
+fn a_join_between_two_turns_keeps_turning() {
+    // Two pieces of one steady turn about the vertical, 1.5 rad/s, with a gap between
+    // them: the join must carry the turn in and out at the pieces' own rate, changing it
+    // only gradually in between (it may have to slow: the join lasts as long as the legs
+    // need, not as long as the gap). A rest-to-rest slerp stops the turn at both seams, a
+    // jump of the whole 1.5 rad/s in one frame.
+    let (rate, w) = (120.0f32, 1.5f32);
+    let turn = |t: f32| {
+        let mut p = odori::humanoid::Pose::rest();
+        p.root_orientation = glam::Quat::from_rotation_z(w * t);
+        p
+    };
+    let a: Vec<_> = (0..30).map(|k| turn(k as f32 / rate)).collect();
+    let gap = 0.4;
+    let b: Vec<_> = (0..30)
+        .map(|k| turn(29.0 / rate + gap + k as f32 / rate))
+        .collect();
+    let feet = Feet::new(model()).unwrap();
+    let (join, _) = odori::synthesis::join::transition(
+        model(),
+        &feet,
+        &a,
+        &b,
+        Side::Left,
+        rate,
+        &JoinParams::default(),
+    )
+    .unwrap();
+    let all = Motion {
+        name: "turn".into(),
+        frame_rate: rate,
+        frames: a.iter().chain(&join).chain(&b).cloned().collect(),
+    };
+    let jump = omega_jump(&all, 1..all.len() - 1);
+    let slowest = (0..all.len() - 1)
+        .map(|f| waist_omega(&all, f).z)
+        .fold(f32::INFINITY, f32::min);
+    println!(
+        "steady turn through a {} frame join: angular velocity jump {jump:.4} rad/s per frame, \
+         slowest {slowest:.3} rad/s (the turn: {w})",
+        join.len()
+    );
+    assert!(jump < 0.1 * w, "the turn jumps by {jump} rad/s at a seam");
+}
+
+#[test]
+fn seams_keep_turning() {
+    let c = dance("P0 P2 P1 P0 P8 P2", ArmBlend::MinJerk);
+    let own = c
+        .pieces
+        .iter()
+        .map(|p| omega_jump(&c.motion, p.start..p.end))
+        .fold(0.0f32, f32::max);
+    for j in &c.joins {
+        let seam = omega_jump(&c.motion, j.start - 1..j.end + 1);
+        let (into, out) = (
+            waist_omega(&c.motion, j.start - 2).length(),
+            waist_omega(&c.motion, j.end).length(),
+        );
+        println!(
+            "join {}..{}: waist angular velocity jump {seam:.4} rad/s per frame (the \
+             primitives' own largest {own:.4}); turning at {into:.3} and {out:.3} rad/s",
+            j.start, j.end
+        );
+        assert!(seam <= own, "angular velocity jumps {seam} > {own}");
+    }
+}
+
 #[test]
 fn the_free_foot_speed_is_bell_shaped() {
-    let c = dance("P3 P5 P3 P1 P0 P2", ArmBlend::MinJerk);
+    let c = dance("P0 P2 P1 P0 P8 P2", ArmBlend::MinJerk);
     let mut checked = 0;
     for j in &c.joins {
         let free = j.report.support.other();
@@ -180,9 +331,9 @@ fn the_free_foot_speed_is_bell_shaped() {
 
 #[test]
 fn the_same_primitive_twice_reproduces_it() {
-    let c = dance("P3 P3", ArmBlend::MinJerk);
-    let p3 = hops().primitives.iter().find(|p| p.name == "P3").unwrap();
-    let original = primitive_motion(p3, "lib").unwrap();
+    let c = dance("P0 P0", ArmBlend::MinJerk);
+    let p0 = hops().primitives.iter().find(|p| p.name == "P0").unwrap();
+    let original = primitive_motion(p0, "lib").unwrap();
     assert_eq!(c.pieces.len(), 2);
     let first = &c.motion.frames[c.pieces[0].start..c.pieces[0].end];
     let second = &c.motion.frames[c.pieces[1].start..c.pieces[1].end];
@@ -217,7 +368,7 @@ fn the_same_primitive_twice_reproduces_it() {
     let j = &c.joins[0];
     let s = j.report.support;
     let d = sole(model(), &c.motion.frames[j.start - 1], s) - sole(model(), &second[0], s);
-    assert!(d.length() < 1e-3, "{d}");
+    assert!(d.truncate().length() < 1e-3, "{d}");
 }
 
 #[test]
@@ -238,12 +389,22 @@ fn bad_sequences_are_refused_by_name() {
         Err(SynthesisError::ZeroLoop)
     ));
     // --loop repeats the sequence.
-    let c = compose(model(), hops(), "hops.json", &names("P0 P3"), 3, &p).unwrap();
+    let c = compose(model(), hops(), "hops.json", &names("P0 P2"), 3, &p).unwrap();
     let order: Vec<&str> = c.pieces.iter().map(|p| p.name.as_str()).collect();
-    assert_eq!(order, ["P0", "P3", "P0", "P3", "P0", "P3"]);
+    assert_eq!(order, ["P0", "P2", "P0", "P2", "P0", "P2"]);
+    // A seam with no foot on the floor at both ends (a hop's flight: P3 ends in the air,
+    // P5 begins in it) is refused, naming the join and the feet's heights.
+    let e = compose(model(), hops(), "hops.json", &names("P0 P3 P5"), 1, &p).unwrap_err();
+    let msg = e.to_string();
+    assert!(
+        matches!(e, SynthesisError::NoSupport { join: 2, .. })
+            && msg.contains("P3 → P5")
+            && msg.contains("above"),
+        "{msg}"
+    );
 }
 
-fn check_balanced(name: &str, input: &Motion, p: BalanceParams) {
+fn check_balanced(name: &str, input: &Motion, p: BalanceParams, inside: f64) {
     let (out, r) = balance(model(), input, &p, &|_, _| {}).unwrap();
     println!(
         "{name}: inside {:.4} → {:.4} of {} supported frames, worst {:.1} → {:.1} mm, RMS change {:.2}°, max {:.2}°, waist ≤ {:.1} mm, slip {:.2} mm, {:.2} s",
@@ -263,9 +424,16 @@ fn check_balanced(name: &str, input: &Motion, p: BalanceParams) {
         "{name}: nothing to filter"
     );
     assert!(
-        r.after.zmp_inside_fraction >= 0.99,
+        r.after.zmp_inside_fraction >= inside,
         "{name}: {}",
         r.after.zmp_inside_fraction
+    );
+    // No frame ends up further outside than the input's worst.
+    assert!(
+        r.after.worst_outside_m <= r.before.worst_outside_m,
+        "{name}: worst {} m after, {} m before",
+        r.after.worst_outside_m,
+        r.before.worst_outside_m
     );
     assert!(
         r.after.rms_change_deg < 5.0,
@@ -293,7 +461,7 @@ fn real(name: &str) -> Motion {
 
 #[test]
 fn balance_filter_on_the_real_hops() {
-    check_balanced("01_01", &real("01_01.bvh"), BalanceParams::default());
+    check_balanced("01_01", &real("01_01.bvh"), BalanceParams::default(), 0.99);
 }
 
 #[test]
@@ -303,13 +471,15 @@ fn balance_filter_on_the_real_treadmill_gait() {
         contact_speed: 1.6,
         ..BalanceParams::default()
     };
-    check_balanced("treadmill", &real("treadmill_events.c3d"), p);
+    // 98.5 %: the frames left outside are where a straight stance leg cannot let the waist
+    // move; moving them would throw others further out than the input's worst.
+    check_balanced("treadmill", &real("treadmill_events.c3d"), p, 0.98);
 }
 
 #[test]
 fn balance_filter_on_a_composed_dance() {
-    let m = dance("P3 P5 P3 P1", ArmBlend::MinJerk).motion;
-    check_balanced("P3 P5 P3 P1", &m, BalanceParams::default());
+    let m = dance("P0 P2 P1 P0", ArmBlend::MinJerk).motion;
+    check_balanced("P0 P2 P1 P0", &m, BalanceParams::default(), 0.99);
 }
 
 #[test]
@@ -320,10 +490,15 @@ fn balance_filter_never_returns_worse_than_it_got() {
     let m = real("cmu_05_02_pirouette.bvh");
     let (out, r) = balance(model(), &m, &BalanceParams::default(), &|_, _| {}).unwrap();
     println!(
-        "05_02: inside {:.4} → {:.4}",
-        r.before.zmp_inside_fraction, r.after.zmp_inside_fraction
+        "05_02: inside {:.4} → {:.4}, worst {:.1} → {:.1} mm",
+        r.before.zmp_inside_fraction,
+        r.after.zmp_inside_fraction,
+        1000.0 * r.before.worst_outside_m,
+        1000.0 * r.after.worst_outside_m
     );
     assert!(r.after.zmp_inside_fraction >= r.before.zmp_inside_fraction);
+    // The filter used to push this one's worst frame from 0.43 m to 12.5 m outside.
+    assert!(r.after.worst_outside_m <= r.before.worst_outside_m);
     assert!(
         r.after.foot_slip_max_m < 0.003,
         "feet slid {}",
@@ -342,7 +517,7 @@ fn num(v: &yaml_rust2::Yaml) -> f64 {
 #[test]
 fn choreonoid_seq_reads_back_as_yaml_with_its_components() {
     use yaml_rust2::YamlLoader;
-    let c = dance("P3 P0", ArmBlend::MinJerk);
+    let c = dance("P0 P2", ArmBlend::MinJerk);
     let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("seq");
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join("dance.seq");
@@ -385,11 +560,91 @@ fn choreonoid_seq_reads_back_as_yaml_with_its_components() {
     let zmp = find("ZMP");
     assert_eq!(zmp["type"].as_str(), Some("Vector3Seq"));
     assert_eq!(zmp["frames"].as_vec().unwrap().len(), c.motion.len());
+    // The robot it is for lies beside it, so Choreonoid loads the two together.
+    let body = std::fs::read_to_string(dir.join("humanoid31.body")).unwrap();
+    check_body(&body);
+}
+
+/// A Choreonoid body file describes the glTF model's own body: its links in order, their
+/// parents, joint ids (the `.seq` columns), axes, limits, masses, centres of mass,
+/// inertias, and a shape wherever the glTF has a mesh.
+fn check_body(text: &str) {
+    use yaml_rust2::YamlLoader;
+    let m = model();
+    let doc = &YamlLoader::load_from_str(text).unwrap()[0];
+    assert_eq!(doc["format"].as_str(), Some("ChoreonoidBody"));
+    assert_eq!(doc["format_version"].as_f64(), Some(2.0));
+    assert_eq!(doc["angle_unit"].as_str(), Some("radian"));
+    assert_eq!(doc["root_link"].as_str(), Some(m.links[0].name.as_str()));
+    let links = doc["links"].as_vec().unwrap();
+    assert_eq!(links.len(), m.links.len());
+    let v3 = |y: &yaml_rust2::Yaml| -> Vec3 {
+        let v: Vec<f32> = y.as_vec().unwrap().iter().map(|x| num(x) as f32).collect();
+        assert_eq!(v.len(), 3);
+        Vec3::new(v[0], v[1], v[2])
+    };
+    let mut ids = Vec::new();
+    for (y, l) in links.iter().zip(&m.links) {
+        assert_eq!(y["name"].as_str(), Some(l.name.as_str()));
+        assert_eq!(
+            y["parent"].as_str(),
+            l.parent.map(|p| m.links[p].name.as_str())
+        );
+        assert_eq!(v3(&y["translation"]), l.offset, "{}", l.name);
+        assert_eq!(num(&y["mass"]) as f32, l.mass, "{}", l.name);
+        assert_eq!(v3(&y["center_of_mass"]), l.com, "{}", l.name);
+        let i: Vec<f32> = y["inertia"]
+            .as_vec()
+            .unwrap()
+            .iter()
+            .map(|x| num(x) as f32)
+            .collect();
+        assert_eq!([i[0], i[4], i[8]], l.inertia.to_array(), "{}", l.name);
+        assert_eq!(
+            y["elements"].as_vec().is_some(),
+            l.mesh.is_some(),
+            "{}: a shape where the glTF has a mesh",
+            l.name
+        );
+        match l.joint.map(|j| &m.joints[j]) {
+            None => assert_eq!(y["joint_type"].as_str(), Some("free")),
+            Some(j) => {
+                assert_eq!(y["joint_type"].as_str(), Some("revolute"));
+                assert_eq!(v3(&y["joint_axis"]), j.axis, "{}", j.name);
+                let r: Vec<f32> = y["joint_range"]
+                    .as_vec()
+                    .unwrap()
+                    .iter()
+                    .map(|x| num(x) as f32)
+                    .collect();
+                assert_eq!(r, [j.lower, j.upper], "{}", j.name);
+                ids.push(y["joint_id"].as_i64().unwrap() as usize);
+                assert_eq!(ids.last(), Some(&j.index));
+            }
+        }
+    }
+    ids.sort();
+    assert_eq!(ids, (0..31).collect::<Vec<_>>());
+    assert_eq!(doc["foot_links"].as_vec().unwrap().len(), 2);
+}
+
+#[test]
+fn the_committed_choreonoid_body_is_the_model() {
+    let committed = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("models/humanoid31.body"),
+    )
+    .expect("models/humanoid31.body (written by `odori model --out models`)");
+    check_body(&committed);
+    assert_eq!(
+        committed,
+        odori::humanoid::body_file::to_body(model()),
+        "models/humanoid31.body is stale: run `odori model --out models`"
+    );
 }
 
 #[test]
 fn gltf_animation_opens_and_passes_the_khronos_validator() {
-    let c = dance("P3 P0", ArmBlend::MinJerk);
+    let c = dance("P0 P2", ArmBlend::MinJerk);
     let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("glb");
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join("dance.glb");

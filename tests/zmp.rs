@@ -1,6 +1,6 @@
 //! ZMP and support against cases with answers by hand.
 
-use glam::{DVec2, Vec3};
+use glam::{DVec2, DVec3, Vec3};
 use odori::humanoid::{Model, Motion, Pose};
 use odori::synthesis::support::{contacts, feet_corners, support_polygon};
 use odori::synthesis::zmp::{zmp, G};
@@ -228,4 +228,124 @@ fn steady_contacts_drop_flickers_and_bridge_support_switches() {
         &s[18..24]
     );
     assert!(!s[30].left && s[30].right);
+}
+
+/// The model with every link massless but those in `keep`.
+fn only(m: &Model, keep: &[usize]) -> Model {
+    let mut m = m.clone();
+    for (i, l) in m.links.iter_mut().enumerate() {
+        if !keep.contains(&i) {
+            l.mass = 0.0;
+            l.inertia = Vec3::ZERO;
+        }
+    }
+    m
+}
+
+#[test]
+fn a_rigid_body_spinning_up_about_a_horizontal_axis_shifts_its_zmp_by_ldot_over_mg() {
+    // One body (the waist alone carries mass, its centre of mass at the waist origin, so
+    // it stays put) turns about the world y axis with θ = ½αt². Nothing accelerates
+    // linearly, so the whole ZMP shift is the rotational term: x = −L̇_y/(m g), with
+    // L̇_y = I_yy α. (A positive pitch rate needs a +y torque about the centre of mass,
+    // which the floor's vertical force gives from behind it: the ZMP moves to −x.)
+    let mut m = only(&model(), &[0]);
+    m.links[0].mass = 10.0;
+    m.links[0].com = Vec3::ZERO;
+    m.links[0].inertia = Vec3::new(0.2, 0.8, 0.3);
+    let (alpha, rate) = (6.0f64, 1000.0f64);
+    let frames = (0..200)
+        .map(|i| {
+            let t = i as f64 / rate;
+            let mut p = Pose::rest();
+            p.root_orientation = glam::Quat::from_rotation_y((0.5 * alpha * t * t) as f32);
+            p
+        })
+        .collect();
+    let motion = Motion {
+        name: "spin".into(),
+        frame_rate: rate as f32,
+        frames,
+    };
+    let track = zmp(&m, &motion).unwrap();
+    let expected = -0.8 * alpha / (10.0 * G);
+    for f in &track.frames[5..195] {
+        assert!(
+            (f.zmp.x - f.com.x - expected).abs() < 1e-3,
+            "ZMP shift {} m, expected {expected} m",
+            f.zmp.x - f.com.x
+        );
+        assert!((f.zmp.y - f.com.y).abs() < 1e-4, "no roll: {}", f.zmp.y);
+    }
+}
+
+#[test]
+fn a_two_link_body_has_the_closed_form_zmp() {
+    // Waist (static, 20 kg) and the upper arm link of the left shoulder pitch, given 4 kg,
+    // an isotropic inertia I and its centre of mass 0.25 m down the arm. The shoulder
+    // turns with θ = ½αt² about its axis u (horizontal): the arm's centre of mass moves on
+    // a circle about the shoulder, r(θ) = Rot(u, θ) r₀, with acceleration
+    // α u×r − ω² r, and its angular momentum rate is I α u. Then
+    // x_zmp = (Σ m (z̈ + g) x − Σ m ẍ z − Σ L̇_y) / Σ m (z̈ + g), and y likewise with +L̇_x.
+    let base = model();
+    let j = base.joint_index("left_shoulder_pitch").unwrap();
+    let arm = base.joints[j].link;
+    let mut m = only(&base, &[0, arm]);
+    let (m1, m2, inertia) = (20.0f64, 4.0f64, 0.3f64);
+    m.links[0].mass = m1 as f32;
+    m.links[arm].mass = m2 as f32;
+    m.links[arm].inertia = Vec3::splat(inertia as f32);
+    let rest = m.fk(&Pose::rest()).unwrap();
+    // 0.25 m straight down in the world at rest, written in the link's frame.
+    let down = rest.0[arm]
+        .inverse()
+        .transform_vector3(Vec3::new(0.0, 0.0, -0.25));
+    m.links[arm].com = down;
+    let pivot = rest.origin(arm).as_dvec3();
+    let u = rest.0[m.links[arm].parent.unwrap()]
+        .transform_vector3(m.joints[j].axis)
+        .normalize()
+        .as_dvec3();
+    assert!(
+        u.z.abs() < 1e-3,
+        "the shoulder pitch axis is horizontal: {u}"
+    );
+    let c1 = rest.point(0, m.links[0].com).as_dvec3();
+    let r0 = DVec3::new(0.0, 0.0, -0.25);
+    let (alpha, rate) = (8.0f64, 1000.0f64);
+    let frames: Vec<Pose> = (0..300)
+        .map(|i| {
+            let t = i as f64 / rate;
+            let mut p = Pose::rest();
+            p.angles[j] = (0.5 * alpha * t * t) as f32;
+            p
+        })
+        .collect();
+    let motion = Motion {
+        name: "arm".into(),
+        frame_rate: rate as f32,
+        frames,
+    };
+    let track = zmp(&m, &motion).unwrap();
+    let mut checked = 0;
+    for (i, f) in track.frames.iter().enumerate().take(295).skip(5) {
+        let t = i as f64 / rate;
+        let (theta, omega) = (0.5 * alpha * t * t, alpha * t);
+        let r = glam::DQuat::from_axis_angle(u, theta) * r0;
+        let c2 = pivot + r;
+        let acc = alpha * u.cross(r) - omega * omega * r;
+        let ldot = inertia * alpha * u;
+        let w2 = m2 * (acc.z + G);
+        let den = m1 * G + w2;
+        let x = (m1 * G * c1.x + w2 * c2.x - m2 * acc.x * c2.z - ldot.y) / den;
+        let y = (m1 * G * c1.y + w2 * c2.y - m2 * acc.y * c2.z + ldot.x) / den;
+        assert!(
+            (f.zmp.x - x).abs() < 1e-3 && (f.zmp.y - y).abs() < 1e-3,
+            "frame {i}: ZMP ({}, {}) closed form ({x}, {y})",
+            f.zmp.x,
+            f.zmp.y
+        );
+        checked += 1;
+    }
+    assert!(checked > 200);
 }

@@ -307,6 +307,27 @@ pub fn analyze(
     })
 }
 
+/// The waist's heading over frames `[a, b)` relative to frame `a`, unwrapped: a turn past
+/// half a circle goes on counting (a pirouette's 540° is 540°), where wrapping each frame
+/// into ±180° would jump by a whole turn mid-primitive and average two occurrences' ±179°
+/// into a flip.
+pub(crate) fn relative_yaws(motion: &Motion, a: usize, b: usize) -> Vec<f64> {
+    let heading = |f: usize| {
+        let h = (motion.frames[f].root_orientation * glam::Vec3::X).with_z(0.0);
+        h.y.atan2(h.x) as f64
+    };
+    let yaw0 = heading(a);
+    let mut last = 0.0f64;
+    (a..b)
+        .map(|f| {
+            let raw = heading(f) - yaw0;
+            let turns = ((last - raw) / std::f64::consts::TAU).round();
+            last = raw + turns * std::f64::consts::TAU;
+            last
+        })
+        .collect()
+}
+
 /// Averages a primitive's occurrences (frame windows), aligned on one member effector.
 fn average_windows(
     motion: &Motion,
@@ -323,6 +344,7 @@ fn average_windows(
             let start = &motion.frames[a];
             let heading = (start.root_orientation * glam::Vec3::X).with_z(0.0);
             let yaw0 = heading.y.atan2(heading.x) as f64;
+            let yaws = relative_yaws(motion, a, b);
             let values = (a..b)
                 .map(|f| {
                     let pose = &motion.frames[f];
@@ -330,9 +352,7 @@ fn average_windows(
                     let (c, s) = (yaw0.cos(), yaw0.sin());
                     let h = (pose.root_orientation * glam::Vec3::X).with_z(0.0);
                     let heading_now = h.y.atan2(h.x);
-                    let mut yaw = heading_now as f64 - yaw0;
-                    yaw = (yaw + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU)
-                        - std::f64::consts::PI;
+                    let yaw = yaws[f - a];
                     // The lean, sign-fixed (w ≥ 0) so component means stay meaningful.
                     let mut tilt =
                         glam::Quat::from_rotation_z(-heading_now) * pose.root_orientation;
@@ -402,4 +422,39 @@ fn average_windows(
             })
             .collect(),
     })
+}
+
+#[cfg(test)]
+mod yaw_tests {
+    use super::relative_yaws;
+    use crate::humanoid::{Motion, Pose};
+
+    #[test]
+    fn a_720_degree_spin_is_counted_not_wrapped() {
+        // Two full turns in 2 s at 120 frames/s, starting from a heading of 170°.
+        let frames = (0..240)
+            .map(|k| {
+                let mut p = Pose::rest();
+                let yaw = 170f32.to_radians() + std::f32::consts::TAU * 2.0 * k as f32 / 240.0;
+                p.root_orientation = glam::Quat::from_rotation_z(yaw);
+                p
+            })
+            .collect();
+        let m = Motion {
+            name: "spin".into(),
+            frame_rate: 120.0,
+            frames,
+        };
+        let y = relative_yaws(&m, 0, 240);
+        let step = std::f64::consts::TAU * 2.0 / 240.0;
+        for w in y.windows(2) {
+            assert!(
+                (w[1] - w[0] - step).abs() < 1e-3,
+                "a jump: {} → {}",
+                w[0],
+                w[1]
+            );
+        }
+        assert!((y[239] - 239.0 * step).abs() < 1e-3, "{}", y[239]);
+    }
 }

@@ -28,11 +28,7 @@ pub fn matches_timeline(query: &str, matches: &[Match], captures: &[CaptureInfo]
     let x_of = |t: f64| LEFT + (t / longest * span).round().clamp(0.0, span) as u32;
     for (i, cap) in rows.iter().enumerate() {
         let y = 50 + ROW * i as u32;
-        let mut name = cap.name.clone();
-        if name.len() > 30 {
-            name.truncate(29);
-            name.push('~');
-        }
+        let name = shorten(&cap.name, 30);
         c.text(16, y + 4, &name, INK, 1);
         for (lane, mirrored) in [(0u32, false), (1, true)] {
             let ly = y + lane * LANE;
@@ -79,4 +75,31 @@ pub fn matches_timeline(query: &str, matches: &[Match], captures: &[CaptureInfo]
         t += step;
     }
     c.img
+}
+
+/// `name` cut to at most `max` characters (not bytes: a file named in Japanese has three
+/// bytes a character), the cut marked with `~`.
+pub fn shorten(name: &str, max: usize) -> String {
+    if name.chars().count() <= max {
+        return name.to_string();
+    }
+    let mut out: String = name.chars().take(max.saturating_sub(1)).collect();
+    out.push('~');
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::shorten;
+
+    #[test]
+    fn names_are_cut_by_characters_not_bytes() {
+        // 34 characters, 102 bytes: cutting at byte 29 falls inside a character.
+        let name = "盆踊り・郡上おどり・かわさき・春駒・やっちく・三百・げんげんばらばら・まつ.bvh";
+        let short = shorten(name, 30);
+        assert_eq!(short.chars().count(), 30);
+        assert!(short.ends_with('~'));
+        assert!(name.starts_with(short.trim_end_matches('~')));
+        assert_eq!(shorten("01_01.bvh", 30), "01_01.bvh");
+    }
 }

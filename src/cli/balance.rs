@@ -20,6 +20,10 @@ pub struct BalanceArgs {
     /// the belt carries the standing foot back at walking speed: raise this above it.
     #[arg(long, default_value_t = 0.6)]
     pub contact_speed: f32,
+    /// Lay planted feet that stand on the ball or the toes (relevé, pointe) flat, as a
+    /// flat-footed robot must stand; the support polygon is then the flat sole's.
+    #[arg(long)]
+    pub flat_feet: bool,
     /// TOML file mapping the capture's joints or markers to body landmarks.
     #[arg(long)]
     pub mapping: Option<PathBuf>,
@@ -54,6 +58,7 @@ pub fn run(a: BalanceArgs) -> anyhow::Result<()> {
     let p = BalanceParams {
         margin: a.margin,
         contact_speed: a.contact_speed,
+        flat_feet: a.flat_feet,
         ..BalanceParams::default()
     };
     let bar = ProgressBar::new(p.iterations as u64);
@@ -76,6 +81,19 @@ pub fn run(a: BalanceArgs) -> anyhow::Result<()> {
     );
     show("before", &report.before);
     show("after ", &report.after);
+    if report.flat_support.any() {
+        eprintln!(
+            "  feet laid flat for the robot in {} (left) and {} (right) frames, up to {:.0}° of tilt taken out",
+            report.flat_support.frames[0],
+            report.flat_support.frames[1],
+            report.flat_support.max_tilt_deg
+        );
+    }
+    if report.returned_input {
+        eprintln!(
+            "  no pass kept every frame within the input's worst excursion: the motion is returned unchanged"
+        );
+    }
     if let Some(path) = &a.report {
         odori::output::write_atomic(path, serde_json::to_string_pretty(&report)?.as_bytes())?;
         eprintln!("odori: wrote the report to {}", path.display());

@@ -11,6 +11,7 @@ mod model;
 mod play;
 mod render;
 mod search;
+mod simulate;
 mod synth;
 
 use clap::{Parser, Subcommand};
@@ -41,6 +42,8 @@ pub enum Command {
     Synth(synth::SynthArgs),
     /// Move the waist so the ZMP stays inside the support polygon (SPEC §4).
     Balance(balance::BalanceArgs),
+    /// Play a motion on the humanoid in a physics simulation and report whether it falls.
+    Simulate(simulate::SimulateArgs),
     /// Keep many captures in an archive (SQLite) for search by example.
     Archive(archive::ArchiveArgs),
     /// Find where a movement occurs across the archive.
@@ -64,6 +67,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Some(Command::Archive(a)) => archive::run(a),
         Some(Command::Search(a)) => search::run(a),
         Some(Command::Balance(a)) => balance::run(a),
+        Some(Command::Simulate(a)) => simulate::run(a),
         Some(Command::Bench(a)) => bench::run(a),
         None => {
             use clap::CommandFactory;

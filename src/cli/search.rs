@@ -17,7 +17,7 @@ pub struct SearchArgs {
     #[arg(long)]
     pub frames: Option<FrameRange>,
     /// Or: a primitive of a library as the query (with --library).
-    #[arg(long, conflicts_with_all = ["query", "frames"])]
+    #[arg(long, conflicts_with_all = ["query", "frames"], requires = "library")]
     pub primitive: Option<String>,
     #[arg(long, requires = "primitive")]
     pub library: Option<PathBuf>,
@@ -62,7 +62,9 @@ fn path_length(p: &[glam::DVec3]) -> f64 {
 
 fn build_query(a: &SearchArgs, model: &Model) -> anyhow::Result<(Query, String)> {
     if let Some(name) = &a.primitive {
-        let lib_path = a.library.as_ref().expect("clap requires --library");
+        let Some(lib_path) = a.library.as_ref() else {
+            anyhow::bail!("--primitive {name} needs --library LIBRARY.json, the library it is in");
+        };
         let text = std::fs::read_to_string(lib_path)
             .with_context(|| format!("{}: cannot read", lib_path.display()))?;
         let lib = odori::analysis::library::Library::from_json(&text, lib_path)?;

@@ -3,6 +3,7 @@
 //! pictures or a robot passes through here, so this module is plain Rust and glam only:
 //! it must never touch the GPU, a window or the file system beyond reading its model.
 
+pub mod body_file;
 pub mod choreonoid;
 pub mod dance;
 pub mod design;

@@ -12,6 +12,7 @@
 //! no correction and are counted separately.
 
 use super::feet::{Feet, Side};
+use super::flat::{lay_flat, FlatSupport};
 use super::support::{contacts, feet_corners, steady_contacts, support_polygon, Contact};
 use super::zmp::{zmp_smoothed, G};
 use super::{SupportPolygon, SynthesisError};
@@ -38,6 +39,9 @@ pub struct BalanceParams {
     pub zmp_smoothing_s: f64,
     /// Contact or lift-off shorter than this is detector noise (seconds).
     pub contact_min_s: f32,
+    /// Lay planted feet that stand on the ball or the toes flat, as a flat-footed robot
+    /// must stand (see [`super::flat`]).
+    pub flat_feet: bool,
 }
 
 /// Over-relaxation of each pass's waist correction: the legs and arms carry part of the
@@ -57,6 +61,7 @@ impl Default for BalanceParams {
             max_shift: 0.2,
             zmp_smoothing_s: ZMP_SMOOTHING_S,
             contact_min_s: 0.05,
+            flat_feet: false,
         }
     }
 }
@@ -98,8 +103,16 @@ pub struct BalanceReport {
     pub margin_m: f64,
     pub passes: usize,
     pub seconds: f64,
+    /// The input's figures, on the support polygon of its own feet.
     pub before: BalanceStats,
+    /// The output's, on the robot's support polygon (the flat soles where feet were laid
+    /// flat).
     pub after: BalanceStats,
+    /// Where feet were laid flat for the robot.
+    pub flat_support: FlatSupport,
+    /// True when no pass kept every frame's excursion within the input's worst, so the
+    /// input is returned as it was.
+    pub returned_input: bool,
 }
 
 /// The feet's contacts as the filter judges them (see [`steady_contacts`]).
@@ -132,13 +145,40 @@ pub fn support_polygons(
         .collect()
 }
 
-/// Measures `motion` against `input` (the same motion before filtering).
+/// Per frame: the support polygon of the feet `contacts` says touch, with the feet where
+/// `targets` (left, right foot poses) puts them.
+pub fn target_polygons(
+    feet: &Feet,
+    targets: &[[glam::Affine3A; 2]],
+    contacts: &[Contact],
+) -> Vec<Option<SupportPolygon>> {
+    targets
+        .iter()
+        .zip(contacts)
+        .map(|(t, &c)| {
+            if !c.left && !c.right {
+                return None;
+            }
+            let corners = |i: usize| -> Vec<Vec3> {
+                feet.corners[i]
+                    .iter()
+                    .map(|&p| t[i].transform_point3(p))
+                    .collect()
+            };
+            Some(support_polygon(c, &corners(0), &corners(1)))
+        })
+        .collect()
+}
+
+/// Measures `motion` against `input` (the same motion before filtering); planted feet are
+/// measured against `targets`, where the filter was to keep them.
 pub fn stats(
     model: &Model,
     input: &Motion,
     motion: &Motion,
     polygons: &[Option<SupportPolygon>],
     touching: &[Contact],
+    targets: &[[glam::Affine3A; 2]],
     p: &BalanceParams,
 ) -> Result<BalanceStats, SynthesisError> {
     let margin = p.margin;
@@ -179,7 +219,13 @@ pub fn stats(
         );
     }
     let (mut shift_sq, mut shift_max, mut slip) = (0.0f64, 0.0f64, 0.0f64);
-    for ((a, b), c) in input.frames.iter().zip(&motion.frames).zip(touching) {
+    for (((a, b), c), t) in input
+        .frames
+        .iter()
+        .zip(&motion.frames)
+        .zip(touching)
+        .zip(targets)
+    {
         let d = (b.root_position - a.root_position).truncate().length() as f64;
         shift_sq += d * d;
         shift_max = shift_max.max(d);
@@ -189,9 +235,11 @@ pub fn stats(
             .map(|x| x.0)
             .collect();
         if !planted.is_empty() {
-            let (ta, tb) = (model.fk(a)?, model.fk(b)?);
+            let tb = model.fk(b)?;
             for side in planted {
-                let d = (feet.sole_centre(&ta, side) - feet.sole_centre(&tb, side)).length() as f64;
+                let i = side.index();
+                let d = (t[i].transform_point3(feet.sole[i]) - feet.sole_centre(&tb, side)).length()
+                    as f64;
                 slip = slip.max(d);
             }
         }
@@ -302,17 +350,10 @@ pub fn balance(
     let started = std::time::Instant::now();
     // From the input, which the filter keeps the planted feet of.
     let touching = filter_contacts(model, input, p)?;
-    let polygons = support_polygons(model, input, &touching)?;
-    let shrunk: Vec<Option<SupportPolygon>> = polygons
-        .iter()
-        .map(|q| {
-            q.as_ref()
-                .map(|q| q.shrink(p.margin).unwrap_or_else(|| q.clone()))
-        })
-        .collect();
+    let human = support_polygons(model, input, &touching)?;
     let feet = Feet::new(model)?;
     let reach = Reach::new(model, &feet)?;
-    let foot_targets: Vec<[glam::Affine3A; 2]> = input
+    let input_feet: Vec<[glam::Affine3A; 2]> = input
         .frames
         .iter()
         .map(|pose| {
@@ -320,38 +361,75 @@ pub fn balance(
             Ok([feet.pose(&t, Side::Left), feet.pose(&t, Side::Right)])
         })
         .collect::<Result<_, SynthesisError>>()?;
-    let before = stats(model, input, input, &polygons, &touching, p)?;
+    let mut foot_targets = input_feet.clone();
+    let flat = if p.flat_feet {
+        lay_flat(&feet, &mut foot_targets, &touching, input.frame_rate)
+    } else {
+        FlatSupport::default()
+    };
+    // The robot's support: its soles where the targets put them.
+    let polygons = target_polygons(&feet, &foot_targets, &touching);
+    let shrunk: Vec<Option<SupportPolygon>> = polygons
+        .iter()
+        .map(|q| {
+            q.as_ref()
+                .map(|q| q.shrink(p.margin).unwrap_or_else(|| q.clone()))
+        })
+        .collect();
+    let before = stats(model, input, input, &human, &touching, &input_feet, p)?;
     let dt = 1.0 / input.frame_rate as f64;
     let mut motion = input.clone();
     let mut passes = 0;
-    // Where the limits stop the waist (a relevé on one foot), passes can make things worse:
-    // the best motion seen is the answer.
-    let inside = |track: &super::ZmpTrack| {
-        track
-            .frames
-            .iter()
-            .zip(&polygons)
-            .filter(|(z, q)| {
-                q.as_ref()
-                    .is_some_and(|q| q.signed_distance(DVec2::new(z.zmp.x, z.zmp.y)) <= 0.0)
-            })
-            .count()
+    // Where the limits stop the waist, passes can make things worse: the best motion seen
+    // whose worst frame is no further outside than the input's worst is the answer. With
+    // feet laid flat the input itself is not what the robot can stand in, so only passes
+    // (whose legs are solved for the flat feet) count.
+    let score = |track: &super::ZmpTrack| {
+        let (mut inside, mut worst) = (0usize, 0.0f64);
+        for (z, q) in track.frames.iter().zip(&polygons) {
+            if let Some(q) = q {
+                let d = q.signed_distance(DVec2::new(z.zmp.x, z.zmp.y));
+                inside += usize::from(d <= 0.0);
+                worst = worst.max(d);
+            }
+        }
+        (inside, worst)
     };
-    let mut best: Option<(usize, Motion)> = None;
+    let limit = before.worst_outside_m + 1e-9;
+    let mut best: Option<(usize, f64, Motion)> = None;
     let mut stale = 0;
     let supported = polygons.iter().filter(|q| q.is_some()).count();
+    // A pass that does not improve on the best (fewer frames inside, or its worst frame past
+    // the limit: the waist moved so fast that its own acceleration throws the ZMP out) is
+    // undone and the step halved: a backtracking line search on the waist correction.
+    let mut gain = GAIN;
     for pass in 0..=p.iterations {
         progress(pass, p.iterations);
-        let track = zmp_smoothed(model, &motion, p.zmp_smoothing_s)?;
-        let score = inside(&track);
-        if best.as_ref().is_none_or(|b| score > b.0) {
-            best = Some((score, motion.clone()));
+        let mut track = zmp_smoothed(model, &motion, p.zmp_smoothing_s)?;
+        let (inside, worst) = score(&track);
+        let counts = pass > 0 || !flat.any();
+        let better = best
+            .as_ref()
+            .is_none_or(|b| inside > b.0 || (inside == b.0 && worst < b.1));
+        if counts && worst <= limit && better {
+            best = Some((inside, worst, motion.clone()));
             stale = 0;
         } else {
             stale += 1;
+            if counts {
+                if let Some(b) = &best {
+                    motion = b.2.clone();
+                    track = zmp_smoothed(model, &motion, p.zmp_smoothing_s)?;
+                    gain *= 0.5;
+                }
+            }
         }
         // Done when every supported frame is inside, or nothing improved for a while.
-        if pass == p.iterations || stale >= 16 || best.as_ref().is_some_and(|b| b.0 == supported) {
+        if pass == p.iterations
+            || stale >= 8
+            || gain < 0.05
+            || best.as_ref().is_some_and(|b| b.0 == supported)
+        {
             break;
         }
         let mut need = false;
@@ -367,7 +445,8 @@ pub fn balance(
             dx[f] = d.x;
             dy[f] = d.y;
         }
-        if !need {
+        // With flat feet the legs must be solved for them at least once.
+        if !need && counts {
             break;
         }
         passes += 1;
@@ -385,7 +464,7 @@ pub fn balance(
                 let mut shift = (current - input.frames[f].root_position)
                     .truncate()
                     .as_dvec2()
-                    + DVec2::new(sx[f], sy[f]) * GAIN;
+                    + DVec2::new(sx[f], sy[f]) * gain;
                 if shift.length() > p.max_shift {
                     shift *= p.max_shift / shift.length();
                 }
@@ -418,48 +497,58 @@ pub fn balance(
             })
             .collect();
         let drop = crate::analysis::smooth::gaussian(&held, 0.05, input.frame_rate as f64);
-        let solved: Vec<crate::humanoid::Pose> = motion
-            .frames
-            .par_iter()
-            .enumerate()
-            .map(|(f, pose)| {
-                let previous = pose.clone();
-                let mut pose = pose.clone();
-                pose.root_position = shifted[f] - Vec3::Z * (drop[f].x as f32 * 1.02);
-                let reference = pose.angles.clone();
-                // A foot on the floor stays where it is; a foot in the air moves with the
-                // waist (its leg keeps its angles). Where a planted foot cannot be reached
-                // (the leg would have to stretch), the shift is halved until it can.
+        // A foot on the floor stays where it is; a foot in the air moves with the waist
+        // (its leg keeps its angles). `at(f, s)` tries the waist a fraction `s` of the way
+        // from this pass's start to where the pass wants it.
+        let wanted: Vec<Vec3> = (0..motion.len())
+            .map(|f| shifted[f] - Vec3::Z * (drop[f].x as f32 * 1.02))
+            .collect();
+        let at = |f: usize, s: f32| -> Result<Option<crate::humanoid::Pose>, SynthesisError> {
+            let start = &motion.frames[f];
+            let mut pose = start.clone();
+            pose.root_position = start.root_position.lerp(wanted[f], s);
+            let reference = pose.angles.clone();
+            let mut worst = 0.0f32;
+            for side in [Side::Left, Side::Right] {
+                let c = touching[f];
+                if (side == Side::Left && c.left) || (side == Side::Right && c.right) {
+                    let e = feet.place(
+                        model,
+                        &mut pose,
+                        side,
+                        foot_targets[f][side.index()],
+                        Some(&reference),
+                    )?;
+                    worst = worst.max(e);
+                }
+            }
+            Ok((worst < 0.002).then_some(pose))
+        };
+        // Where a planted foot cannot be reached (the leg would have to stretch), the step
+        // is halved until it can. (The jump this can leave in the waist path shows in the
+        // next pass's ZMP; a pass that makes things worse is undone above.)
+        let solved: Vec<crate::humanoid::Pose> = (0..motion.len())
+            .into_par_iter()
+            .map(|f| {
+                let mut s = 1.0f32;
                 for _ in 0..4 {
-                    let mut worst = 0.0f32;
-                    for side in [Side::Left, Side::Right] {
-                        let c = touching[f];
-                        if (side == Side::Left && c.left) || (side == Side::Right && c.right) {
-                            let e = feet.place(
-                                model,
-                                &mut pose,
-                                side,
-                                foot_targets[f][side.index()],
-                                Some(&reference),
-                            )?;
-                            worst = worst.max(e);
-                        }
-                    }
-                    if worst < 0.002 {
+                    if let Some(pose) = at(f, s)? {
                         return Ok(pose);
                     }
-                    let half = (pose.root_position + previous.root_position) * 0.5;
-                    pose = previous.clone();
-                    pose.root_position = half;
+                    s *= 0.5;
                 }
-                Ok(previous)
+                Ok(motion.frames[f].clone())
             })
             .collect::<Result<_, SynthesisError>>()?;
         motion.frames = solved;
     }
-    let motion = best.map_or(motion, |b| b.1);
+    let returned_input = best.is_none();
+    let (motion, flat, polygons, targets) = match best {
+        Some(b) => (b.2, flat, polygons, foot_targets),
+        None => (input.clone(), FlatSupport::default(), human, input_feet),
+    };
     progress(p.iterations, p.iterations);
-    let after = stats(model, input, &motion, &polygons, &touching, p)?;
+    let after = stats(model, input, &motion, &polygons, &touching, &targets, p)?;
     Ok((
         motion,
         BalanceReport {
@@ -469,6 +558,8 @@ pub fn balance(
             seconds: started.elapsed().as_secs_f64(),
             before,
             after,
+            flat_support: flat,
+            returned_input,
         },
     ))
 }

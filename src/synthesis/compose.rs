@@ -1,10 +1,13 @@
 //! A new dance from a sequence of primitive names (SPEC §3): each primitive of the library
 //! becomes a motion, each is placed so its support foot lands where the previous one's is,
-//! and a join fills the seam. The result is one continuous motion of the humanoid.
+//! and a join fills the seam. The result is one continuous motion of the humanoid, every
+//! piece standing on the floor its capture stood on.
 
 use super::clip::{primitive_motion, Placement};
 use super::feet::Feet;
-use super::join::{align, choose_support, transition, JoinParams, JoinReport};
+use super::join::{
+    align, choose_support, seam_frames, seam_heights, transition, JoinParams, JoinReport,
+};
 use super::SynthesisError;
 use crate::analysis::library::Library;
 use crate::humanoid::{Model, Motion};
@@ -84,18 +87,37 @@ pub fn compose(
     }
     let rate = clips[0].frame_rate;
     let feet = Feet::new(model)?;
+    // The floor the library's capture stood on, which every primitive keeps.
+    let all: Vec<_> = clips
+        .iter()
+        .flat_map(|c| c.frames.iter())
+        .map(|x| model.fk(x))
+        .collect::<Result<_, _>>()?;
+    let floor = feet.floor(&all);
+    drop(all);
+    let window = seam_frames(rate);
     let mut out: Vec<crate::humanoid::Pose> = Vec::new();
     let mut pieces: Vec<Piece> = Vec::new();
     let mut joins = Vec::new();
     for clip in (0..loops).flat_map(|_| clips.iter()) {
         if let Some(last) = pieces.last() {
             let a = &out[last.start..last.end];
-            let head = &clip.frames[..clip.frames.len().min(4)];
-            let tail = &a[a.len().saturating_sub(4)..];
+            let head = &clip.frames[..clip.frames.len().min(window)];
+            let tail = &a[a.len().saturating_sub(window)..];
             let ta: Vec<_> = tail.iter().map(|x| model.fk(x)).collect::<Result<_, _>>()?;
             let tb: Vec<_> = head.iter().map(|x| model.fk(x)).collect::<Result<_, _>>()?;
-            let support = choose_support(&feet, &ta, &tb, rate);
-            let placement = align(&feet, ta.last().expect("frames"), &tb[0], support);
+            let (a_last, b_first) = (ta.last().expect("frames"), &tb[0]);
+            let support = choose_support(&feet, &ta, &tb, rate, floor).ok_or_else(|| {
+                let h = seam_heights(&feet, a_last, b_first, floor);
+                SynthesisError::NoSupport {
+                    join: joins.len() + 1,
+                    from: last.name.clone(),
+                    to: clip.name.clone(),
+                    left: h[0],
+                    right: h[1],
+                }
+            })?;
+            let placement = align(&feet, a_last, b_first, support);
             let b: Vec<_> = clip.frames.iter().map(|x| placement.apply(x)).collect();
             let (frames, report) = transition(model, &feet, a, &b, support, rate, params)?;
             let start = out.len();

@@ -20,6 +20,20 @@ pub enum SynthesisError {
         library: String,
         what: String,
     },
+    #[error(
+        "join {join} ({from} → {to}) has no foot on the floor at both ends: the left foot is \
+         {:.3} m above it where {from} ends and {:.3} m where {to} begins, the right foot \
+         {:.3} m and {:.3} m (a foot counts within 0.03 m); put a primitive that lands \
+         between them",
+        left.0, left.1, right.0, right.1
+    )]
+    NoSupport {
+        join: usize,
+        from: String,
+        to: String,
+        left: (f32, f32),
+        right: (f32, f32),
+    },
     #[error("--loop must be at least 1")]
     ZeroLoop,
     #[error("the motion has no frames")]

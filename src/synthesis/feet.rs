@@ -49,6 +49,8 @@ pub struct Feet {
     pub link: [usize; 2],
     /// Centre of the sole in the foot link's frame.
     pub sole: [Vec3; 2],
+    /// The sole's corners in the foot link's frame.
+    pub corners: [Vec<Vec3>; 2],
     pub leg_joints: [Vec<usize>; 2],
 }
 
@@ -56,12 +58,14 @@ impl Feet {
     pub fn new(model: &Model) -> Result<Feet, HumanoidError> {
         let mut link = [0; 2];
         let mut sole = [Vec3::ZERO; 2];
+        let mut corners = [Vec::new(), Vec::new()];
         let mut leg_joints = [Vec::new(), Vec::new()];
         for side in [Side::Left, Side::Right] {
             let i = side.index();
             link[i] = model.link_index(&format!("{}_ankle_roll", side.name()))?;
             let c = sole_corners(model, link[i]);
             sole[i] = c.iter().copied().sum::<Vec3>() / c.len() as f32;
+            corners[i] = c;
             leg_joints[i] = LEG
                 .iter()
                 .map(|j| model.joint_index(&format!("{}_{j}", side.name())))
@@ -70,8 +74,34 @@ impl Feet {
         Ok(Feet {
             link,
             sole,
+            corners,
             leg_joints,
         })
+    }
+
+    /// The height of the foot's lowest sole corner.
+    pub fn lowest(&self, t: &LinkTransforms, side: Side) -> f32 {
+        let i = side.index();
+        self.corners[i]
+            .iter()
+            .map(|&c| t.point(self.link[i], c).z)
+            .fold(f32::INFINITY, f32::min)
+    }
+
+    /// The floor a motion stands on: the 10th percentile of each frame's lowest sole
+    /// corner. Not the minimum: a capture's toes dip below its floor by centimetres now and
+    /// then, and averaged primitives more so; nor the median, which a hop's flight lifts.
+    pub fn floor(&self, t: &[LinkTransforms]) -> f32 {
+        let mut low: Vec<f32> = t
+            .iter()
+            .map(|t| self.lowest(t, Side::Left).min(self.lowest(t, Side::Right)))
+            .filter(|z| z.is_finite())
+            .collect();
+        if low.is_empty() {
+            return 0.0;
+        }
+        low.sort_by(f32::total_cmp);
+        low[low.len() / 10]
     }
 
     /// The sole centre in the world.

@@ -2,7 +2,8 @@
 //! been turned and moved so its support foot lands on the first's, and the frames between
 //! the first's last pose and the second's first pose are filled in — free foot on a
 //! minimum-jerk path, waist in the support foot's frame (position by a minimum-jerk quintic
-//! that keeps the velocity continuous, orientation by slerp), torso by slerp, arms by
+//! that keeps the velocity continuous; orientation by a slerp blend of both ends carried on
+//! at their own angular velocities, so the seam keeps turning), torso likewise, arms by
 //! minimum jerk of the hands in the body-centred frame or by minimum joint-angle change,
 //! and the legs solved so the feet are exactly where the plan puts them.
 //!
@@ -12,7 +13,7 @@
 
 use super::clip::Placement;
 use super::feet::{Feet, Side};
-use super::minjerk::{bump, peak_speed, quintic, s};
+use super::minjerk::{angular_velocity, blend_rotation, bump, peak_speed, quintic, s};
 use crate::humanoid::ik::{IkSolver, IkTarget};
 use crate::humanoid::{HumanoidError, LinkTransforms, Model, Pose};
 use glam::{EulerRot, Quat, Vec3};
@@ -75,32 +76,75 @@ fn sole_speeds(feet: &Feet, t: &[LinkTransforms], rate: f32) -> [Vec<f32>; 2] {
     out
 }
 
-/// The support foot for a join: the one that is lowest and stillest where the first
-/// primitive ends and the second begins.
-pub fn choose_support(feet: &Feet, a: &[LinkTransforms], b: &[LinkTransforms], rate: f32) -> Side {
+/// A foot stands on the floor at a seam when its lowest sole corner is this close to it
+/// (metres; the balance filter's contact height).
+pub const SEAM_CONTACT_HEIGHT: f32 = 0.03;
+
+/// How long before and after a seam the feet are watched for stillness (seconds).
+pub const SEAM_WINDOW_S: f32 = 0.1;
+
+/// The frames of [`SEAM_WINDOW_S`] at `rate` (at least two, for one speed).
+pub fn seam_frames(rate: f32) -> usize {
+    ((SEAM_WINDOW_S * rate).round() as usize).max(2)
+}
+
+/// The support foot for a join: of the feet on the floor (at height `floor`) where the
+/// first primitive ends and the second begins, the lowest and stillest. None when no foot
+/// is on the floor at both ends.
+pub fn choose_support(
+    feet: &Feet,
+    a: &[LinkTransforms],
+    b: &[LinkTransforms],
+    rate: f32,
+    floor: f32,
+) -> Option<Side> {
     let (sa, sb) = (sole_speeds(feet, a, rate), sole_speeds(feet, b, rate));
+    let (a_last, b_first) = (a.last()?, b.first()?);
+    let heights = |side: Side| {
+        (
+            feet.lowest(a_last, side) - floor,
+            feet.lowest(b_first, side) - floor,
+        )
+    };
     let score = |side: Side| {
         let i = side.index();
-        let tail = &sa[i][sa[i].len().saturating_sub(3)..];
-        let head = &sb[i][..sb[i].len().min(3)];
-        let speed =
-            tail.iter().chain(head).copied().sum::<f32>() / (tail.len() + head.len()).max(1) as f32;
-        let height = feet.sole_centre(a.last().expect("frames"), side).z.max(0.0)
-            + feet
-                .sole_centre(b.first().expect("frames"), side)
-                .z
-                .max(0.0);
-        speed + 10.0 * height
+        let (ha, hb) = heights(side);
+        if ha > SEAM_CONTACT_HEIGHT || hb > SEAM_CONTACT_HEIGHT {
+            return None;
+        }
+        let speed = sa[i].iter().chain(&sb[i]).copied().sum::<f32>()
+            / (sa[i].len() + sb[i].len()).max(1) as f32;
+        Some(speed + 10.0 * (ha.max(0.0) + hb.max(0.0)))
     };
-    if score(Side::Left) <= score(Side::Right) {
-        Side::Left
-    } else {
-        Side::Right
+    match (score(Side::Left), score(Side::Right)) {
+        (Some(l), Some(r)) => Some(if l <= r { Side::Left } else { Side::Right }),
+        (Some(_), None) => Some(Side::Left),
+        (None, Some(_)) => Some(Side::Right),
+        (None, None) => None,
     }
 }
 
+/// How high each foot (left, right) is above the floor at the end of `a` and the start of
+/// `b` (metres): what a join that has no support reports.
+pub fn seam_heights(
+    feet: &Feet,
+    a_last: &LinkTransforms,
+    b_first: &LinkTransforms,
+    floor: f32,
+) -> [(f32, f32); 2] {
+    [Side::Left, Side::Right].map(|side| {
+        (
+            feet.lowest(a_last, side) - floor,
+            feet.lowest(b_first, side) - floor,
+        )
+    })
+}
+
 /// The placement of the second primitive that puts its support foot's sole centre and
-/// heading on the first's.
+/// heading on the first's, horizontally. Vertically it stays where it was captured: every
+/// primitive of a library keeps the capture's own floor (its waist heights are absolute),
+/// so however many joins, nothing drifts up or down; the few millimetres by which the
+/// support sole's height differs between the two ends are met inside the join.
 pub fn align(
     feet: &Feet,
     a_last: &LinkTransforms,
@@ -109,10 +153,10 @@ pub fn align(
 ) -> Placement {
     let yaw = feet.heading(a_last, support) - feet.heading(b_first, support);
     let r = Quat::from_rotation_z(yaw);
-    Placement {
-        yaw,
-        translation: feet.sole_centre(a_last, support) - r * feet.sole_centre(b_first, support),
-    }
+    let mut translation =
+        feet.sole_centre(a_last, support) - r * feet.sole_centre(b_first, support);
+    translation.z = 0.0;
+    Placement { yaw, translation }
 }
 
 fn velocity(a: &[f32], b: &[f32], rate: f32) -> Vec<f64> {
@@ -191,8 +235,11 @@ pub fn transition(
     let n = ((duration * rate as f64).round() as usize).max(1);
     let span = (n + 1) as f64 / rate as f64;
 
-    // The support foot's frame at the join.
+    // The support foot's frame at the join. Placement put the second primitive's support
+    // sole on the first's horizontally; vertically both stand on the same floor, so any
+    // difference left is the sole's own height in each, met smoothly.
     let c_s = feet.sole_centre(ta, support);
+    let c_s_b = feet.sole_centre(tb, support);
     let r_s = Quat::from_rotation_z(feet.heading(ta, support));
     let local = |v: Vec3| r_s.inverse() * v;
     let (wa, wb) = (local(pa.root_position - c_s), local(pb.root_position - c_s));
@@ -201,6 +248,11 @@ pub fn transition(
         local(pb1.root_position - pb.root_position) * rate,
     );
     let (qa, qb) = (pa.root_orientation, pb.root_orientation);
+    let dt = 1.0 / rate as f64;
+    let (wqa, wqb) = (
+        angular_velocity(pa0.root_orientation, qa, dt),
+        angular_velocity(pb.root_orientation, pb1.root_orientation, dt),
+    );
     let (ang_va, ang_vb) = (
         velocity(&pa0.angles, &pa.angles, rate),
         velocity(&pb.angles, &pb1.angles, rate),
@@ -231,6 +283,10 @@ pub fn transition(
         )
     };
     let (cq_a, cq_b) = (chest_q(pa), chest_q(pb));
+    let (cw_a, cw_b) = (
+        angular_velocity(chest_q(pa0), cq_a, dt),
+        angular_velocity(cq_b, chest_q(pb1), dt),
+    );
 
     let arms = [("left_hand", "left"), ("right_hand", "right")]
         .iter()
@@ -284,8 +340,8 @@ pub fn transition(
             ) as f32
         }));
         pose.root_position = c_s + r_s * w;
-        pose.root_orientation = qa.slerp(qb, sv).normalize();
-        let (y, pi, r) = cq_a.slerp(cq_b, sv).to_euler(EulerRot::ZYX);
+        pose.root_orientation = blend_rotation(qa, wqa, qb, wqb, span, tau);
+        let (y, pi, r) = blend_rotation(cq_a, cw_a, cq_b, cw_b, span, tau).to_euler(EulerRot::ZYX);
         for (&j, v) in chest.iter().zip([y, pi, r]) {
             let jt = &model.joints[j];
             pose.angles[j] = v.clamp(jt.lower, jt.upper);
@@ -320,7 +376,8 @@ pub fn transition(
                 solver.solve(model, &mut pose, joints, &[target], Some(&reference))?;
             }
         }
-        let support_target = feet.foot_with_sole_at(support, qs_a.slerp(qs_b, sv), c_s);
+        let support_target =
+            feet.foot_with_sole_at(support, qs_a.slerp(qs_b, sv), c_s.lerp(c_s_b, sv));
         let free_target = feet.foot_with_sole_at(
             free,
             qf_a.slerp(qf_b, sv),

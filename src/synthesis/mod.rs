@@ -8,6 +8,7 @@ pub mod clip;
 pub mod compose;
 mod error;
 pub mod feet;
+pub mod flat;
 pub mod join;
 pub mod minjerk;
 pub mod support;

@@ -82,7 +82,9 @@ pub fn zmp_smoothed(
         .collect();
     let total: f64 = masses.iter().sum();
     let links = masses.len();
-    // Angular velocity of link i at frame f from R(f−1), R(f+1): ω ≈ vee(Ṙ Rᵀ).
+    // Angular velocity of link i at frame f from R(f−1), R(f+1): Ṙ Rᵀ = [ω]×, the skew
+    // matrix whose (row z, column y) entry is +ω_x, (x, z) is +ω_y and (y, x) is +ω_z.
+    // glam's `a_axis.b` is column a, row b.
     let omega = |f: usize, i: usize| -> DVec3 {
         if n < 2 {
             return DVec3::ZERO;
@@ -91,9 +93,9 @@ pub fn zmp_smoothed(
         let rdot = (states[b][i].rot - states[a][i].rot) * (1.0 / ((b - a) as f64 * dt));
         let w = rdot * states[f][i].rot.transpose();
         DVec3::new(
-            0.5 * (w.z_axis.y - w.y_axis.z),
-            0.5 * (w.x_axis.z - w.z_axis.x),
-            0.5 * (w.y_axis.x - w.x_axis.y),
+            0.5 * (w.y_axis.z - w.z_axis.y),
+            0.5 * (w.z_axis.x - w.x_axis.z),
+            0.5 * (w.x_axis.y - w.y_axis.x),
         )
     };
     // Per link: centre-of-mass path and angular momentum path, optionally smoothed.

@@ -1,0 +1,82 @@
+use indicatif::{ProgressBar, ProgressStyle};
+use odori::humanoid::Model;
+use odori::simulation::{simulate, SimParams};
+use std::path::PathBuf;
+
+#[derive(clap::Args, Debug)]
+pub struct SimulateArgs {
+    /// A capture or humanoid motion (BVH, C3D, CSV, odori's own outputs).
+    pub motion: PathBuf,
+    /// Write the findings (JSON) here.
+    #[arg(long)]
+    pub report: Option<PathBuf>,
+    /// Write what the simulated robot did: .bvh, .csv, .seq or .glb.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Physics steps per second.
+    #[arg(long, default_value_t = 1000.0)]
+    pub step_hz: f64,
+    /// Friction coefficient of the feet on the floor.
+    #[arg(long, default_value_t = 1.0)]
+    pub friction: f32,
+    /// TOML file mapping the capture's joints or markers to body landmarks.
+    #[arg(long)]
+    pub mapping: Option<PathBuf>,
+}
+
+pub fn run(a: SimulateArgs) -> anyhow::Result<()> {
+    if !(a.step_hz.is_finite() && (100.0..=20000.0).contains(&a.step_hz)) {
+        anyhow::bail!("--step-hz {}: must be between 100 and 20000", a.step_hz);
+    }
+    if !(a.friction.is_finite() && a.friction > 0.0) {
+        anyhow::bail!("--friction {}: must be a positive number", a.friction);
+    }
+    if let Some(out) = &a.out {
+        odori::pipeline::check_motion_output(out)?;
+    }
+    let model = Model::builtin()?;
+    let loaded = super::load(&model, &a.motion, a.mapping.as_deref())?;
+    let p = SimParams {
+        step_hz: a.step_hz,
+        friction: a.friction,
+        ..SimParams::default()
+    };
+    let bar = ProgressBar::new(loaded.motion.len() as u64);
+    bar.set_style(
+        ProgressStyle::with_template("{bar:40} frame {pos}/{len}, {elapsed}")
+            .expect("valid template"),
+    );
+    let (sim, report) = simulate(&model, &loaded.motion, &p, &|i, _| {
+        bar.set_position(i as u64)
+    })?;
+    bar.finish_and_clear();
+    match &report.fall {
+        Some(f) => eprintln!(
+            "odori: {} FELL at {:.2} s (frame {}): {}",
+            report.motion, f.time_s, f.frame, f.reason
+        ),
+        None => eprintln!(
+            "odori: {} stood through all {:.2} s ({} frames)",
+            report.motion, report.duration_s, report.frames
+        ),
+    }
+    eprintln!(
+        "  {:.0} physics steps/s, {:.1} s to simulate; joints tracked to {:.2}° RMS, {:.1}° at most ({}); feet slipped {:.1} mm at most while planted; waist {:.0} mm from the motion's at the end",
+        report.step_hz,
+        report.seconds,
+        report.tracking_rms_deg,
+        report.tracking_max_deg,
+        report.tracking_worst_joint,
+        1000.0 * report.foot_slip_max_m,
+        1000.0 * report.waist_drift_m
+    );
+    if let Some(out) = &a.out {
+        odori::pipeline::write_motion(&model, &sim, out)?;
+        eprintln!("odori: wrote the simulated motion to {}", out.display());
+    }
+    if let Some(path) = &a.report {
+        odori::output::write_atomic(path, serde_json::to_string_pretty(&report)?.as_bytes())?;
+        eprintln!("odori: wrote the report to {}", path.display());
+    }
+    Ok(())
+}

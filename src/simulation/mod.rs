@@ -1,0 +1,350 @@
+//! Proof by physics: the motion played on the humanoid as a rigid-body robot, the way
+//! Choreonoid checks a robot motion — every joint position-controlled towards the motion's
+//! angle, the waist free, the feet on a floor with friction — and watched for a fall. The
+//! ZMP test of the balance filter is a model; this is the check that does not trust it.
+//!
+//! The engine is rapier3d (reduced-coordinate multibody, implicit joint motors, contacts
+//! with friction), not an integrator of our own: what it says about a fall is then not
+//! something odori can quietly agree with itself about. Masses, centres of mass and
+//! inertias are the model's (as the balance filter uses), joints keep the model's limits,
+//! and the gains and torque limits are [`Gains::for_joint`]'s, stated in the report.
+
+mod world;
+
+use crate::humanoid::{HumanoidError, Model, Motion};
+use crate::synthesis::balance::{filter_contacts, BalanceParams};
+use crate::synthesis::feet::{Feet, Side};
+use serde::Serialize;
+use thiserror::Error;
+
+/// What can stop a simulation.
+#[derive(Debug, Error)]
+#[non_exhaustive]
+pub enum SimulationError {
+    #[error("the motion has no frames")]
+    EmptyMotion,
+    #[error("the frame rate {0} is not a positive number")]
+    FrameRate(f32),
+    #[error("the physics engine refused the joint of link {link} (a cycle or a second parent)")]
+    Joint { link: String },
+    #[error("the simulation became unstable (not a number) at {time_s:.3} s")]
+    Unstable { time_s: f64 },
+    #[error(transparent)]
+    Humanoid(#[from] HumanoidError),
+    #[error(transparent)]
+    Synthesis(#[from] crate::synthesis::SynthesisError),
+}
+
+/// A joint's position controller: torque = stiffness·(target − angle) + damping·(target
+/// velocity − velocity), at most `max_torque`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Gains {
+    /// N·m/rad.
+    pub stiffness: f32,
+    /// N·m·s/rad.
+    pub damping: f32,
+    /// N·m.
+    pub max_torque: f32,
+}
+
+impl Gains {
+    /// The gains of a joint by its name: the legs and trunk stiff and strong (the torques
+    /// of a 58 kg adult's hips, knees and ankles in a jump are 150–250 N·m), the arms less,
+    /// neck and wrists least.
+    pub fn for_joint(name: &str) -> Gains {
+        let g = |stiffness, damping, max_torque| Gains {
+            stiffness,
+            damping,
+            max_torque,
+        };
+        if name.contains("hip") || name.contains("knee") {
+            g(4000.0, 80.0, 300.0)
+        } else if name.contains("ankle") || name.contains("chest") {
+            g(3000.0, 60.0, 250.0)
+        } else if name.contains("neck") {
+            g(300.0, 6.0, 40.0)
+        } else if name.contains("shoulder") || name.contains("elbow") {
+            g(600.0, 12.0, 100.0)
+        } else {
+            g(80.0, 1.5, 20.0)
+        }
+    }
+}
+
+/// The simulation's settings.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct SimParams {
+    /// Physics steps per second (rounded to whole steps per motion frame).
+    pub step_hz: f64,
+    /// The first pose is held this long before the motion starts, so the feet settle.
+    pub settle_s: f64,
+    /// Friction coefficient of the soles (and every other link) on the floor.
+    pub friction: f32,
+    /// It fell when the waist comes down to this fraction of its standing height above
+    /// the floor (a crouch the motion asks for does not count: the limit is this fraction
+    /// of the motion's own waist height where that is lower)…
+    pub fall_height: f32,
+    /// …or the trunk leans this far from upright, and this much further than the motion
+    /// leans it (degrees).
+    pub fall_tilt_deg: f32,
+    pub fall_extra_tilt_deg: f32,
+    /// After a fall the simulation goes on this long, then stops (seconds).
+    pub after_fall_s: f64,
+}
+
+impl Default for SimParams {
+    fn default() -> Self {
+        SimParams {
+            step_hz: 1000.0,
+            settle_s: 0.5,
+            friction: 1.0,
+            fall_height: 0.5,
+            fall_tilt_deg: 60.0,
+            fall_extra_tilt_deg: 30.0,
+            after_fall_s: 1.0,
+        }
+    }
+}
+
+/// A fall: when, and what gave it away.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Fall {
+    /// Seconds into the motion (the settling time not counted).
+    pub time_s: f64,
+    pub frame: usize,
+    pub reason: String,
+}
+
+/// What the simulation found.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SimReport {
+    pub motion: String,
+    pub frames: usize,
+    pub duration_s: f64,
+    pub params: SimParams,
+    pub step_hz: f64,
+    /// Every joint's gains, by name.
+    pub gains: Vec<(String, Gains)>,
+    pub fell: bool,
+    pub fall: Option<Fall>,
+    /// The frame the simulation starts from: leading frames that jump to the next by more
+    /// than [`START_JUMP`] in one frame are skipped (CMU's cgspeed BVH files begin with a
+    /// T-pose frame before the take).
+    pub start_frame: usize,
+    /// Frames simulated (fewer than `frames` after a fall).
+    pub simulated_frames: usize,
+    /// The largest horizontal drift of a foot while the motion has it planted (metres).
+    pub foot_slip_max_m: f64,
+    /// Joint angle against the motion's, over all joints and simulated frames (degrees).
+    pub tracking_rms_deg: f64,
+    pub tracking_max_deg: f64,
+    pub tracking_worst_joint: String,
+    /// The waist's horizontal distance from where the motion has it at the end (metres).
+    pub waist_drift_m: f64,
+    pub seconds: f64,
+}
+
+/// A joint turning further than this between two frames (radians) is a cut, not motion.
+pub const START_JUMP: f32 = 0.5;
+
+/// The first frame from which the motion goes on without a cut.
+fn first_continuous(motion: &Motion) -> usize {
+    let jump = |f: usize| {
+        motion.frames[f]
+            .angles
+            .iter()
+            .zip(&motion.frames[f + 1].angles)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0f32, f32::max)
+    };
+    let n = motion.len();
+    (0..n.saturating_sub(1).min(10))
+        .find(|&f| jump(f) <= START_JUMP)
+        .unwrap_or(0)
+}
+
+/// Plays `motion` on the simulated humanoid; returns what it did (as a motion at the same
+/// frame rate, frames until the simulation stopped) and the report.
+pub fn simulate(
+    model: &Model,
+    motion: &Motion,
+    p: &SimParams,
+    progress: &dyn Fn(usize, usize),
+) -> Result<(Motion, SimReport), SimulationError> {
+    if motion.is_empty() {
+        return Err(SimulationError::EmptyMotion);
+    }
+    if !(motion.frame_rate.is_finite() && motion.frame_rate > 0.0) {
+        return Err(SimulationError::FrameRate(motion.frame_rate));
+    }
+    let started = std::time::Instant::now();
+    let feet = Feet::new(model)?;
+    let reference: Vec<_> = motion
+        .frames
+        .iter()
+        .map(|x| model.fk(x))
+        .collect::<Result<_, _>>()?;
+    let start = first_continuous(motion);
+    // The floor is where the robot stands at the start, so it starts on it rather than
+    // dropping onto it; a start in the air (or a foot dipping below the motion's usual
+    // floor) takes the motion's floor instead.
+    let usual = feet.floor(&reference);
+    let at_start = feet
+        .lowest(&reference[start], Side::Left)
+        .min(feet.lowest(&reference[start], Side::Right));
+    let floor = if (at_start - usual).abs() < 0.03 {
+        at_start
+    } else {
+        usual
+    };
+    // The waist's height above the floor standing upright.
+    let standing = model.links[0].offset.z;
+    let planted = filter_contacts(model, motion, &BalanceParams::default())?;
+    let rate = motion.frame_rate as f64;
+    let substeps = (p.step_hz / rate).round().max(1.0) as usize;
+    let dt = 1.0 / (rate * substeps as f64);
+    let mut w = world::RobotWorld::new(model, &motion.frames[start], floor, p, dt as f32)?;
+    let chest = model.link_index("chest_roll").unwrap_or(0);
+    let tilt = |t: &crate::humanoid::LinkTransforms| {
+        let up = t.0[chest].transform_vector3(glam::Vec3::Z);
+        up.z.clamp(-1.0, 1.0).acos().to_degrees()
+    };
+
+    // Settle on the first pose.
+    let hold = &motion.frames[start];
+    for _ in 0..(p.settle_s / dt).round() as usize {
+        w.drive(&hold.angles, &vec![0.0; hold.angles.len()]);
+        w.step();
+    }
+    let n = motion.len();
+    let mut out = Vec::with_capacity(n);
+    let mut fall: Option<Fall> = None;
+    let (mut sq, mut count, mut worst, mut worst_joint) = (0.0f64, 0usize, 0.0f64, 0usize);
+    let mut anchor: [Option<glam::Vec2>; 2] = [None, None];
+    let mut slip = 0.0f64;
+    let mut stop_at = n;
+    for f in start..n {
+        if f >= stop_at {
+            break;
+        }
+        progress(f, n);
+        let next = &motion.frames[(f + 1).min(n - 1)];
+        let here = &motion.frames[f];
+        for k in 0..substeps {
+            let a = k as f32 / substeps as f32;
+            let target: Vec<f32> = here
+                .angles
+                .iter()
+                .zip(&next.angles)
+                .map(|(x, y)| x + (y - x) * a)
+                .collect();
+            let velocity: Vec<f32> = here
+                .angles
+                .iter()
+                .zip(&next.angles)
+                .map(|(x, y)| (y - x) * rate as f32)
+                .collect();
+            w.drive(&target, &velocity);
+            w.step();
+        }
+        let pose = w.pose();
+        if !pose.root_position.is_finite() || pose.angles.iter().any(|a| !a.is_finite()) {
+            return Err(SimulationError::Unstable {
+                time_s: f as f64 / rate,
+            });
+        }
+        let t = model.fk(&pose)?;
+        // The frame's pose is the one the motion asks for at the end of the frame.
+        let wanted = next;
+        for (j, (a, b)) in pose.angles.iter().zip(&wanted.angles).enumerate() {
+            let d = ((a - b) as f64).to_degrees().abs();
+            sq += d * d;
+            count += 1;
+            if d > worst {
+                worst = d;
+                worst_joint = j;
+            }
+        }
+        for side in [Side::Left, Side::Right] {
+            let i = side.index();
+            let on = if side == Side::Left {
+                planted[f].left
+            } else {
+                planted[f].right
+            };
+            let at = feet.sole_centre(&t, side).truncate();
+            match (on, anchor[i]) {
+                (true, None) => anchor[i] = Some(at),
+                (true, Some(a)) => slip = slip.max((at - a).length() as f64),
+                (false, _) => anchor[i] = None,
+            }
+        }
+        if fall.is_none() {
+            let rf = &reference[(f + 1).min(n - 1)];
+            let height = pose.root_position.z - floor;
+            let low = p.fall_height * standing.min(wanted.root_position.z - floor);
+            let (lean, own) = (tilt(&t), tilt(rf));
+            let reason = if height < low {
+                Some(format!(
+                    "the waist is {height:.2} m above the floor (limit {low:.2} m)"
+                ))
+            } else if lean > p.fall_tilt_deg && lean > own + p.fall_extra_tilt_deg {
+                Some(format!(
+                    "the trunk leans {lean:.0}° from upright, the motion {own:.0}° (limits {}°, +{}°)",
+                    p.fall_tilt_deg, p.fall_extra_tilt_deg
+                ))
+            } else {
+                None
+            };
+            if let Some(reason) = reason {
+                fall = Some(Fall {
+                    time_s: (f + 1) as f64 / rate,
+                    frame: f,
+                    reason,
+                });
+                stop_at = (f + 1 + (p.after_fall_s * rate).round() as usize).min(n);
+            }
+        }
+        out.push(pose);
+    }
+    progress(n, n);
+    // Skipped leading frames show the robot as it started.
+    if let Some(first) = out.first().cloned() {
+        out.splice(0..0, std::iter::repeat_n(first, start));
+    }
+    let last = out.len().saturating_sub(1);
+    let waist_drift = (out[last].root_position - motion.frames[(last + 1).min(n - 1)].root_position)
+        .truncate()
+        .length() as f64;
+    let step_hz = rate * substeps as f64;
+    let report = SimReport {
+        motion: motion.name.clone(),
+        frames: n,
+        duration_s: n as f64 / rate,
+        params: *p,
+        step_hz,
+        gains: model
+            .joints
+            .iter()
+            .map(|j| (j.name.clone(), Gains::for_joint(&j.name)))
+            .collect(),
+        fell: fall.is_some(),
+        fall,
+        start_frame: start,
+        simulated_frames: out.len() - start,
+        foot_slip_max_m: slip,
+        tracking_rms_deg: (sq / count.max(1) as f64).sqrt(),
+        tracking_max_deg: worst,
+        tracking_worst_joint: model.joints[worst_joint].name.clone(),
+        waist_drift_m: waist_drift,
+        seconds: started.elapsed().as_secs_f64(),
+    };
+    Ok((
+        Motion {
+            name: format!("{} (simulated)", motion.name),
+            frame_rate: motion.frame_rate,
+            frames: out,
+        },
+        report,
+    ))
+}

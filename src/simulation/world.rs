@@ -1,0 +1,214 @@
+//! The humanoid built in rapier3d: one dynamic body per link with the model's mass, centre
+//! of mass and inertia, one revolute multibody joint per joint (the model's axis, offset
+//! and limits, a force-based position motor), the link shapes as colliders for the floor,
+//! and the floor itself. rapier uses its own glam version: values cross here as plain
+//! components, once.
+
+use super::{Gains, SimParams, SimulationError};
+use crate::humanoid::design::{self, Shape};
+use crate::humanoid::{Model, Pose};
+use rapier3d::prelude::*;
+
+/// glam 0.34 → rapier's vector.
+fn v(x: glam::Vec3) -> Vector {
+    Vector::new(x.x, x.y, x.z)
+}
+
+fn q(x: glam::Quat) -> Rotation {
+    Rotation::from_xyzw(x.x, x.y, x.z, x.w)
+}
+
+/// Penetration the contact solver leaves alone (metres).
+const CONTACT_SLOP_M: f32 = 0.0005;
+/// How fast the contact solver removes a penetration (Hz, critically damped).
+const CONTACT_HZ: f32 = 240.0;
+
+/// The smallest principal inertia a link gets (kg·m²): the model's joint-only links are
+/// point masses, which a rigid-body solver cannot turn.
+const MIN_INERTIA: f32 = 1e-4;
+
+/// The shape of a link in the design table, by name.
+fn shape_of(name: &str) -> Shape {
+    if name == design::ROOT {
+        return design::WAIST_SHAPE;
+    }
+    design::links()
+        .iter()
+        .find(|l| l.name == name)
+        .map_or(Shape::None, |l| l.shape)
+}
+
+fn collider(shape: Shape) -> Option<ColliderBuilder> {
+    Some(match shape {
+        Shape::None => return None,
+        Shape::Capsule { end, r } => {
+            ColliderBuilder::capsule_from_endpoints(Vector::ZERO, v(end), r)
+        }
+        Shape::Ellipsoid { c, radii } => {
+            ColliderBuilder::ball(radii.min_element()).translation(v(c))
+        }
+        Shape::Box { c, half } => ColliderBuilder::cuboid(half.x, half.y, half.z).translation(v(c)),
+        Shape::Head { c, r } => ColliderBuilder::ball(r).translation(v(c)),
+    })
+}
+
+pub struct RobotWorld {
+    world: PhysicsWorld,
+    /// Per link: its body. Per joint (by index): the multibody joint of its link.
+    bodies: Vec<RigidBodyHandle>,
+    joints: Vec<MultibodyJointHandle>,
+    gains: Vec<Gains>,
+}
+
+impl RobotWorld {
+    /// The robot standing in `pose`, on a floor at height `floor`, stepped by `dt` seconds.
+    pub fn new(
+        model: &Model,
+        pose: &Pose,
+        floor: f32,
+        p: &SimParams,
+        dt: f32,
+    ) -> Result<RobotWorld, SimulationError> {
+        let mut world = PhysicsWorld::new();
+        world.gravity = Vector::new(0.0, 0.0, -crate::synthesis::zmp::G as f32);
+        world.integration_parameters.dt = dt;
+        // Contacts stiff enough that a sole cannot roll into the floor: rapier's defaults
+        // (5 mm allowed penetration, heavily damped correction) are made for piles of boxes,
+        // and let a foot standing on one edge sink by millimetres, which tips a standing
+        // body as surely as a wrong ZMP.
+        let ip = &mut world.integration_parameters;
+        ip.normalized_allowed_linear_error = CONTACT_SLOP_M;
+        ip.static_contact_softness = SpringCoefficients {
+            natural_frequency: CONTACT_HZ,
+            damping_ratio: 1.0,
+        };
+        ip.contact_softness = ip.static_contact_softness;
+        // The floor: a large slab whose top is at `floor`.
+        world.insert_collider(
+            ColliderBuilder::cuboid(50.0, 50.0, 0.5)
+                .translation(Vector::new(0.0, 0.0, floor - 0.5))
+                .friction(p.friction),
+            None,
+        );
+        let t = model.fk(pose)?;
+        let mut bodies = Vec::with_capacity(model.links.len());
+        for (i, link) in model.links.iter().enumerate() {
+            let x = t.0[i];
+            let (_, rot, pos) = x.to_scale_rotation_translation();
+            let inertia = link.inertia.max(glam::Vec3::splat(MIN_INERTIA));
+            let body = RigidBodyBuilder::dynamic()
+                .pose(Pose3::from_parts(v(pos), q(rot)))
+                .can_sleep(false)
+                .additional_mass_properties(MassProperties::new(
+                    v(link.com),
+                    link.mass.max(1e-3),
+                    v(inertia),
+                ));
+            let h = world.insert_body(body);
+            if let Some(c) = collider(shape_of(&link.name)) {
+                world.insert_collider(c.density(0.0).friction(p.friction), Some(h));
+            }
+            bodies.push(h);
+        }
+        let mut joints = vec![None; model.joints.len()];
+        let mut gains = vec![Gains::for_joint(""); model.joints.len()];
+        for (i, link) in model.links.iter().enumerate().skip(1) {
+            let (Some(parent), Some(j)) = (link.parent, link.joint) else {
+                continue;
+            };
+            let joint = &model.joints[j];
+            let g = Gains::for_joint(&joint.name);
+            let data = RevoluteJointBuilder::new(v(joint.axis))
+                .local_anchor1(v(link.offset))
+                .local_anchor2(Vector::ZERO)
+                .limits([joint.lower, joint.upper])
+                .motor_model(MotorModel::ForceBased)
+                .motor_position(pose.angles[joint.index], g.stiffness, g.damping)
+                .motor_max_force(g.max_torque);
+            let h = world
+                .insert_multibody_joint(bodies[parent], bodies[i], data)
+                .ok_or_else(|| SimulationError::Joint {
+                    link: link.name.clone(),
+                })?;
+            joints[joint.index] = Some(h);
+            gains[joint.index] = g;
+        }
+        let joints: Vec<MultibodyJointHandle> = joints
+            .into_iter()
+            .enumerate()
+            .map(|(j, h)| {
+                h.ok_or_else(|| SimulationError::Joint {
+                    link: model.joints[j].name.clone(),
+                })
+            })
+            .collect::<Result<_, _>>()?;
+        // The joints start at the pose's angles, not at zero.
+        for (j, h) in joints.iter().enumerate() {
+            if let Some((mb, id)) = world.multibody_joints.get_mut(*h) {
+                if let Some(link) = mb.link_mut(id) {
+                    link.joint.apply_displacement(&[pose.angles[j]]);
+                }
+            }
+        }
+        if let Some((mb, _)) = joints
+            .first()
+            .and_then(|h| world.multibody_joints.get_mut(*h))
+        {
+            // The link shapes overlap at the joints (a thigh in the waist): the body does
+            // not collide with itself, only with the floor.
+            mb.set_self_contacts_enabled(false);
+            mb.forward_kinematics(&world.bodies, true);
+            mb.update_rigid_bodies(&mut world.bodies, true);
+        }
+        Ok(RobotWorld {
+            world,
+            bodies,
+            joints,
+            gains,
+        })
+    }
+
+    /// Sets every joint's motor to `target` (radians) moving at `velocity` (rad/s).
+    pub fn drive(&mut self, target: &[f32], velocity: &[f32]) {
+        for (j, h) in self.joints.iter().enumerate() {
+            let g = self.gains[j];
+            if let Some((mb, id)) = self.world.multibody_joints.get_mut(*h) {
+                if let Some(link) = mb.link_mut(id) {
+                    link.joint.data.set_motor(
+                        JointAxis::AngX,
+                        target[j],
+                        velocity[j],
+                        g.stiffness,
+                        g.damping,
+                    );
+                }
+            }
+        }
+    }
+
+    pub fn step(&mut self) {
+        self.world.step();
+    }
+
+    /// The robot's pose now: the waist body and the joint coordinates.
+    pub fn pose(&self) -> Pose {
+        let waist = self.world.bodies[self.bodies[0]].position();
+        let (t, r) = (waist.translation, waist.rotation);
+        let angles = self
+            .joints
+            .iter()
+            .map(|h| {
+                self.world
+                    .multibody_joints
+                    .get(*h)
+                    .and_then(|(mb, id)| mb.link(id))
+                    .map_or(f32::NAN, |l| l.joint().coords()[3])
+            })
+            .collect();
+        Pose {
+            root_position: glam::Vec3::new(t.x, t.y, t.z),
+            root_orientation: glam::Quat::from_xyzw(r.x, r.y, r.z, r.w).normalize(),
+            angles,
+        }
+    }
+}

@@ -1,0 +1,124 @@
+//! The physics check (rapier3d): it must be able to say "fell" and "stood", and say the
+//! one that is true. A humanoid standing on one leg with its centre of mass between its feet
+//! cannot stand; moved by the balance filter over its standing foot, it can.
+
+use odori::humanoid::{Model, Motion, Pose};
+use odori::simulation::{simulate, SimParams};
+use odori::synthesis::balance::{balance, BalanceParams};
+
+/// Standing on the right leg (knee a little bent, foot flat), the left foot lifted 15 cm,
+/// held for `seconds`: the waist is where it is at rest, between the feet.
+fn one_leg(model: &Model, seconds: f32) -> Motion {
+    let mut pose = Pose::rest();
+    for (j, v) in [
+        ("left_hip_pitch", -0.6f32),
+        ("left_knee_pitch", 1.2),
+        ("left_ankle_pitch", -0.6),
+        ("right_hip_pitch", -0.15),
+        ("right_knee_pitch", 0.3),
+        ("right_ankle_pitch", -0.15),
+    ] {
+        pose.angles[model.joint_index(j).unwrap()] = v;
+    }
+    // The bent right leg is shorter by (thigh + shank)(1 − cos 0.15).
+    pose.root_position.z -= 0.805 * (1.0 - 0.15f32.cos());
+    let rate = 100.0;
+    Motion {
+        name: "one leg".into(),
+        frame_rate: rate,
+        frames: vec![pose; (seconds * rate) as usize],
+    }
+}
+
+#[test]
+fn an_unbalanced_stand_falls_and_the_balanced_one_stands() {
+    let model = Model::builtin().unwrap();
+    let input = one_leg(&model, 2.5);
+    let p = SimParams::default();
+    let (_, raw) = simulate(&model, &input, &p, &|_, _| {}).unwrap();
+    let (balanced, report) =
+        balance(&model, &input, &BalanceParams::default(), &|_, _| {}).unwrap();
+    let (out, fixed) = simulate(&model, &balanced, &p, &|_, _| {}).unwrap();
+    println!(
+        "input: ZMP inside {:.0}% (worst {:.0} mm out); simulated: {:?}",
+        100.0 * report.before.zmp_inside_fraction,
+        1000.0 * report.before.worst_outside_m,
+        raw.fall
+    );
+    println!(
+        "balanced: ZMP inside {:.0}%, waist moved {:.0} mm; simulated: fell {}, tracking {:.2}° RMS, slip {:.1} mm, waist {:.1} mm from the motion's",
+        100.0 * report.after.zmp_inside_fraction,
+        1000.0 * report.after.waist_shift_max_m,
+        fixed.fell,
+        fixed.tracking_rms_deg,
+        1000.0 * fixed.foot_slip_max_m,
+        1000.0 * fixed.waist_drift_m
+    );
+    // The input's ZMP is outside its one foot: it topples, early, and says when and why.
+    assert_eq!(report.before.zmp_inside_fraction, 0.0);
+    let fall = raw.fall.expect("the unbalanced stand falls");
+    assert!(fall.time_s > 0.1 && fall.time_s < 2.0, "{fall:?}");
+    assert!(!fall.reason.is_empty());
+    // Balanced, it stands the whole time, on its foot, with its joints where they were sent.
+    assert!(report.after.zmp_inside_fraction > 0.99);
+    assert!(!fixed.fell, "{:?}", fixed.fall);
+    assert_eq!(fixed.simulated_frames, balanced.len());
+    assert_eq!(out.len(), balanced.len());
+    assert!(fixed.foot_slip_max_m < 0.01, "{}", fixed.foot_slip_max_m);
+    assert!(fixed.tracking_rms_deg < 1.0, "{}", fixed.tracking_rms_deg);
+    assert!(fixed.waist_drift_m < 0.03, "{}", fixed.waist_drift_m);
+}
+
+#[test]
+fn joints_follow_their_targets_and_the_rest_pose_stands() {
+    // Arms swinging while standing: every joint tracked within a degree or two, nothing
+    // falls, the feet stay.
+    let model = Model::builtin().unwrap();
+    let (elbow, shoulder) = (
+        model.joint_index("left_elbow_pitch").unwrap(),
+        model.joint_index("right_shoulder_pitch").unwrap(),
+    );
+    let frames = (0..200)
+        .map(|k| {
+            let t = k as f32 / 100.0;
+            let mut p = Pose::rest();
+            p.angles[elbow] = -0.8 * (t * 2.0).sin().abs();
+            p.angles[shoulder] = -0.5 * (t * 1.5).sin();
+            p
+        })
+        .collect();
+    let m = Motion {
+        name: "arms".into(),
+        frame_rate: 100.0,
+        frames,
+    };
+    let (sim, r) = simulate(&model, &m, &SimParams::default(), &|_, _| {}).unwrap();
+    println!(
+        "arms: tracking {:.2}° RMS, {:.2}° at most ({}), slip {:.2} mm",
+        r.tracking_rms_deg,
+        r.tracking_max_deg,
+        r.tracking_worst_joint,
+        1000.0 * r.foot_slip_max_m
+    );
+    assert!(!r.fell);
+    assert!(
+        r.tracking_rms_deg < 0.5 && r.tracking_max_deg < 3.0,
+        "{r:?}"
+    );
+    assert!(r.foot_slip_max_m < 0.005);
+    // The recorded motion is the robot's own: its elbow bends as asked.
+    let last = sim.frames.last().unwrap();
+    assert!((last.angles[elbow] - m.frames.last().unwrap().angles[elbow]).abs() < 0.05);
+}
+
+#[test]
+fn a_motion_with_no_frames_is_refused() {
+    let model = Model::builtin().unwrap();
+    let m = Motion {
+        name: "empty".into(),
+        frame_rate: 100.0,
+        frames: vec![],
+    };
+    let e = simulate(&model, &m, &SimParams::default(), &|_, _| {}).unwrap_err();
+    assert!(e.to_string().contains("no frames"), "{e}");
+}
