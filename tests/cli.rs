@@ -472,7 +472,9 @@ fn search_by_primitive_without_its_library_says_so() {
 fn the_first_readme_command_prints_no_error_without_xdg_runtime_dir() {
     // Vulkan's loader opens libwayland, which used to print "error: XDG_RUNTIME_DIR is
     // invalid or not set" twice before a render that succeeded.
-    let out = tmp("xdg").join("one.png");
+    let dir = tmp("xdg");
+    std::fs::create_dir_all(&dir).unwrap();
+    let out = dir.join("one.png");
     let o = std::process::Command::new(env!("CARGO_BIN_EXE_odori"))
         .args(["render", "--size", "161x91", "--out", out.to_str().unwrap()])
         .env_remove("XDG_RUNTIME_DIR")
