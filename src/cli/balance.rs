@@ -14,11 +14,11 @@ pub struct BalanceArgs {
     #[arg(long)]
     pub report: Option<PathBuf>,
     /// How far inside the support polygon the ZMP must stay, metres.
-    #[arg(long, default_value_t = 0.01)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 0.01)]
     pub margin: f64,
     /// A foot slower than this (m/s) and within 3 cm of the floor is on it. On a treadmill
     /// the belt carries the standing foot back at walking speed: raise this above it.
-    #[arg(long, default_value_t = 0.6)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 0.6)]
     pub contact_speed: f32,
     /// Lay planted feet that stand on the ball or the toes (relevé, pointe) flat, as a
     /// flat-footed robot must stand; the support polygon is then the flat sole's.

@@ -103,7 +103,8 @@ pub fn run(a: ExportArgs) -> anyhow::Result<()> {
         eye_separation: a.eye_sep,
         ..StereoRig::default()
     }
-    .check()?;
+    .check()
+    .map_err(super::rig_error)?;
     let Size(w, h) = a.size;
     let plans = a.layout.plan(w, h, a.swap_eyes)?;
     let per_frame = plans.len();

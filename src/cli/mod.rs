@@ -124,3 +124,22 @@ pub fn print_residuals(r: &odori::humanoid::retarget::RetargetReport) {
         );
     }
 }
+
+/// A stereo rig refused by the library (which names the quantity), said with the flag it
+/// came from.
+pub fn rig_error(e: odori::stereo::StereoError) -> anyhow::Error {
+    let flag = match &e {
+        odori::stereo::StereoError::BadParameter { name, .. } => match *name {
+            "screen width" => Some("--screen-width"),
+            "screen height" => Some("--screen-height"),
+            "screen distance" => Some("--screen-distance"),
+            "eye separation" => Some("--eye-sep"),
+            _ => None,
+        },
+        _ => None,
+    };
+    match flag {
+        Some(f) => anyhow::anyhow!("{f}: {e}"),
+        None => e.into(),
+    }
+}

@@ -138,7 +138,8 @@ pub fn run(a: RenderArgs) -> anyhow::Result<()> {
         eye_separation: a.eye_sep,
         ..StereoRig::default()
     }
-    .check()?;
+    .check()
+    .map_err(super::rig_error)?;
     if !a.stage_depth.is_finite() || a.stage_depth >= rig.viewer_distance {
         bail!(
             "--stage-depth {} must be a number closer than the viewer",

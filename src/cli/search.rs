@@ -25,7 +25,7 @@ pub struct SearchArgs {
     #[arg(long)]
     pub effector: Option<String>,
     /// How many matches.
-    #[arg(long, default_value_t = 10)]
+    #[arg(long, default_value_t = 10, allow_negative_numbers = true)]
     pub top: usize,
     /// Print the matches as JSON.
     #[arg(long)]
@@ -164,6 +164,9 @@ fn build_query(a: &SearchArgs, model: &Model) -> anyhow::Result<(Query, String)>
 }
 
 pub fn run(a: SearchArgs) -> anyhow::Result<()> {
+    if a.top == 0 {
+        anyhow::bail!("--top 0: ask for at least one match");
+    }
     let archive = Archive::open(&a.dir)?;
     let captures = archive.list()?;
     if captures.is_empty() {

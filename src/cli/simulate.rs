@@ -14,10 +14,10 @@ pub struct SimulateArgs {
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Physics steps per second.
-    #[arg(long, default_value_t = 1000.0)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 1000.0)]
     pub step_hz: f64,
     /// Friction coefficient of the feet on the floor.
-    #[arg(long, default_value_t = 1.0)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 1.0)]
     pub friction: f32,
     /// TOML file mapping the capture's joints or markers to body landmarks.
     #[arg(long)]

@@ -16,7 +16,7 @@ pub struct SynthArgs {
     #[arg(long)]
     pub out: PathBuf,
     /// Play the sequence this many times.
-    #[arg(long = "loop", default_value_t = 1)]
+    #[arg(long = "loop", default_value_t = 1, allow_negative_numbers = true)]
     pub loops: usize,
     /// How the arms cross a join.
     #[arg(long, value_enum, default_value_t = ArmBlend::MinJerk)]
@@ -27,6 +27,9 @@ pub struct SynthArgs {
 }
 
 pub fn run(a: SynthArgs) -> anyhow::Result<()> {
+    if a.loops == 0 {
+        anyhow::bail!("--loop 0: the sequence must be played at least once");
+    }
     odori::pipeline::check_motion_output(&a.out)?;
     let model = Model::builtin()?;
     let text = std::fs::read_to_string(&a.library)

@@ -34,7 +34,7 @@ pub enum SynthesisError {
         left: (f32, f32),
         right: (f32, f32),
     },
-    #[error("--loop must be at least 1")]
+    #[error("the sequence must be played at least once")]
     ZeroLoop,
     #[error("the motion has no frames")]
     EmptyMotion,

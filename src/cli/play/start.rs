@@ -28,7 +28,8 @@ pub fn run(a: PlayArgs) -> anyhow::Result<()> {
         eye_separation: eye_sep,
         ..StereoRig::default()
     }
-    .check()?;
+    .check()
+    .map_err(crate::cli::rig_error)?;
     let mut files: Vec<(PathBuf, u32)> = a.motions.iter().map(|p| (p.clone(), 1)).collect();
     if files.is_empty() {
         if let Some(s) = &session {

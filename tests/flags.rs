@@ -1,0 +1,233 @@
+//! Every subcommand driven with missing, unknown, conflicting and malformed flags: each
+//! must stop with a message that says what is wrong and a failing exit code — never a
+//! panic, never a hang, never work started on a value that makes no sense.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+fn data(name: &str) -> String {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/data")
+        .join(name)
+        .to_string_lossy()
+        .into_owned()
+}
+
+fn scratch() -> PathBuf {
+    let d = Path::new(env!("CARGO_TARGET_TMPDIR")).join("flags");
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// Runs odori with `args` (no display, 60 s at most): exit code and all it printed.
+fn run(args: &[String]) -> (Option<i32>, String) {
+    let dir = scratch_dir();
+    let mut child = Command::new(env!("CARGO_BIN_EXE_odori"))
+        .args(args)
+        .current_dir(&dir)
+        .env_remove("DISPLAY")
+        .env_remove("WAYLAND_DISPLAY")
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let started = Instant::now();
+    loop {
+        if child.try_wait().unwrap().is_some() {
+            break;
+        }
+        if started.elapsed() > Duration::from_secs(60) {
+            let _ = child.kill();
+            panic!("odori {args:?} still running after 60 s");
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let out = child.wait_with_output().unwrap();
+    let text =
+        String::from_utf8_lossy(&out.stdout).to_string() + &String::from_utf8_lossy(&out.stderr);
+    (out.status.code(), text)
+}
+
+fn scratch_dir() -> PathBuf {
+    static DIR: std::sync::OnceLock<PathBuf> = std::sync::OnceLock::new();
+    DIR.get_or_init(scratch).clone()
+}
+
+fn refused(args: &[&str], says: &str) {
+    let args: Vec<String> = args.iter().map(|s| s.to_string()).collect();
+    let (code, text) = run(&args);
+    assert!(
+        !text.contains("panicked") && !text.contains("RUST_BACKTRACE"),
+        "odori {args:?} panicked:\n{text}"
+    );
+    assert!(
+        matches!(code, Some(c) if c != 0),
+        "odori {args:?} should fail, exit {code:?}:\n{text}"
+    );
+    assert!(
+        text.to_lowercase().contains(&says.to_lowercase()),
+        "odori {args:?} should say {says:?}:\n{text}"
+    );
+}
+
+const SUBCOMMANDS: [&str; 13] = [
+    "render", "export", "play", "info", "convert", "analyze", "synth", "balance", "simulate",
+    "archive", "search", "model", "bench",
+];
+
+#[test]
+fn unknown_flags_are_refused_by_every_subcommand() {
+    for sub in SUBCOMMANDS {
+        refused(&[sub, "--no-such-flag"], "unexpected argument");
+    }
+}
+
+#[test]
+fn missing_inputs_are_named() {
+    let missing = "no-such-capture.bvh";
+    refused(&["info", missing], missing);
+    refused(&["convert", missing, "out.bvh"], missing);
+    refused(&["analyze", missing, "--out", "l.json"], missing);
+    refused(&["balance", missing, "--out", "b.bvh"], missing);
+    refused(&["simulate", missing], missing);
+    refused(
+        &[
+            "synth",
+            "--library",
+            "no-such.json",
+            "--sequence",
+            "P0",
+            "--out",
+            "d.bvh",
+        ],
+        "no-such.json",
+    );
+    refused(&["render", missing, "--out", "x.png"], missing);
+    refused(&["export", missing, "--out", "x.mkv"], missing);
+    refused(&["play", missing], missing);
+    refused(
+        &[
+            "search",
+            "no-such-archive",
+            "--query",
+            missing,
+            "--frames",
+            "0..10",
+        ],
+        "no-such-archive",
+    );
+    // Required flags.
+    refused(&["synth", "--library", "l.json"], "--sequence");
+    refused(&["balance", &data("01_01.bvh")], "--out");
+}
+
+#[test]
+fn values_that_make_no_sense_are_refused_before_any_work() {
+    let hops = data("01_01.bvh");
+    for (flag, value) in [
+        ("--screen-width", "NaN"),
+        ("--screen-height", "-1"),
+        ("--screen-distance", "inf"),
+        ("--eye-sep", "NaN"),
+        ("--stage-depth", "NaN"),
+    ] {
+        refused(&["render", &hops, "--out", "x.png", flag, value], flag);
+    }
+    refused(
+        &["render", &hops, "--out", "x.png", "--size", "0x0"],
+        "size",
+    );
+    refused(&["render", &hops, "--out", "x.png", "--size", "12"], "size");
+    refused(&["render", &hops, "--frames", "5..2", "--out", "d"], "5..2");
+    refused(
+        &["render", &hops, "--frames", "abc", "--out", "d"],
+        "frames",
+    );
+    refused(&["export", &hops, "--out", "x.mkv", "--fps", "NaN"], "fps");
+    refused(
+        &["export", &hops, "--out", "x.mkv", "--eye-sep", "NaN"],
+        "eye",
+    );
+    refused(&["export", &hops, "--out", "x.xyz"], "x.xyz");
+    refused(&["play", &hops, "--eye-sep", "NaN"], "eye");
+    refused(&["convert", &hops, "out.xyz"], "out.xyz");
+    refused(
+        &["analyze", &hops, "--out", "l.json", "--sigma", "NaN"],
+        "sigma",
+    );
+    refused(
+        &["analyze", &hops, "--out", "l.json", "--threshold", "-1"],
+        "threshold",
+    );
+    refused(
+        &["balance", &hops, "--out", "b.bvh", "--margin", "NaN"],
+        "margin",
+    );
+    refused(
+        &["balance", &hops, "--out", "b.bvh", "--contact-speed", "-1"],
+        "contact-speed",
+    );
+    refused(&["balance", &hops, "--out", "b.xyz"], "b.xyz");
+    refused(&["simulate", &hops, "--step-hz", "NaN"], "step-hz");
+    refused(&["simulate", &hops, "--friction", "0"], "friction");
+    refused(&["simulate", &hops, "--out", "s.xyz"], "s.xyz");
+    refused(
+        &[
+            "synth",
+            "--library",
+            "l.json",
+            "--sequence",
+            "P0",
+            "--out",
+            "d.bvh",
+            "--loop",
+            "0",
+        ],
+        "loop",
+    );
+    refused(
+        &[
+            "synth",
+            "--library",
+            "l.json",
+            "--sequence",
+            "P0",
+            "--out",
+            "d.bvh",
+            "--loop",
+            "-1",
+        ],
+        "loop",
+    );
+    refused(
+        &[
+            "search", "a.sqlite", "--query", &hops, "--frames", "0..10", "--top", "0",
+        ],
+        "top",
+    );
+}
+
+#[test]
+fn conflicting_flags_are_refused() {
+    let hops = data("01_01.bvh");
+    refused(
+        &[
+            "search",
+            "a.sqlite",
+            "--primitive",
+            "P0",
+            "--library",
+            "l.json",
+            "--query",
+            &hops,
+        ],
+        "cannot be used with",
+    );
+    refused(
+        &["search", "a.sqlite", "--library", "l.json"],
+        "--primitive",
+    );
+}
