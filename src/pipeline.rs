@@ -27,6 +27,16 @@ pub struct Loaded {
     pub report: Option<RetargetReport>,
 }
 
+/// Which end effectors (in the analysis order: left hand, right hand, left foot, right
+/// foot) the capture recorded: those retargeting had a wrist or ankle for. A humanoid
+/// motion (no retargeting) has them all.
+pub fn recorded_effectors(loaded: &Loaded) -> [bool; 4] {
+    let Some(report) = &loaded.report else {
+        return [true; 4];
+    };
+    crate::analysis::frames::EFFECTORS.map(|e| report.per_effector.contains_key(e.name()))
+}
+
 /// Reads any supported file as a humanoid motion.
 pub fn load_motion(
     model: &Model,

@@ -497,3 +497,43 @@ fn a_mirrored_performance_gets_the_same_label() {
     }
     assert!(compared > 0, "the synthetic capture has mirrored strokes");
 }
+
+#[test]
+fn effectors_the_capture_lacks_are_not_recorded_and_get_no_segments() {
+    // The Vicon treadmill C3D has markers for the legs only; its hands used to be
+    // segmented and labelled from the rest pose retargeting left them in.
+    let model = odori::humanoid::Model::builtin().unwrap();
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/treadmill_events.c3d");
+    let bytes = std::fs::read(&path).unwrap();
+    let loaded = odori::pipeline::load_motion(&model, &path, None).unwrap();
+    let recorded = odori::pipeline::recorded_effectors(&loaded);
+    assert_eq!(recorded, [false, false, true, true]);
+    let lib = odori::analysis::analyze_recorded(
+        &model,
+        &loaded.motion,
+        "treadmill_events.c3d",
+        &bytes,
+        AnalysisParams::default(),
+        recorded,
+    )
+    .unwrap();
+    for hand in ["left_hand", "right_hand"] {
+        let e = &lib.effectors[hand];
+        assert!(!e.recorded && e.segments.is_empty() && e.sequences.is_empty(), "{hand}");
+    }
+    for foot in ["left_foot", "right_foot"] {
+        let e = &lib.effectors[foot];
+        assert!(e.recorded && e.segments.len() > 10, "{foot}: {}", e.segments.len());
+    }
+    assert!(lib.labels.iter().all(|l| l.name.starts_with('F')));
+    // The mark survives the library file, and a whole-body capture has all four.
+    let back = odori::analysis::library::Library::from_json(
+        &serde_json::to_string(&lib).unwrap(),
+        Path::new("t.json"),
+    )
+    .unwrap();
+    assert!(!back.effectors["left_hand"].recorded);
+    let bvh = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/01_01.bvh");
+    let all = odori::pipeline::load_motion(&model, &bvh, None).unwrap();
+    assert_eq!(odori::pipeline::recorded_effectors(&all), [true; 4]);
+}

@@ -82,6 +82,11 @@ pub struct Ambiguity {
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct EffectorAnalysis {
+    /// False when the capture has no markers or joints for this end effector (a lower-body
+    /// gait capture's hands): it then has no segments, rather than a rest pose labelled as
+    /// if it had been performed.
+    #[serde(default = "recorded_default")]
+    pub recorded: bool,
     pub segments: Vec<Segment>,
     pub sequences: Vec<Sequence>,
     pub ambiguities: Vec<Ambiguity>,
@@ -157,4 +162,8 @@ impl Library {
             what: e.to_string(),
         })
     }
+}
+
+fn recorded_default() -> bool {
+    true
 }

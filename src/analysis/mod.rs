@@ -82,6 +82,20 @@ pub fn analyze(
     bytes: &[u8],
     params: AnalysisParams,
 ) -> Result<Library, AnalysisError> {
+    analyze_recorded(model, motion, source, bytes, params, [true; 4])
+}
+
+/// As [`analyze`], for a capture that recorded only the end effectors marked true in
+/// `recorded` (in [`frames::EFFECTORS`] order); the others get no segments and are marked
+/// not recorded in the library.
+pub fn analyze_recorded(
+    model: &Model,
+    motion: &Motion,
+    source: &str,
+    bytes: &[u8],
+    params: AnalysisParams,
+    recorded: [bool; 4],
+) -> Result<Library, AnalysisError> {
     let p = params.check()?;
     let rate = motion.frame_rate as f64;
     let needed = ((2.0 * p.min_segment_s * rate).ceil() as usize).max(4);
@@ -96,6 +110,9 @@ pub fn analyze(
     // Steps 3: smoothing, speed, cuts.
     let mut raw: Vec<RawSegment> = Vec::new();
     for (k, traj) in body.iter().enumerate() {
+        if !recorded[k] {
+            continue;
+        }
         let sm = smooth::gaussian(traj, p.sigma_s, rate);
         let v = smooth::speed(&sm, rate);
         let cuts = segment::cut_points(&v, rate, &p);
@@ -196,6 +213,7 @@ pub fn analyze(
         effectors.insert(
             e.name().to_string(),
             EffectorAnalysis {
+                recorded: recorded[k],
                 segments: segs
                     .iter()
                     .map(|&i| Segment {

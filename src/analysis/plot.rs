@@ -139,6 +139,11 @@ pub fn timeline(lib: &Library) -> RgbaImage {
         let Some(e) = lib.effectors.get(*name) else {
             continue;
         };
+        if !e.recorded {
+            c.rect(LEFT, y, x_of(duration), y + BAND, GRID);
+            c.text(LEFT + 6, y + BAND / 2 - 4, "not recorded", INK, 1);
+            continue;
+        }
         for s in &e.segments {
             let (x0, x1) = (
                 x_of(s.span.start_s),

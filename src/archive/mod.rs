@@ -17,8 +17,8 @@ mod store;
 pub use db::{Archive, SCHEMA_VERSION};
 pub use error::ArchiveError;
 pub use prepare::{
-    prepare, query_trajectory, search_trajectory, sha256_hex, trajectories, Prepared, Trajectory,
-    SEARCH_RATE,
+    prepare, prepare_recorded, query_trajectory, search_trajectory, sha256_hex, trajectories,
+    Prepared, Trajectory, SEARCH_RATE,
 };
 pub use search::{Match, Query, SearchParams, SearchStats};
 pub use store::{CaptureInfo, Stored};

@@ -77,8 +77,29 @@ pub fn prepare(
     format: &str,
     bytes: &[u8],
 ) -> Result<Prepared, ArchiveError> {
+    prepare_recorded(model, motion, name, path, format, bytes, [true; 4])
+}
+
+/// As [`prepare`], for a capture that recorded only some end effectors (see
+/// [`crate::analysis::analyze_recorded`]).
+pub fn prepare_recorded(
+    model: &Model,
+    motion: &Motion,
+    name: &str,
+    path: &str,
+    format: &str,
+    bytes: &[u8],
+    recorded: [bool; 4],
+) -> Result<Prepared, ArchiveError> {
     let sha256 = sha256_hex(bytes);
-    let library = crate::analysis::analyze(model, motion, name, bytes, AnalysisParams::default())?;
+    let library = crate::analysis::analyze_recorded(
+        model,
+        motion,
+        name,
+        bytes,
+        AnalysisParams::default(),
+        recorded,
+    )?;
     Ok(Prepared {
         name: name.into(),
         path: path.into(),

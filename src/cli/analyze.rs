@@ -43,7 +43,8 @@ pub fn run(a: AnalyzeArgs) -> anyhow::Result<()> {
         || a.file.display().to_string(),
         |n| n.to_string_lossy().into_owned(),
     );
-    let lib = analysis::analyze(&model, &loaded.motion, &name, &bytes, p)?;
+    let recorded = odori::pipeline::recorded_effectors(&loaded);
+    let lib = analysis::analyze_recorded(&model, &loaded.motion, &name, &bytes, p, recorded)?;
     if let Some(out) = &a.out {
         let json = serde_json::to_string_pretty(&lib)?;
         odori::output::write_atomic(out, json.as_bytes())?;
@@ -71,6 +72,10 @@ pub fn explain(lib: &Library) {
         lib.primitives.len()
     );
     for (name, e) in &lib.effectors {
+        if !e.recorded {
+            println!("  {name:<10} not recorded (the capture has no markers or joints for it)");
+            continue;
+        }
         let seq: Vec<&str> = e.segments.iter().map(|s| s.label.as_str()).collect();
         println!(
             "  {name:<10} {:>3} segments: {}",

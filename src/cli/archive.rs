@@ -1,5 +1,5 @@
 use anyhow::bail;
-use odori::archive::{prepare, Archive, ArchiveError};
+use odori::archive::{prepare_recorded, Archive, ArchiveError};
 use odori::humanoid::Model;
 use std::path::PathBuf;
 
@@ -110,13 +110,14 @@ fn add(
             let format = file
                 .extension()
                 .map_or("?".into(), |e| e.to_string_lossy().to_ascii_lowercase());
-            let p = prepare(
+            let p = prepare_recorded(
                 &model,
                 &loaded.motion,
                 &name,
                 &path.display().to_string(),
                 &format,
                 &bytes,
+                odori::pipeline::recorded_effectors(&loaded),
             )?;
             Ok(archive.add(&p)?)
         })();
