@@ -169,6 +169,7 @@ pub fn write_motion(model: &Model, motion: &Motion, path: &Path) -> Result<(), W
 }
 
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum WriteError {
     #[error("{}: the output must end in {MOTION_OUTPUTS}", file.display())]
     Extension { file: std::path::PathBuf },

@@ -519,11 +519,18 @@ fn effectors_the_capture_lacks_are_not_recorded_and_get_no_segments() {
     .unwrap();
     for hand in ["left_hand", "right_hand"] {
         let e = &lib.effectors[hand];
-        assert!(!e.recorded && e.segments.is_empty() && e.sequences.is_empty(), "{hand}");
+        assert!(
+            !e.recorded && e.segments.is_empty() && e.sequences.is_empty(),
+            "{hand}"
+        );
     }
     for foot in ["left_foot", "right_foot"] {
         let e = &lib.effectors[foot];
-        assert!(e.recorded && e.segments.len() > 10, "{foot}: {}", e.segments.len());
+        assert!(
+            e.recorded && e.segments.len() > 10,
+            "{foot}: {}",
+            e.segments.len()
+        );
     }
     assert!(lib.labels.iter().all(|l| l.name.starts_with('F')));
     // The mark survives the library file, and a whole-body capture has all four.

@@ -3,6 +3,7 @@ use thiserror::Error;
 
 /// What can go wrong with an archive.
 #[derive(Debug, Error)]
+#[non_exhaustive]
 pub enum ArchiveError {
     #[error("{}: no archive here (create one with `odori archive init {}`)", dir.display(), dir.display())]
     Missing { dir: PathBuf },

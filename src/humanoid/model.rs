@@ -407,7 +407,7 @@ fn parse_extras<T: for<'de> Deserialize<'de>>(
     }
 }
 
-fn read_mesh(m: &gltf::Mesh, bin: &[u8]) -> Result<LinkMesh, String> {
+fn read_mesh(m: &gltf::Mesh<'_>, bin: &[u8]) -> Result<LinkMesh, String> {
     let mut out = TriMesh::default();
     let mut colour = [1.0; 4];
     for prim in m.primitives() {

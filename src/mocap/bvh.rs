@@ -83,9 +83,12 @@ pub fn parse(bytes: &[u8], file: &Path) -> Result<SkeletonClip, MocapError> {
     Ok(clip)
 }
 
-fn parse_hierarchy(tk: &mut Tokens, file: &Path) -> Result<(Vec<SkelJoint>, usize), MocapError> {
+fn parse_hierarchy(
+    tk: &mut Tokens<'_>,
+    file: &Path,
+) -> Result<(Vec<SkelJoint>, usize), MocapError> {
     let err = |line, what: String| MocapError::parse(file, Location::Line(line), what);
-    let eof = |tk: &Tokens, what: &str| {
+    let eof = |tk: &Tokens<'_>, what: &str| {
         err(
             tk.last_line(),
             format!("unexpected end of the hierarchy: expected {what}"),
@@ -247,7 +250,7 @@ fn parse_hierarchy(tk: &mut Tokens, file: &Path) -> Result<(Vec<SkelJoint>, usiz
     Ok((joints, channels))
 }
 
-fn expect(tk: &mut Tokens, want: &str, file: &Path) -> Result<(), MocapError> {
+fn expect(tk: &mut Tokens<'_>, want: &str, file: &Path) -> Result<(), MocapError> {
     match tk.next() {
         Some((t, _)) if t == want => Ok(()),
         Some((t, l)) => Err(MocapError::parse(
@@ -263,7 +266,7 @@ fn expect(tk: &mut Tokens, want: &str, file: &Path) -> Result<(), MocapError> {
     }
 }
 
-fn number(tk: &mut Tokens, file: &Path, what: &str) -> Result<f64, MocapError> {
+fn number(tk: &mut Tokens<'_>, file: &Path, what: &str) -> Result<f64, MocapError> {
     let (t, l) = tk.next().ok_or_else(|| {
         MocapError::parse(
             file,

@@ -142,38 +142,43 @@ impl Pipelines {
             blend: None,
             write_mask: wgpu::ColorWrites::ALL,
         })];
-        let make =
-            |label, vs, fs, buffers: &[Option<wgpu::VertexBufferLayout>], cull, depth, blend| {
-                let targets = [Some(wgpu::ColorTargetState {
-                    format,
-                    blend,
-                    write_mask: wgpu::ColorWrites::ALL,
-                })];
-                device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-                    label: Some(label),
-                    layout: Some(&scene_layout),
-                    vertex: wgpu::VertexState {
-                        module: &scene,
-                        entry_point: Some(vs),
-                        compilation_options: Default::default(),
-                        buffers,
-                    },
-                    primitive: wgpu::PrimitiveState {
-                        cull_mode: cull,
-                        ..Default::default()
-                    },
-                    depth_stencil: Some(depth),
-                    multisample: ms,
-                    fragment: Some(wgpu::FragmentState {
-                        module: &scene,
-                        entry_point: Some(fs),
-                        compilation_options: Default::default(),
-                        targets: &targets,
-                    }),
-                    multiview_mask: None,
-                    cache: None,
-                })
-            };
+        let make = |label,
+                    vs,
+                    fs,
+                    buffers: &[Option<wgpu::VertexBufferLayout<'_>>],
+                    cull,
+                    depth,
+                    blend| {
+            let targets = [Some(wgpu::ColorTargetState {
+                format,
+                blend,
+                write_mask: wgpu::ColorWrites::ALL,
+            })];
+            device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                label: Some(label),
+                layout: Some(&scene_layout),
+                vertex: wgpu::VertexState {
+                    module: &scene,
+                    entry_point: Some(vs),
+                    compilation_options: Default::default(),
+                    buffers,
+                },
+                primitive: wgpu::PrimitiveState {
+                    cull_mode: cull,
+                    ..Default::default()
+                },
+                depth_stencil: Some(depth),
+                multisample: ms,
+                fragment: Some(wgpu::FragmentState {
+                    module: &scene,
+                    entry_point: Some(fs),
+                    compilation_options: Default::default(),
+                    targets: &targets,
+                }),
+                multiview_mask: None,
+                cache: None,
+            })
+        };
         let vb = [Some(vertex_layout)];
         let mesh = make(
             "mesh",

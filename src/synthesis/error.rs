@@ -3,6 +3,7 @@ use thiserror::Error;
 
 /// What can go wrong composing or balancing a dance.
 #[derive(Debug, Error)]
+#[non_exhaustive]
 pub enum SynthesisError {
     #[error("the sequence is empty: name at least one primitive (e.g. \"P0 P1\")")]
     EmptySequence,
