@@ -3,8 +3,20 @@
 //! `p(A∩B) / (p(A) p(B)) ≥ threshold`, where p(N) is the fraction of the clip's frames
 //! covered by N's occurrences (every effector's segments tile the same frames, so frames
 //! are the common measure of "frequency among that effector's segments") and p(A∩B) the
-//! fraction covered by both. Associated groups are the dance's motion primitives; a
-//! registered sequence associated with nothing is a primitive of its own.
+//! fraction covered by both. The occurrences count only where they move (their still
+//! segments cut off, see `analysis::analyze`): a rest is no event.
+//!
+//! The threshold's default, 3, is measured on synthetic captures with known multi-effector
+//! primitives and chance meetings (`synthetic_body`; BENCHMARKS.md): the true pairs' lifts
+//! were 3.1–9.0, the chance pairs' at most 2.5.
+//!
+//! Known limit: the measure can never exceed 1 / max(p(A), p(B)), so a periodic pattern
+//! that covers most of the capture (the steps of a gait) meets everything as often as
+//! chance says and is never associated; telling phase-locked repetition from chance needs
+//! a measure of its own (a first try, by start offsets, let chance pairs through).
+//!
+//! Associated groups are the dance's motion primitives; a registered sequence associated
+//! with nothing is a primitive of its own.
 
 /// Frame intervals `[start, end)` of a pattern's occurrences.
 pub type Intervals = Vec<(usize, usize)>;

@@ -15,6 +15,7 @@ pub mod plot;
 pub mod segment;
 pub mod smooth;
 pub mod synthetic;
+pub mod synthetic_body;
 
 use crate::humanoid::{HumanoidError, Model, Motion};
 use frames::EFFECTORS;
@@ -200,15 +201,29 @@ pub fn analyze_recorded(
                     .collect(),
             })
             .collect();
-        for s in sequences.iter().filter(|s| s.registered) {
-            registered.push((
-                k,
-                s.labels.clone(),
-                s.occurrences
-                    .iter()
-                    .map(|o| (o.start_frame, o.end_frame))
-                    .collect(),
-            ));
+        // For association, an occurrence is where it moves: its still segments (a rest
+        // before a stroke, which a pattern often begins or ends with) are no event, and a
+        // long rest would otherwise make every pattern cover most of the capture — so
+        // much that no two could ever meet more often than chance.
+        for (pt, s) in patterns.iter().zip(&sequences) {
+            if !s.registered {
+                continue;
+            }
+            let moving: Vec<(usize, usize)> = pt
+                .occurrences
+                .iter()
+                .filter_map(|&o| {
+                    let m: Vec<&RawSegment> = segs[o..o + pt.labels.len()]
+                        .iter()
+                        .map(|&i| &raw[i])
+                        .filter(|r| !r.still)
+                        .collect();
+                    Some((m.first()?.start, m.last()?.end))
+                })
+                .collect();
+            if moving.len() >= p.min_support {
+                registered.push((k, s.labels.clone(), moving));
+            }
         }
         effectors.insert(
             e.name().to_string(),

@@ -59,7 +59,7 @@ impl Default for AnalysisParams {
             max_duration_ratio: 2.0,
             min_support: 2,
             max_sequence: 6,
-            association_threshold: 1.5,
+            association_threshold: 3.0,
         }
     }
 }

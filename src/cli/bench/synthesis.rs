@@ -40,7 +40,7 @@ pub fn run() -> anyhow::Result<()> {
         &bytes,
         odori::analysis::params::AnalysisParams::default(),
     )?;
-    let seq = parse_sequence("P0 P2 P1 P0 P8 P2");
+    let seq = parse_sequence("P1 P11 P15 P1 P3 P11");
     let t = Instant::now();
     let c = compose(&model, &library, "01_01", &seq, 4, &JoinParams::default())?;
     let s = t.elapsed().as_secs_f64();
@@ -67,7 +67,7 @@ pub fn run() -> anyhow::Result<()> {
         &load("treadmill_events.c3d")?,
         &treadmill,
     )?;
-    row(&model, "composed P0 P2 P1 P0 P8 P2 ×4", &c.motion, &p)?;
+    row(&model, "composed P1 P11 P15 P1 P3 P11 ×4", &c.motion, &p)?;
     row(
         &model,
         "CMU 05_02 pirouette",
