@@ -6,7 +6,7 @@
 //! are turned onto the link's segment). `foot_links` names the soles for Choreonoid's
 //! balancer.
 
-use super::design::{self, Shape};
+use super::design::{self, shape_of, Shape};
 use super::Model;
 use glam::{Quat, Vec3};
 use std::fmt::Write;
@@ -16,17 +16,6 @@ pub const BODY_NAME: &str = "humanoid31.body";
 
 fn v3(v: Vec3) -> String {
     format!("[ {}, {}, {} ]", v.x, v.y, v.z)
-}
-
-/// The shape of the link named `name` in the design table.
-fn shape_of(name: &str) -> Shape {
-    if name == design::ROOT {
-        return design::WAIST_SHAPE;
-    }
-    design::links()
-        .iter()
-        .find(|l| l.name == name)
-        .map_or(Shape::None, |l| l.shape)
 }
 
 /// The `elements:` lines of one link (indented by `pad`), empty for a link without a body.

@@ -390,6 +390,18 @@ pub fn links() -> Vec<LinkDesign> {
     v
 }
 
+/// The shape of the link named `name` (the waist's included), `Shape::None` for a link
+/// the table does not know.
+pub fn shape_of(name: &str) -> Shape {
+    if name == ROOT {
+        return WAIST_SHAPE;
+    }
+    links()
+        .iter()
+        .find(|l| l.name == name)
+        .map_or(Shape::None, |l| l.shape)
+}
+
 /// End effectors the analysis stage tracks, and the link each is attached to, with the
 /// point in that link's frame (palm centre; sole under the ankle).
 pub const END_EFFECTORS: [(&str, &str, Vec3); 4] = [

@@ -5,7 +5,7 @@
 //! components, once.
 
 use super::{Gains, SimParams, SimulationError};
-use crate::humanoid::design::{self, Shape};
+use crate::humanoid::design::{shape_of, Shape};
 use crate::humanoid::{Model, Pose};
 use rapier3d::prelude::*;
 
@@ -26,17 +26,6 @@ const CONTACT_HZ: f32 = 240.0;
 /// The smallest principal inertia a link gets (kg·m²): the model's joint-only links are
 /// point masses, which a rigid-body solver cannot turn.
 const MIN_INERTIA: f32 = 1e-4;
-
-/// The shape of a link in the design table, by name.
-fn shape_of(name: &str) -> Shape {
-    if name == design::ROOT {
-        return design::WAIST_SHAPE;
-    }
-    design::links()
-        .iter()
-        .find(|l| l.name == name)
-        .map_or(Shape::None, |l| l.shape)
-}
 
 fn collider(shape: Shape) -> Option<ColliderBuilder> {
     Some(match shape {
