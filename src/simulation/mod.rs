@@ -212,8 +212,9 @@ pub fn simulate(
 
     // Settle on the first pose.
     let hold = &motion.frames[start];
+    let still = vec![0.0; hold.angles.len()];
     for _ in 0..(p.settle_s / dt).round() as usize {
-        w.drive(&hold.angles, &vec![0.0; hold.angles.len()]);
+        w.drive(&hold.angles, &still);
         w.step();
     }
     let n = motion.len();
@@ -230,20 +231,19 @@ pub fn simulate(
         progress(f, n);
         let next = &motion.frames[(f + 1).min(n - 1)];
         let here = &motion.frames[f];
+        // One frame's joint velocity; the targets move along it substep by substep.
+        let velocity: Vec<f32> = here
+            .angles
+            .iter()
+            .zip(&next.angles)
+            .map(|(x, y)| (y - x) * rate as f32)
+            .collect();
+        let mut target = here.angles.clone();
         for k in 0..substeps {
             let a = k as f32 / substeps as f32;
-            let target: Vec<f32> = here
-                .angles
-                .iter()
-                .zip(&next.angles)
-                .map(|(x, y)| x + (y - x) * a)
-                .collect();
-            let velocity: Vec<f32> = here
-                .angles
-                .iter()
-                .zip(&next.angles)
-                .map(|(x, y)| (y - x) * rate as f32)
-                .collect();
+            for ((t, x), y) in target.iter_mut().zip(&here.angles).zip(&next.angles) {
+                *t = x + (y - x) * a;
+            }
             w.drive(&target, &velocity);
             w.step();
         }

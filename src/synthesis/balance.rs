@@ -350,7 +350,6 @@ pub fn balance(
     let started = std::time::Instant::now();
     // From the input, which the filter keeps the planted feet of.
     let touching = filter_contacts(model, input, p)?;
-    let human = support_polygons(model, input, &touching)?;
     let feet = Feet::new(model)?;
     let reach = Reach::new(model, &feet)?;
     let input_feet: Vec<[glam::Affine3A; 2]> = input
@@ -361,6 +360,8 @@ pub fn balance(
             Ok([feet.pose(&t, Side::Left), feet.pose(&t, Side::Right)])
         })
         .collect::<Result<_, SynthesisError>>()?;
+    // The input's own support, from the feet it already has.
+    let human = target_polygons(&feet, &input_feet, &touching);
     let mut foot_targets = input_feet.clone();
     let flat = if p.flat_feet {
         lay_flat(&feet, &mut foot_targets, &touching, input.frame_rate)
