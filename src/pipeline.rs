@@ -80,7 +80,9 @@ pub fn load_motion_bytes(
     let track = match &capture {
         Capture::Skeleton(clip) => {
             if mapping.is_none() {
-                if let Some(mut motion) = export::from_skeleton_clip(model, clip) {
+                let own = export::from_skeleton_clip(model, clip)
+                    .or_else(|| crate::humanoid::gltf_anim::from_gltf_clip(model, clip));
+                if let Some(mut motion) = own {
                     motion.name = name;
                     return Ok(Loaded {
                         motion,

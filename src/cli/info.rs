@@ -1,4 +1,4 @@
-use odori::mocap::{self, markers, Capture, PointKind};
+use odori::mocap::{self, marker_sets, markers, Capture, PointKind};
 use serde_json::json;
 use std::path::PathBuf;
 
@@ -53,6 +53,9 @@ pub fn run(a: InfoArgs) -> anyhow::Result<()> {
                 .map(|(l, _)| l.as_str())
                 .collect();
             println!("               {}", names.join(" "));
+            if let Some(set) = v["marker_set"]["line"].as_str() {
+                println!("  marker set:  {set}");
+            }
             let (n, samples, longest) = markers::gap_summary(m);
             println!(
                 "  gaps:        {n} gaps, {samples} samples filled, longest {longest} frames ({})",
@@ -81,7 +84,7 @@ pub fn run(a: InfoArgs) -> anyhow::Result<()> {
 pub fn describe(cap: &Capture) -> serde_json::Value {
     match cap {
         Capture::Skeleton(c) => json!({
-            "format": "BVH (skeletal)",
+            "format": if c.source.extension().is_some_and(|e| e.eq_ignore_ascii_case("glb") || e.eq_ignore_ascii_case("gltf")) { "glTF animation (skeletal)" } else { "BVH (skeletal)" },
             "frames": c.frames.len(),
             "declared_frames": c.declared_frames,
             "frame_rate": c.frame_rate(),
@@ -100,7 +103,12 @@ pub fn describe(cap: &Capture) -> serde_json::Value {
                 e.1 += g.len;
             }
             let (n, samples, longest) = markers::gap_summary(m);
+            let usable: Vec<bool> = (0..m.labels.len())
+                .map(|i| m.kinds[i] == PointKind::Marker && !m.never_seen.contains(&i))
+                .collect();
+            let set = marker_sets::recognise(&marker_sets::Labels::new(&m.labels, &usable));
             json!({
+                "marker_set": { "line": set.describe(), "set": set.set, "source": set.source, "found": set.found, "of": set.of, "recognised": set.recognised, "missing": set.missing, "prefix": set.prefix },
                 "format": if m.source.extension().is_some_and(|e| e.eq_ignore_ascii_case("c3d")) { "C3D (markers)" } else { "CSV (markers)" },
                 "frames": m.frames.len(),
                 "frame_rate": m.frame_rate,

@@ -4,8 +4,12 @@
 //! rotation about its axis (linear interpolation, one key per frame). Joint nodes have no
 //! rest rotation, so a joint's key is simply `axis-angle(axis, angle)`.
 
+use super::motion::Pose;
+use super::retarget::humanoid_point;
 use super::{builtin_files, HumanoidError, Model, Motion};
-use glam::Quat;
+use crate::mocap::mapping::Landmark;
+use crate::mocap::SkeletonClip;
+use glam::{EulerRot, Quat, Vec3};
 use serde_json::{json, Value};
 use std::path::Path;
 
@@ -32,6 +36,28 @@ pub fn to_glb(model: &Model, motion: &Motion) -> Result<Vec<u8>, HumanoidError> 
             .and_then(|n| n.iter().position(|x| x["name"] == name))
             .ok_or_else(|| bad(format!("no node named {name}")))
     };
+    // End nodes at the toes, hand tips and head top (as the BVH export's End Sites), so a
+    // reader finds the whole limb; they carry no mesh and no animation.
+    for lm in [
+        Landmark::LeftToe,
+        Landmark::RightToe,
+        Landmark::LeftHandTip,
+        Landmark::RightHandTip,
+        Landmark::Head,
+    ] {
+        let (link, offset) = humanoid_point(lm);
+        let parent = node_index(&doc, link)?;
+        let nodes = doc["nodes"]
+            .as_array_mut()
+            .ok_or_else(|| bad("no nodes".into()))?;
+        nodes.push(json!({ "name": format!("{link}_end"), "translation": offset.to_array() }));
+        let end = nodes.len() - 1;
+        let children = &mut nodes[parent]["children"];
+        match children.as_array_mut() {
+            Some(c) => c.push(json!(end)),
+            None => *children = json!([end]),
+        }
+    }
     let n = motion.len();
     if n == 0 {
         return Err(bad("the motion has no frames to animate".into()));
@@ -122,4 +148,66 @@ pub fn to_glb(model: &Model, motion: &Motion) -> Result<Vec<u8>, HumanoidError> 
     out.extend_from_slice(b"BIN\0");
     out.extend_from_slice(&bin);
     Ok(out)
+}
+
+/// Reads the skeletal clip of a `.glb` written by [`to_glb`] back into a motion exactly:
+/// the waist node's own transform is the root pose, and each joint node's rotation about its
+/// axis is the angle. `None` when the clip's nodes are not the humanoid's.
+pub fn from_gltf_clip(model: &Model, clip: &SkeletonClip) -> Option<Motion> {
+    let idx: Vec<usize> = model
+        .links
+        .iter()
+        .map(|l| clip.joint(&l.name))
+        .collect::<Option<_>>()?;
+    for (l, &k) in model.links.iter().zip(&idx) {
+        let parent_ok = l
+            .parent
+            .is_none_or(|p| clip.joints[k].parent == Some(idx[p]));
+        if !parent_ok || clip.joints[k].channels.len() != 6 {
+            return None;
+        }
+    }
+    let local = |row: &[f64], k: usize| -> (Vec3, Quat) {
+        let j = &clip.joints[k];
+        let v = |c: usize| row[j.first_channel + c];
+        let t = Vec3::new(
+            (j.offset[0] + v(0)) as f32,
+            (j.offset[1] + v(1)) as f32,
+            (j.offset[2] + v(2)) as f32,
+        );
+        let [z, x, y] = [v(3), v(4), v(5)].map(|a| (a as f32).to_radians());
+        (t, Quat::from_euler(EulerRot::ZXY, z, x, y))
+    };
+    let frames = clip
+        .frames
+        .iter()
+        .map(|row| {
+            let (t, q) = local(row, idx[0]);
+            let mut angles = vec![0.0; model.dof()];
+            for (l, &k) in model.links.iter().zip(&idx).skip(1) {
+                let j = l.joint.expect("non-root links have joints");
+                let (_, q) = local(row, k);
+                let axis = model.joints[j].axis.normalize();
+                angles[j] = 2.0 * Vec3::new(q.x, q.y, q.z).dot(axis).atan2(q.w);
+                if angles[j] > std::f32::consts::PI {
+                    angles[j] -= std::f32::consts::TAU;
+                } else if angles[j] < -std::f32::consts::PI {
+                    angles[j] += std::f32::consts::TAU;
+                }
+            }
+            Pose {
+                root_position: t * clip.to_metres as f32,
+                root_orientation: q.normalize(),
+                angles,
+            }
+        })
+        .collect();
+    Some(Motion {
+        name: clip
+            .source
+            .file_name()
+            .map_or("motion".into(), |n| n.to_string_lossy().into_owned()),
+        frame_rate: clip.frame_rate() as f32,
+        frames,
+    })
 }

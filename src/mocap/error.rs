@@ -41,7 +41,7 @@ pub enum MocapError {
         at: Location,
         what: String,
     },
-    #[error("{file}: unknown capture format (expected .bvh, .c3d or .csv)")]
+    #[error("{file}: unknown capture format (expected .bvh, .c3d, .csv, .glb or .gltf)")]
     UnknownFormat { file: PathBuf },
     #[error("{file}: cannot map the capture onto the humanoid: {what}")]
     Mapping { file: PathBuf, what: String },

@@ -5,8 +5,9 @@
 //! file. The retargeter only ever sees landmarks, so every source drives the humanoid the
 //! same way.
 
-use super::clip::{MarkerClip, SkeletonClip};
+use super::clip::SkeletonClip;
 use super::error::MocapError;
+pub use super::marker_map::{bell_hips, marker_landmarks};
 use glam::Vec3;
 use std::collections::BTreeMap;
 
@@ -237,7 +238,7 @@ pub enum OneOrMany {
 }
 
 impl OneOrMany {
-    fn names(&self) -> Vec<String> {
+    pub(crate) fn names(&self) -> Vec<String> {
         match self {
             OneOrMany::One(s) => vec![s.clone()],
             OneOrMany::Many(v) => v.clone(),
@@ -363,203 +364,4 @@ pub fn skeleton_landmarks(
         preset: preset_name,
         sources: chosen.into_iter().map(|(lm, _, _, n)| (lm, n)).collect(),
     })
-}
-
-/// How a marker landmark is computed: the mean of the first alternative whose markers are
-/// all present (names are alternatives across marker sets, e.g. `LASI` / `LASIS`).
-struct MarkerRule {
-    landmark: Landmark,
-    alternatives: &'static [&'static [&'static str]],
-}
-
-const fn rule(landmark: Landmark, alternatives: &'static [&'static [&'static str]]) -> MarkerRule {
-    MarkerRule {
-        landmark,
-        alternatives,
-    }
-}
-
-/// Vicon Plug-in Gait (LASI, RASI, LKNE, LANK, LTOE, LSHO, LELB, LWRA, LFIN, …) and the
-/// anatomical set with medial markers (LASIS, LLEK/LMEK, LLM/LMM, LMT2) that gait labs use.
-const MARKER_RULES: [MarkerRule; 17] = [
-    rule(
-        L::LeftKnee,
-        &[&["LLEK", "LMEK"], &["LKNE", "LKNM"], &["LKNE"]],
-    ),
-    rule(
-        L::RightKnee,
-        &[&["RLEK", "RMEK"], &["RKNE", "RKNM"], &["RKNE"]],
-    ),
-    rule(
-        L::LeftAnkle,
-        &[&["LLM", "LMM"], &["LANK", "LMED"], &["LANK"]],
-    ),
-    rule(
-        L::RightAnkle,
-        &[&["RLM", "RMM"], &["RANK", "RMED"], &["RANK"]],
-    ),
-    rule(L::LeftToe, &[&["LMT2"], &["LTOE"]]),
-    rule(L::RightToe, &[&["RMT2"], &["RTOE"]]),
-    rule(L::Neck, &[&["C7", "CLAV"], &["C7", "JN"], &["C7"]]),
-    rule(L::Spine, &[&["T10", "XIPH"], &["T10", "STRN"], &["T10"]]),
-    rule(L::Head, &[&["LFHD", "RFHD", "LBHD", "RBHD"]]),
-    rule(L::LeftShoulder, &[&["LSHO"]]),
-    rule(L::RightShoulder, &[&["RSHO"]]),
-    rule(L::LeftElbow, &[&["LELB"]]),
-    rule(L::RightElbow, &[&["RELB"]]),
-    rule(L::LeftWrist, &[&["LWRA", "LWRB"]]),
-    rule(L::RightWrist, &[&["RWRA", "RWRB"]]),
-    rule(L::LeftHandTip, &[&["LFIN"]]),
-    rule(L::RightHandTip, &[&["RFIN"]]),
-];
-
-/// Pelvis markers, as alternatives: ASIS left/right, PSIS left/right.
-const PELVIS: [[&str; 4]; 2] = [
-    ["LASI", "RASI", "LPSI", "RPSI"],
-    ["LASIS", "RASIS", "LPSIS", "RPSIS"],
-];
-
-/// Maps markers onto landmarks. Hip joint centres are estimated from the pelvis markers by
-/// Bell's regression (posterior 19 %, inferior 30 %, lateral 36 % of the inter-ASIS width);
-/// a lone lateral knee or ankle marker is moved 5 cm / 3.5 cm medially toward the other side.
-pub fn marker_landmarks(
-    clip: &MarkerClip,
-    file: Option<&MappingFile>,
-) -> Result<LandmarkTrack, MocapError> {
-    let idx = |n: &str| clip.marker(n).filter(|m| !clip.never_seen.contains(m));
-    let mut sources = BTreeMap::new();
-    let mut rules: Vec<(Landmark, Vec<usize>, bool)> = Vec::new(); // (landmark, markers, lone lateral)
-    if let Some(f) = file {
-        for (lm, names) in &f.landmarks {
-            let mut ms = Vec::new();
-            for n in names.names() {
-                ms.push(idx(&n).ok_or_else(|| MocapError::Mapping {
-                    file: clip.source.clone(),
-                    what: format!(
-                        "the mapping file names marker {n:?} for {}, which the file lacks",
-                        lm.name()
-                    ),
-                })?);
-            }
-            sources.insert(*lm, names.names().join("+"));
-            rules.push((*lm, ms, false));
-        }
-    } else {
-        for r in &MARKER_RULES {
-            for alt in r.alternatives {
-                let ms: Option<Vec<usize>> = alt.iter().map(|n| idx(n)).collect();
-                if let Some(ms) = ms {
-                    let lone = ms.len() == 1
-                        && matches!(
-                            r.landmark,
-                            L::LeftKnee | L::RightKnee | L::LeftAnkle | L::RightAnkle
-                        );
-                    sources.insert(r.landmark, alt.join("+"));
-                    rules.push((r.landmark, ms, lone));
-                    break;
-                }
-            }
-        }
-    }
-    let pelvis = PELVIS.iter().find_map(|set| {
-        set.iter()
-            .map(|n| idx(n))
-            .collect::<Option<Vec<usize>>>()
-            .map(|v| (set, v))
-    });
-    let has_hips =
-        rules.iter().any(|r| r.0 == L::LeftHip) && rules.iter().any(|r| r.0 == L::RightHip);
-    if pelvis.is_none() && !has_hips {
-        let names: Vec<&str> = clip.labels.iter().map(|s| s.as_str()).collect();
-        return Err(MocapError::Mapping {
-            file: clip.source.clone(),
-            what: format!(
-                "no pelvis markers (LASI, RASI, LPSI, RPSI or LASIS, RASIS, LPSIS, RPSIS) and no mapping for \
-                 left_hip/right_hip; markers in the file: {}",
-                names.join(", ")
-            ),
-        });
-    }
-    if let Some((set, _)) = &pelvis {
-        if !has_hips {
-            sources.insert(
-                L::LeftHip,
-                format!("Bell regression from {}", set.join(", ")),
-            );
-            sources.insert(
-                L::RightHip,
-                format!("Bell regression from {}", set.join(", ")),
-            );
-        }
-    }
-    let have: Vec<Landmark> = rules
-        .iter()
-        .map(|r| r.0)
-        .chain(pelvis.iter().flat_map(|_| [L::LeftHip, L::RightHip]))
-        .collect();
-    let missing: Vec<String> = REQUIRED
-        .iter()
-        .filter(|l| !have.contains(l))
-        .map(|l| l.name())
-        .collect();
-    if !missing.is_empty() {
-        return Err(MocapError::Mapping {
-            file: clip.source.clone(),
-            what: format!(
-                "could not find markers for {}; pass a mapping file with --mapping",
-                missing.join(", ")
-            ),
-        });
-    }
-    let mut frames = Vec::with_capacity(clip.frames.len());
-    for row in &clip.frames {
-        let mut m = BTreeMap::new();
-        if let (Some((_, p)), false) = (&pelvis, has_hips) {
-            let (l, r) = bell_hips(row[p[0]], row[p[1]], row[p[2]], row[p[3]]);
-            m.insert(L::LeftHip, l);
-            m.insert(L::RightHip, r);
-        }
-        for (lm, ms, _) in &rules {
-            let mean = ms.iter().map(|&i| row[i]).sum::<Vec3>() / ms.len() as f32;
-            m.insert(*lm, mean);
-        }
-        // Lone lateral markers: move toward the body's midline.
-        for (lm, _, lone) in &rules {
-            if !*lone {
-                continue;
-            }
-            let (mid_l, mid_r) = (m[&L::LeftHip], m[&L::RightHip]);
-            let medial = match lm {
-                L::LeftKnee | L::LeftAnkle => (mid_r - mid_l).normalize_or_zero(),
-                _ => (mid_l - mid_r).normalize_or_zero(),
-            };
-            let d = if matches!(lm, L::LeftKnee | L::RightKnee) {
-                0.05
-            } else {
-                0.035
-            };
-            if let Some(p) = m.get_mut(lm) {
-                *p += medial * d;
-            }
-        }
-        frames.push(m);
-    }
-    Ok(LandmarkTrack {
-        frame_rate: clip.frame_rate,
-        frames,
-        preset: "Vicon Plug-in Gait / anatomical markers".into(),
-        sources,
-    })
-}
-
-/// Hip joint centres from the pelvis markers (Bell, Pedersen & Brand 1990).
-pub fn bell_hips(lasi: Vec3, rasi: Vec3, lpsi: Vec3, rpsi: Vec3) -> (Vec3, Vec3) {
-    let mid_asis = 0.5 * (lasi + rasi);
-    let mid_psis = 0.5 * (lpsi + rpsi);
-    let y = (lasi - rasi).normalize_or(Vec3::Y); // to the left
-    let fwd = (mid_asis - mid_psis).reject_from(y).normalize_or(Vec3::X);
-    let up = fwd.cross(y);
-    let w = (lasi - rasi).length();
-    let base = mid_asis - 0.19 * w * fwd - 0.30 * w * up;
-    (base + 0.36 * w * y, base - 0.36 * w * y)
 }

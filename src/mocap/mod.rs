@@ -5,10 +5,14 @@
 
 pub mod bvh;
 pub mod c3d;
+pub mod c3d_format;
 mod clip;
 pub mod csv;
 mod error;
+pub mod gltf;
 pub mod mapping;
+mod marker_map;
+pub mod marker_sets;
 pub mod markers;
 pub mod units;
 
@@ -64,6 +68,8 @@ pub fn load_bytes(bytes: &[u8], path: &Path) -> Result<Capture, MocapError> {
         "bvh" => bvh::parse(bytes, path).map(Capture::Skeleton),
         "c3d" => c3d::parse(bytes, path).map(Capture::Markers),
         "csv" => csv::parse(bytes, path).map(Capture::Markers),
+        "glb" | "gltf" => gltf::parse(bytes, path).map(Capture::Skeleton),
+        _ if bytes.starts_with(b"glTF") => gltf::parse(bytes, path).map(Capture::Skeleton),
         _ if bytes.len() >= 512 && bytes[1] == 0x50 => {
             c3d::parse(bytes, path).map(Capture::Markers)
         }

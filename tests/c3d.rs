@@ -1,0 +1,289 @@
+//! C3D files from other labs and vendors (tests/data/c3d, see its README for sources): the
+//! marker sets they use are recognised, odd groups do not stop them, their gaps are the
+//! samples the file flags, and they reach the humanoid. Expected counts come from the files
+//! themselves or from a peer reader (the Python `c3d` package 0.6.0), never from odori.
+
+use odori::humanoid::Model;
+use odori::mocap::{self, marker_sets, Capture};
+use odori::pipeline;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn data(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/data/c3d")
+        .join(name)
+}
+
+fn markers(name: &str) -> mocap::MarkerClip {
+    match mocap::load(&data(name)).unwrap_or_else(|e| panic!("{name}: {e}")) {
+        Capture::Markers(m) => m,
+        Capture::Skeleton(_) => panic!("{name} is not a marker file"),
+    }
+}
+
+fn set_of(m: &mocap::MarkerClip) -> marker_sets::Recognition {
+    let usable: Vec<bool> = (0..m.labels.len())
+        .map(|i| !m.never_seen.contains(&i))
+        .collect();
+    marker_sets::recognise(&marker_sets::Labels::new(&m.labels, &usable))
+}
+
+fn odori(args: &[&str]) -> (bool, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_odori"))
+        .args(args)
+        .output()
+        .expect("odori runs");
+    let text =
+        String::from_utf8_lossy(&out.stdout).to_string() + &String::from_utf8_lossy(&out.stderr);
+    (out.status.success(), text)
+}
+
+#[test]
+fn every_vendor_file_names_its_marker_set() {
+    for (file, set, found, prefix) in [
+        ("cmu_85_02.c3d", "CMU Graphics Lab (41 markers)", 41, "Male"),
+        (
+            "cmu_01_01_first5s.c3d",
+            "CMU Graphics Lab (41 markers)",
+            41,
+            "",
+        ),
+        (
+            "nexgen_pig_fullbody.c3d",
+            "Vicon Plug-in Gait full body",
+            38,
+            "",
+        ),
+        ("mac_walk1.c3d", "Helen Hayes (Motion Analysis)", 15, ""),
+        ("mac_evart.c3d", "Helen Hayes (Motion Analysis)", 15, ""),
+        (
+            "ezc3d_rewritten_gait.c3d",
+            "Vicon Plug-in Gait lower body",
+            14,
+            "",
+        ),
+    ] {
+        let r = set_of(&markers(file));
+        assert!(r.recognised, "{file}: {r:?}");
+        assert_eq!((r.set, r.found), (set, found), "{file}");
+        assert!(
+            r.prefix.trim_end_matches(':') == prefix || r.prefix.is_empty(),
+            "{file}: {r:?}"
+        );
+    }
+}
+
+#[test]
+fn vendor_skeleton_sets_are_recognised_from_their_documented_labels() {
+    // The labels as the vendors' documentation lists them, with the prefixes their software
+    // writes; no such file with a licence that allows copying was found (see BENCHMARKS).
+    let optitrack = marker_sets::SETS[4].markers();
+    let labels: Vec<String> = optitrack
+        .iter()
+        .map(|m| format!("Skeleton_1_{m}"))
+        .collect();
+    let r = marker_sets::recognise(&marker_sets::Labels::new(
+        &labels,
+        &vec![true; labels.len()],
+    ));
+    assert_eq!(
+        (r.set, r.found, r.of),
+        ("OptiTrack Motive Baseline (41)", 41, 41)
+    );
+    assert_eq!(r.prefix, "Skeleton_1_");
+    let qualisys: Vec<String> = marker_sets::SETS[6]
+        .markers()
+        .iter()
+        .map(|m| format!("Q_{m}"))
+        .collect();
+    let r = marker_sets::recognise(&marker_sets::Labels::new(
+        &qualisys,
+        &vec![true; qualisys.len()],
+    ));
+    assert_eq!(r.set, "Qualisys Sports Marker Set");
+    assert!(r.recognised);
+}
+
+#[test]
+fn cmu_float_residual_words_are_read_as_the_standard_says() {
+    // 600 frames × 42 points; the Python c3d reader counts 592 samples with a negative
+    // residual word (all of them RBAC-1, a duplicate label). c3dio 0.8 reads the residual as
+    // a signed byte times the negative scale and flagged thousands of good samples here.
+    let m = markers("cmu_01_01_first5s.c3d");
+    let filled: usize = m.gaps.iter().map(|g| g.len).sum();
+    assert_eq!((m.frames.len(), m.labels.len()), (600, 42));
+    assert_eq!(filled, 592);
+    let rbac1 = m.labels.iter().position(|l| l == "RBAC-1").unwrap();
+    assert!(m.gaps.iter().all(|g| g.marker == rbac1));
+    // The reader before this one took c3dio's residual < 0 as the gap flag.
+    let raw =
+        c3dio::C3d::from_bytes(&std::fs::read(data("cmu_01_01_first5s.c3d")).unwrap()).unwrap();
+    let mut c3dio_gaps = 0;
+    for f in 0..raw.points.rows() {
+        for p in 0..raw.points.cols() {
+            c3dio_gaps += (raw.points[(f, p)].residual < 0.0) as usize;
+        }
+    }
+    eprintln!("c3dio flags {c3dio_gaps} samples, the file {filled}");
+    assert!(c3dio_gaps > 10 * filled);
+}
+
+#[test]
+fn intel_dec_and_sgi_files_read_alike_and_agree_with_c3dio() {
+    let pc = markers("pc_real.c3d");
+    let raw = c3dio::C3d::from_bytes(&std::fs::read(data("pc_real.c3d")).unwrap()).unwrap();
+    for other in ["dec_real.c3d", "sgi_real.c3d"] {
+        let o = markers(other);
+        assert_eq!(
+            (o.frames.len(), o.labels.len()),
+            (pc.frames.len(), pc.labels.len())
+        );
+        for (a, b) in pc.frames.iter().zip(&o.frames) {
+            for (p, q) in a.iter().zip(b) {
+                assert!((*p - *q).length() < 1e-5, "{other}: {p} vs {q}");
+            }
+        }
+    }
+    // Positions of measured samples equal c3dio's (which reads these files) to the float.
+    let to_m = 0.001;
+    let mut compared = 0;
+    for f in 0..pc.frames.len() {
+        for p in 0..pc.labels.len() {
+            if pc.measured[f][p] {
+                let q = glam::Vec3::from(raw.points[(f, p)].point) * to_m;
+                assert!((pc.frames[f][p] - q).length() < 1e-6, "frame {f} point {p}");
+                compared += 1;
+            }
+        }
+    }
+    assert!(compared > 1000);
+}
+
+#[test]
+fn files_that_c3dio_refuses_still_give_their_markers() {
+    for (file, frames) in [
+        ("mac_evart.c3d", 243),
+        ("dance_channels.c3d", 499),
+        ("ezc3d_rewritten_gait.c3d", 142),
+    ] {
+        let bytes = std::fs::read(data(file)).unwrap();
+        assert!(
+            c3dio::C3d::from_bytes(&bytes).is_err(),
+            "{file}: c3dio now reads it"
+        );
+        let m = markers(file);
+        assert_eq!(m.frames.len(), frames, "{file}");
+    }
+    // ezc3d writes an empty CAL_MATRIX: a warning that says what is not read.
+    let m = markers("ezc3d_rewritten_gait.c3d");
+    assert!(
+        m.warnings.iter().any(
+            |w| w.contains("FORCE_PLATFORM:CAL_MATRIX") && w.contains("markers are unaffected")
+        ),
+        "{:?}",
+        m.warnings
+    );
+    // A file without POINT:UNITS is read as millimetres and says so.
+    let m = markers("no_units.c3d");
+    assert!(m.warnings.iter().any(|w| w.contains("millimetres assumed")));
+}
+
+#[test]
+fn every_recognised_file_converts_and_info_names_the_set() {
+    let out = Path::new(env!("CARGO_TARGET_TMPDIR")).join("c3d-convert");
+    std::fs::create_dir_all(&out).unwrap();
+    for (file, set) in [
+        ("cmu_85_02.c3d", "CMU Graphics Lab"),
+        ("nexgen_pig_fullbody.c3d", "Vicon Plug-in Gait full body"),
+        ("mac_walk1.c3d", "Helen Hayes"),
+        ("ezc3d_rewritten_gait.c3d", "Plug-in Gait lower body"),
+    ] {
+        let (ok, text) = odori(&["info", data(file).to_str().unwrap()]);
+        let line = text
+            .lines()
+            .find(|l| l.contains("marker set:"))
+            .unwrap_or("");
+        assert!(ok && line.contains(set), "{file}: {text}");
+        let bvh = out.join(file.replace(".c3d", ".bvh"));
+        let report = out.join(file.replace(".c3d", ".json"));
+        let (ok, text) = odori(&[
+            "convert",
+            data(file).to_str().unwrap(),
+            bvh.to_str().unwrap(),
+            "--report",
+            report.to_str().unwrap(),
+        ]);
+        assert!(ok, "{file}: {text}");
+        let r: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
+        assert!(
+            r["preset"].as_str().unwrap().contains(set),
+            "{file}: {}",
+            r["preset"]
+        );
+        // Feet within 2 cm (median) of the performer's, scaled: the landmarks are sound.
+        let feet = r["per_effector"]["left_foot"]["median_m"].as_f64().unwrap();
+        assert!(feet < 0.02, "{file}: left foot residual {feet}");
+    }
+}
+
+#[test]
+fn an_unknown_set_is_refused_with_the_known_sets_and_the_way_out() {
+    let (ok, text) = odori(&[
+        "convert",
+        data("dance_channels.c3d").to_str().unwrap(),
+        "/tmp/never.bvh",
+    ]);
+    assert!(!ok);
+    for want in [
+        "dance_channels.c3d",
+        "Channel101",
+        "CMU Graphics Lab",
+        "mapping file",
+        "--mapping",
+    ] {
+        assert!(text.contains(want), "missing {want:?} in: {text}");
+    }
+    assert!(!text.contains("panicked"));
+}
+
+#[test]
+fn the_same_cmu_take_as_c3d_and_as_bvh_gives_the_same_knees() {
+    // CMU 01_01 exists as the lab's C3D markers and as cgspeed's BVH conversion of the same
+    // take: two independent routes to the humanoid. Their knee angles must agree.
+    let model = Model::builtin().unwrap();
+    let c3d = pipeline::load_motion(&model, &data("cmu_01_01_first5s.c3d"), None).unwrap();
+    let bvh_path = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/01_01.bvh");
+    let bvh = pipeline::load_motion(&model, &bvh_path, None).unwrap();
+    for knee in ["left_knee_pitch", "right_knee_pitch"] {
+        let j = model.joint_index(knee).unwrap();
+        let a: Vec<f64> = c3d
+            .motion
+            .frames
+            .iter()
+            .map(|p| p.angles[j] as f64)
+            .collect();
+        let b: Vec<f64> = bvh.motion.frames[..a.len()]
+            .iter()
+            .map(|p| p.angles[j] as f64)
+            .collect();
+        let r = correlation(&a, &b);
+        let rms =
+            (a.iter().zip(&b).map(|(x, y)| (x - y).powi(2)).sum::<f64>() / a.len() as f64).sqrt();
+        eprintln!(
+            "{knee}: correlation {r:.3}, RMS difference {:.1}°",
+            rms.to_degrees()
+        );
+        assert!(r > 0.9, "{knee}: correlation {r}");
+    }
+}
+
+fn correlation(a: &[f64], b: &[f64]) -> f64 {
+    let n = a.len() as f64;
+    let (ma, mb) = (a.iter().sum::<f64>() / n, b.iter().sum::<f64>() / n);
+    let cov: f64 = a.iter().zip(b).map(|(x, y)| (x - ma) * (y - mb)).sum();
+    let va: f64 = a.iter().map(|x| (x - ma).powi(2)).sum();
+    let vb: f64 = b.iter().map(|y| (y - mb).powi(2)).sum();
+    cov / (va * vb).sqrt()
+}
