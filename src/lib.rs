@@ -3,6 +3,7 @@
 pub mod analysis;
 pub mod archive;
 pub mod humanoid;
+pub mod live;
 pub mod mocap;
 pub mod output;
 pub mod pipeline;

@@ -73,9 +73,9 @@ fn refused(args: &[&str], says: &str) {
     );
 }
 
-const SUBCOMMANDS: [&str; 13] = [
+const SUBCOMMANDS: [&str; 14] = [
     "render", "export", "play", "info", "convert", "analyze", "synth", "balance", "simulate",
-    "archive", "search", "model", "bench",
+    "archive", "search", "model", "bench", "stream",
 ];
 
 #[test]
@@ -93,6 +93,17 @@ fn missing_inputs_are_named() {
     refused(&["analyze", missing, "--out", "l.json"], missing);
     refused(&["balance", missing, "--out", "b.bvh"], missing);
     refused(&["simulate", missing], missing);
+    refused(
+        &[
+            "stream",
+            missing,
+            "--protocol",
+            "vmc",
+            "--to",
+            "127.0.0.1:9",
+        ],
+        missing,
+    );
     refused(
         &[
             "synth",
@@ -172,6 +183,44 @@ fn values_that_make_no_sense_are_refused_before_any_work() {
     );
     refused(&["balance", &hops, "--out", "b.xyz"], "b.xyz");
     refused(&["simulate", &hops, "--step-hz", "NaN"], "step-hz");
+    for rate in ["NaN", "-5", "0"] {
+        let args = [
+            "stream",
+            &hops,
+            "--protocol",
+            "mvn",
+            "--to",
+            "127.0.0.1:9",
+            "--rate",
+            rate,
+        ];
+        refused(&args, "rate");
+    }
+    refused(
+        &["stream", &hops, "--protocol", "osc", "--to", "127.0.0.1:9"],
+        "invalid value",
+    );
+    refused(
+        &["stream", &hops, "--protocol", "mvn", "--to", "no such host"],
+        "--to",
+    );
+    refused(
+        &["stream", &hops, "--protocol", "natnet", "--to", "127.0.0.1"],
+        "NatNet",
+    );
+    refused(
+        &["play", "--live", "osc://127.0.0.1:9"],
+        "osc://127.0.0.1:9",
+    );
+    refused(&["play", "--from", "127.0.0.1"], "--live");
+    refused(
+        &["play", "--live", "mvn://127.0.0.1:0", "--record", "x.xyz"],
+        "x.xyz",
+    );
+    refused(
+        &["play", &hops, "--live", "mvn://127.0.0.1:0"],
+        "cannot be used with",
+    );
     refused(&["simulate", &hops, "--friction", "0"], "friction");
     refused(&["simulate", &hops, "--out", "s.xyz"], "s.xyz");
     refused(

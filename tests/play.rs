@@ -5,45 +5,9 @@
 
 mod common;
 
-use common::odori_on;
+use common::{odori_on, Xvfb};
 use std::path::{Path, PathBuf};
-use std::process::{Child, Command};
-
-struct Xvfb(Child, String);
-
-impl Xvfb {
-    fn start(display: u32) -> Xvfb {
-        let name = format!(":{display}");
-        let child = Command::new("Xvfb")
-            .args([
-                name.as_str(),
-                "-screen",
-                "0",
-                "1280x800x24",
-                "-nolisten",
-                "tcp",
-            ])
-            .stdout(std::process::Stdio::null())
-            .stderr(std::process::Stdio::null())
-            .spawn()
-            .expect("Xvfb runs (scripts/setup-debian.sh installs it)");
-        let sock = format!("/tmp/.X11-unix/X{display}");
-        for _ in 0..100 {
-            if Path::new(&sock).exists() {
-                break;
-            }
-            std::thread::sleep(std::time::Duration::from_millis(50));
-        }
-        Xvfb(child, name)
-    }
-}
-
-impl Drop for Xvfb {
-    fn drop(&mut self) {
-        let _ = self.0.kill();
-        let _ = self.0.wait();
-    }
-}
+use std::process::Command;
 
 fn tmp(name: &str) -> PathBuf {
     let d = Path::new(env!("CARGO_TARGET_TMPDIR")).join(name);

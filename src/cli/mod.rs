@@ -12,6 +12,7 @@ mod play;
 mod render;
 mod search;
 mod simulate;
+mod stream;
 mod synth;
 
 use clap::{Parser, Subcommand};
@@ -44,6 +45,8 @@ pub enum Command {
     Balance(balance::BalanceArgs),
     /// Play a motion on the humanoid in a physics simulation and report whether it falls.
     Simulate(simulate::SimulateArgs),
+    /// Send a capture as a live stream (Xsens MVN, VMC) for rehearsal without a suit.
+    Stream(stream::StreamArgs),
     /// Keep many captures in an archive (SQLite) for search by example.
     Archive(archive::ArchiveArgs),
     /// Find where a movement occurs across the archive.
@@ -69,6 +72,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Some(Command::Balance(a)) => balance::run(a),
         Some(Command::Simulate(a)) => simulate::run(a),
         Some(Command::Bench(a)) => bench::run(a),
+        Some(Command::Stream(a)) => stream::run(a),
         None => {
             use clap::CommandFactory;
             Cli::command().print_help()?;

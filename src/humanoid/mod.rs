@@ -19,6 +19,7 @@ pub mod mirror;
 mod model;
 mod motion;
 pub mod retarget;
+mod retargeter;
 
 pub use error::HumanoidError;
 pub use fk::LinkTransforms;

@@ -206,3 +206,40 @@ pub fn odori_on(display: Option<&str>, args: &[&str]) -> (bool, String) {
         String::from_utf8_lossy(&out.stdout).to_string() + &String::from_utf8_lossy(&out.stderr);
     (out.status.success(), text)
 }
+
+/// An X server for a window test; killed when dropped.
+pub struct Xvfb(pub std::process::Child, pub String);
+
+impl Xvfb {
+    pub fn start(display: u32) -> Xvfb {
+        let name = format!(":{display}");
+        let child = std::process::Command::new("Xvfb")
+            .args([
+                name.as_str(),
+                "-screen",
+                "0",
+                "1280x800x24",
+                "-nolisten",
+                "tcp",
+            ])
+            .stdout(std::process::Stdio::null())
+            .stderr(std::process::Stdio::null())
+            .spawn()
+            .expect("Xvfb runs (scripts/setup-debian.sh installs it)");
+        let sock = format!("/tmp/.X11-unix/X{display}");
+        for _ in 0..100 {
+            if std::path::Path::new(&sock).exists() {
+                break;
+            }
+            std::thread::sleep(std::time::Duration::from_millis(50));
+        }
+        Xvfb(child, name)
+    }
+}
+
+impl Drop for Xvfb {
+    fn drop(&mut self) {
+        let _ = self.0.kill();
+        let _ = self.0.wait();
+    }
+}

@@ -8,6 +8,18 @@ use winit::window::Fullscreen;
 
 impl App {
     pub(super) fn hud_text(&self) -> String {
+        if let Some(feed) = &self.live {
+            let (shown, status) = feed.latest();
+            return format!(
+                "{}  {:5.1} fps  dropped {}  {}{}  eye sep {:.0} mm  ? keys",
+                status.line(shown.as_ref(), feed.now_s()),
+                self.fps,
+                self.dropped,
+                self.layout,
+                if self.swap { " (swapped)" } else { "" },
+                1000.0 * self.rig.eye_separation,
+            );
+        }
         let m = &self.item().motion;
         format!(
             "{} [{}/{}]  {:6.2}/{:.2} s  frame {}  {:5.1} fps  dropped {}  {}{}  eye sep {:.0} mm  x{:.1}{}{}  ? keys",

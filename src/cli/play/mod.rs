@@ -75,6 +75,16 @@ pub struct PlayArgs {
     /// Save what the window shows at presented frame K to FILE (`K:FILE.png`).
     #[arg(long)]
     pub screenshot: Option<String>,
+    /// Drive the humanoid from a live stream: mvn://HOST:PORT (Xsens MVN), vmc://HOST:PORT
+    /// (VMC over OSC). HOST is where to listen (0.0.0.0: every interface).
+    #[arg(long, conflicts_with = "motions")]
+    pub live: Option<String>,
+    /// With --live: take datagrams from this host only; others are ignored and logged.
+    #[arg(long)]
+    pub from: Option<String>,
+    /// With --live: write the performance to this .bvh as it arrives (whole frames).
+    #[arg(long)]
+    pub record: Option<PathBuf>,
 }
 
 struct Item {
@@ -134,6 +144,7 @@ struct App {
     screenshot: Option<(u64, PathBuf)>,
     gpu: Option<Gpu>,
     error: Option<anyhow::Error>,
+    live: Option<odori::live::LiveFeed>,
 }
 
 const LAYOUT_CYCLE: [Layout; 8] = [
@@ -410,7 +421,16 @@ impl App {
         let item = &self.items[self.current];
         let f = ((self.pair_time * item.motion.frame_rate as f64).floor() as usize)
             .min(item.motion.len() - 1);
-        let links = self.model.fk(&item.motion.frames[f])?;
+        // Live: the newest pose the receiver solved, whatever arrived since the last present.
+        let live = self.live.as_ref().map(|feed| {
+            let (shown, status) = feed.latest();
+            (shown, status, feed.now_s())
+        });
+        let links = match &live {
+            Some((Some(shown), _, _)) => self.model.fk(&shown.pose)?,
+            Some((None, _, _)) => self.model.fk(&odori::humanoid::Pose::rest())?,
+            None => self.model.fk(&item.motion.frames[f])?,
+        };
         let scene = humanoid_scene(&self.model, &links, &item.placement);
         let surface_texture = match gpu.surface.get_current_texture() {
             wgpu::CurrentSurfaceTexture::Success(t)
@@ -474,6 +494,7 @@ impl App {
         }
         gpu.window.pre_present_notify();
         self.ctx.queue.present(target.texture);
+        let present_s = self.live.as_ref().map(|f| f.now_s());
         if let Some(log) = &mut self.log {
             let line = serde_json::json!({
                 "present": self.presents, "refresh": self.refresh, "eye": format!("{eye:?}"),
@@ -485,6 +506,20 @@ impl App {
                 "fullscreen": self.fullscreen,
                 "interval_s": interval.unwrap_or(0.0), "dropped": self.dropped,
             });
+            let mut line = line;
+            if let Some((shown, status, now)) = &live {
+                line["live"] = serde_json::json!({
+                    "status": status,
+                    "index": shown.as_ref().map(|s| s.index),
+                    "seq": shown.as_ref().and_then(|s| s.seq),
+                    "stream_time_s": shown.as_ref().and_then(|s| s.stream_time_s),
+                    // Motion to photon: the stream's timestamp to this present, just made.
+                    "latency_s": shown.as_ref().and_then(|s| status.latency_s(s, present_s.unwrap_or(*now))),
+                    "stopped": status.stopped(),
+                    "angles": shown.as_ref().map(|s| s.pose.angles.clone()),
+                    "root": shown.as_ref().map(|s| s.pose.root_position.to_array()),
+                });
+            }
             writeln!(log, "{line}")?;
             // Whole lines as they happen, for a tool (or a test) following the log.
             log.flush()?;

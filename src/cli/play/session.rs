@@ -17,6 +17,8 @@ pub struct SessionFile {
     pub display: Display,
     #[serde(default)]
     pub playlist: Playlist,
+    #[serde(default)]
+    pub live: Live,
 }
 
 #[derive(Debug, Deserialize, Clone, Copy)]
@@ -60,6 +62,18 @@ pub struct Display {
     pub exclusive: bool,
     /// Window size when not fullscreen, "WxH".
     pub size: Option<String>,
+}
+
+/// `[live]`: drive the humanoid from a stream instead of the playlist.
+#[derive(Debug, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct Live {
+    /// mvn://HOST:PORT or vmc://HOST:PORT.
+    pub url: Option<String>,
+    /// Take datagrams from this host only.
+    pub from: Option<String>,
+    /// Record the performance to this .bvh (relative to the session file).
+    pub record: Option<String>,
 }
 
 #[derive(Debug, Deserialize, Default)]
@@ -106,6 +120,9 @@ pub struct Session {
     pub looping: bool,
     pub pause_s: f64,
     pub items: Vec<(PathBuf, u32)>,
+    pub live_url: Option<String>,
+    pub live_from: Option<String>,
+    pub live_record: Option<PathBuf>,
 }
 
 fn line_of(text: &str, offset: usize) -> usize {
@@ -185,5 +202,8 @@ pub fn read(path: &Path) -> anyhow::Result<Session> {
         looping: f.playlist.looping,
         pause_s: f.playlist.pause_s,
         items,
+        live_url: f.live.url,
+        live_from: f.live.from,
+        live_record: f.live.record.map(|r| dir.join(r)),
     })
 }

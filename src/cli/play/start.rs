@@ -48,6 +48,62 @@ pub fn run(a: PlayArgs) -> anyhow::Result<()> {
             repeat: *repeat,
         });
     }
+    let live_url = a
+        .live
+        .clone()
+        .or(session.as_ref().and_then(|s| s.live_url.clone()));
+    let from = a
+        .from
+        .clone()
+        .or(session.as_ref().and_then(|s| s.live_from.clone()));
+    let record = a
+        .record
+        .clone()
+        .or(session.as_ref().and_then(|s| s.live_record.clone()));
+    if live_url.is_none() && (from.is_some() || record.is_some()) {
+        bail!("--from and --record go with --live URL (or a session's [live] url)");
+    }
+    let live = match &live_url {
+        None => None,
+        Some(u) => {
+            let url: odori::live::LiveUrl = u.parse()?;
+            let from = from
+                .as_deref()
+                .map(|h| {
+                    std::net::ToSocketAddrs::to_socket_addrs(&(h, 0))
+                        .ok()
+                        .and_then(|mut it| it.next())
+                        .map(|sa| sa.ip())
+                        .with_context(|| format!("--from {h}: not a host this machine can resolve"))
+                })
+                .transpose()?;
+            if let Some(r) = &record {
+                odori::pipeline::check_motion_output(r)?;
+                if !r.extension().is_some_and(|e| e.eq_ignore_ascii_case("bvh")) {
+                    bail!("--record {}: the live recording is a .bvh", r.display());
+                }
+            }
+            let feed = odori::live::LiveFeed::start(&url, from, model.clone(), record.clone())?;
+            eprintln!(
+                "odori: listening for {} on {}{}",
+                url.protocol.name(),
+                feed.local_addr,
+                from.map_or(String::new(), |f| format!(", from {f} only"))
+            );
+            items.clear();
+            let rest = odori::humanoid::Motion {
+                name: format!("live {u}"),
+                frame_rate: 60.0,
+                frames: vec![odori::humanoid::Pose::rest()],
+            };
+            items.push(Item {
+                placement: stage_for(&rest, &rig),
+                motion: rest,
+                repeat: 1,
+            });
+            Some(feed)
+        }
+    };
     if items.is_empty() {
         let motion = odori::pipeline::default_dance(&model)?;
         items.push(Item {
@@ -134,6 +190,7 @@ pub fn run(a: PlayArgs) -> anyhow::Result<()> {
         screenshot,
         gpu: None,
         error: None,
+        live,
     };
     let event_loop = EventLoop::new().context(
         "cannot reach the display (is DISPLAY set? under no desktop, run inside xvfb-run)",
