@@ -446,3 +446,67 @@ fn an_x_server_screenshot_of_the_window_equals_the_offscreen_render() {
     println!("x11grab: {differ} pixels differ by more than 2");
     assert!(differ <= 576, "{differ} pixels differ (1 % allowed)");
 }
+
+#[test]
+fn in_packed_layouts_each_eye_shows_the_whole_heads_up_line() {
+    // The heads-up line is drawn into each eye's image at the same place (zero parallax):
+    // in side-by-side and top-bottom the two eyes' corners hold the same pixels, and the
+    // line is wrapped to one eye's width rather than running across both.
+    let x = Xvfb::start(92);
+    let d = tmp("play-hud-eyes");
+    for (layout, size) in [("sbs", "641x241"), ("tb", "641x361")] {
+        let shot = d.join(format!("{layout}.png"));
+        let (ok, text) = odori_on(
+            Some(&x.1),
+            &[
+                "play",
+                "--layout",
+                layout,
+                "--size",
+                size,
+                "--paused",
+                "--quit-after",
+                "34",
+                "--screenshot",
+                &format!("32:{}", shot.display()),
+            ],
+        );
+        assert!(ok, "{layout}: {text}");
+        let img = odori::output::read_png(&shot).unwrap();
+        let (w, h) = (img.width, img.height);
+        let (dx, dy) = if layout == "sbs" {
+            (w / 2, 0)
+        } else {
+            (0, h / 2)
+        };
+        let px = |x: u32, y: u32| {
+            let i = 4 * (y * w + x) as usize;
+            [img.pixels[i], img.pixels[i + 1], img.pixels[i + 2]]
+        };
+        // The band: dark (10, 10, 14) at the eye's top-left corner, with light text in it.
+        let band = |x0: u32, y0: u32| {
+            let mut text_pixels = 0;
+            for y in y0..y0 + 12 {
+                for x in x0..x0 + 200 {
+                    let p = px(x, y);
+                    text_pixels += (p[0] > 200 && p[1] > 200) as usize;
+                }
+            }
+            text_pixels
+        };
+        let (left, right) = (band(0, 0), band(dx, dy));
+        assert!(
+            left > 50,
+            "{layout}: no heads-up text in the first eye ({left} text pixels)"
+        );
+        assert_eq!(
+            left, right,
+            "{layout}: the second eye's heads-up line differs"
+        );
+        for y in 0..12 {
+            for x in 0..200 {
+                assert_eq!(px(x, y), px(x + dx, y + dy), "{layout}: pixel {x},{y}");
+            }
+        }
+    }
+}

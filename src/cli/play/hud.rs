@@ -66,6 +66,25 @@ pub fn text_image(lines: &[String], max_width: u32, scale: u32) -> RgbaImage {
     img
 }
 
+/// `text` broken at spaces into lines of at most `width` characters (a word longer than a
+/// line is cut), so the whole heads-up line fits one eye's image.
+pub fn wrap(text: &str, width: usize) -> Vec<String> {
+    let mut lines = vec![String::new()];
+    for word in text.split(' ') {
+        let last = lines.last_mut().expect("one line");
+        let n = last.chars().count();
+        if n > 0 && n + 1 + word.chars().count() > width {
+            lines.push(word.chars().take(width).collect());
+        } else {
+            if n > 0 {
+                last.push(' ');
+            }
+            last.extend(word.chars().take(width));
+        }
+    }
+    lines
+}
+
 /// A solid square (the sync mark).
 pub fn square(side: u32, white: bool) -> RgbaImage {
     let v = if white { 255 } else { 0 };

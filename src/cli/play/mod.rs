@@ -442,14 +442,24 @@ impl App {
             _ => return Ok(()),
         };
         let target = SurfaceTarget::new(surface_texture);
+        // The heads-up line goes into each eye's image at the same place (zero parallax):
+        // in packed layouts once per eye, wrapped to the eye's width.
+        let eye_views: Vec<(u32, u32, u32)> = if frame_seq || plan.anaglyph {
+            vec![(0, 0, w)]
+        } else {
+            plan.views
+                .iter()
+                .map(|v| (v.viewport.x, v.viewport.y, v.viewport.width))
+                .collect()
+        };
+        let eye_w = eye_views.iter().map(|v| v.2).min().unwrap_or(w);
         if let Some(text) = &hud_text {
-            let stale = gpu.hud_overlay.as_ref().is_none_or(|(_, t)| t != text);
+            let key = format!("{eye_w}|{text}");
+            let stale = gpu.hud_overlay.as_ref().is_none_or(|(_, t)| *t != key);
             if stale && gpu.marks.is_some() && self.presents.is_multiple_of(15) {
-                let img = hud::text_image(std::slice::from_ref(text), w, 1);
-                gpu.hud_overlay = Some((
-                    Overlay::new(&self.ctx, &img, gpu.config.format),
-                    text.clone(),
-                ));
+                let lines = hud::wrap(text, (eye_w.saturating_sub(12) / 8).max(8) as usize);
+                let img = hud::text_image(&lines, eye_w, 1);
+                gpu.hud_overlay = Some((Overlay::new(&self.ctx, &img, gpu.config.format), key));
             }
         }
         let shoot = self
@@ -473,7 +483,9 @@ impl App {
                 }
                 if hud_on {
                     if let Some((o, _)) = &gpu.hud_overlay {
-                        o.copy_into(enc, texture, 0, 0);
+                        for (x, y, _) in &eye_views {
+                            o.copy_into(enc, texture, *x, *y);
+                        }
                     }
                 }
                 if help_on {
