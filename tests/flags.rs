@@ -205,10 +205,6 @@ fn values_that_make_no_sense_are_refused_before_any_work() {
         "--to",
     );
     refused(
-        &["stream", &hops, "--protocol", "natnet", "--to", "127.0.0.1"],
-        "NatNet",
-    );
-    refused(
         &["play", "--live", "osc://127.0.0.1:9"],
         "osc://127.0.0.1:9",
     );

@@ -9,7 +9,7 @@ mod common;
 use common::Xvfb;
 use odori::humanoid::retarget::Retargeter;
 use odori::humanoid::Model;
-use odori::live::{self, send, Decoder, Landmarks, LiveFrame, Protocol};
+use odori::live::{self, natnet, send, Decoder, Landmarks, LiveFrame, Protocol};
 use odori::mocap::mapping::{Landmark, LandmarkTrack};
 use std::net::UdpSocket;
 use std::path::{Path, PathBuf};
@@ -28,6 +28,13 @@ fn real_frames() -> (Vec<Landmarks>, f64) {
 
 fn decode_all(p: Protocol, seq: u64, t: f64, lm: &Landmarks) -> LiveFrame {
     let mut d = Decoder::new(p).unwrap();
+    if p == Protocol::Natnet {
+        // A receiver has the model definitions from the stream's start.
+        assert!(d
+            .datagram(&natnet::encode_model_definitions())
+            .unwrap()
+            .is_none());
+    }
     let mut out = None;
     for dg in live::encode(p, seq, t, lm).unwrap() {
         if let Some(f) = d.datagram(&dg).unwrap() {
@@ -40,7 +47,7 @@ fn decode_all(p: Protocol, seq: u64, t: f64, lm: &Landmarks) -> LiveFrame {
 #[test]
 fn each_codec_carries_the_landmarks() {
     let (frames, _) = real_frames();
-    for p in [Protocol::Mvn, Protocol::Vmc] {
+    for p in [Protocol::Mvn, Protocol::Vmc, Protocol::Natnet] {
         let mut worst = 0.0f32;
         for (k, lm) in frames.iter().enumerate().step_by(7) {
             let f = decode_all(p, k as u64, k as f64 / 60.0, lm);
@@ -62,7 +69,7 @@ fn each_codec_carries_the_landmarks() {
                     worst = worst.max((got - *want).length());
                 }
             }
-            if p == Protocol::Mvn {
+            if p != Protocol::Vmc {
                 assert_eq!(f.seq, Some(k as u64));
             }
             assert!((f.stream_time_s.unwrap() - k as f64 / 60.0).abs() < 1e-3);
@@ -81,8 +88,9 @@ fn garbage_datagrams_are_errors_never_panics() {
         state ^= state << 17;
         state
     };
-    for p in [Protocol::Mvn, Protocol::Vmc] {
-        let good = &live::encode(p, 3, 0.05, &frames[3]).unwrap()[0];
+    for p in [Protocol::Mvn, Protocol::Vmc, Protocol::Natnet] {
+        let good = live::encode(p, 3, 0.05, &frames[3]).unwrap().pop().unwrap();
+        let good = &good;
         let mut d = Decoder::new(p).unwrap();
         let mut errors = 0;
         for n in 0..4000 {
@@ -113,6 +121,9 @@ fn garbage_datagrams_are_errors_never_panics() {
         );
         // And the decoder still reads a good one afterwards.
         let mut d2 = Decoder::new(p).unwrap();
+        if p == Protocol::Natnet {
+            d2.datagram(&natnet::encode_model_definitions()).unwrap();
+        }
         assert!(d2.datagram(good).unwrap().is_some());
     }
 }
@@ -127,13 +138,8 @@ fn urls_name_the_protocol_and_where_to_listen() {
         let e = bad.parse::<live::LiveUrl>().unwrap_err().to_string();
         assert!(e.contains(bad) && e.contains("mvn://"), "{e}");
     }
-    let e = "natnet://127.0.0.1"
-        .parse::<live::LiveUrl>()
-        .map(|u| Decoder::new(u.protocol));
-    assert!(
-        matches!(e, Ok(Err(_))),
-        "NatNet is not read yet and says so"
-    );
+    let u: live::LiveUrl = "natnet://127.0.0.1".parse().unwrap();
+    assert_eq!((u.protocol, u.addr.port()), (Protocol::Natnet, 1511));
 }
 
 fn player(display: &str, url: &str, extra: &[&str], log: &Path) -> Child {
@@ -453,4 +459,129 @@ fn a_recording_killed_midway_is_readable_and_archived() {
         ],
     );
     assert!(ok, "{text}");
+}
+
+fn recorded(name: &str) -> Vec<u8> {
+    std::fs::read(
+        Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("tests/data/natnet")
+            .join(name),
+    )
+    .unwrap()
+}
+
+#[test]
+fn natnet_packets_recorded_from_motive_read_as_its_sample_client_reads_them() {
+    // Values from the python_natnet project's tests, checked there against NaturalPoint's
+    // SampleClient on the same packets (tests/data/natnet/LICENSE).
+    let v3 = natnet::Version(3, 0);
+    let frame_bytes = recorded("mocapframe_packet_v3.bin");
+    let (id, payload) = natnet::message(&frame_bytes).unwrap();
+    assert_eq!(id, natnet::NAT_FRAMEOFDATA);
+    let f = natnet::frame(payload, v3).unwrap();
+    assert_eq!(f.frame_number, 162734);
+    assert!(f.markersets.is_empty() && f.skeletons.is_empty());
+    assert_eq!(f.rigid_bodies.len(), 1);
+    let b = &f.rigid_bodies[0];
+    assert_eq!(b.id, 2);
+    let close = |a: f32, b: f32| (a - b).abs() < 1e-6;
+    assert!(close(b.position.x, 0.1744466) && close(b.position.y, 1.4471314));
+    assert!(close(b.position.z, -0.7343040));
+    let q = b.orientation;
+    assert!(close(q.x, -0.05459423) && close(q.y, 0.5099482));
+    assert!(close(q.z, 0.04370357) && close(q.w, -0.8573577));
+    assert!(close(b.mean_error, 0.0005152203));
+    assert_eq!(f.labelled.len(), 6);
+    let m0 = &f.labelled[0];
+    assert_eq!((m0.model_id, m0.marker_id, m0.params), (2, 1, 10));
+    assert!(close(m0.position.x, 0.1272162) && close(m0.size, 0.02143982));
+    assert!(close(m0.residual, 0.0002074828));
+    let m5 = &f.labelled[5];
+    assert_eq!((m5.model_id, m5.marker_id, m5.params), (0, 50007, 18));
+    assert!((f.timestamp - 1356.117).abs() < 1e-3);
+    assert_eq!(
+        (f.camera_mid_exposure, f.camera_data_received, f.transmit),
+        (1416497730518, 1416497745808, 1416497748722)
+    );
+    let occluded_bytes = recorded("mocapframe_packet_occluded_v3.bin");
+    let (_, payload) = natnet::message(&occluded_bytes).unwrap();
+    assert!(natnet::frame(payload, v3).is_ok());
+    let modeldef_bytes = recorded("modeldef_packet_v3.bin");
+    let (id, payload) = natnet::message(&modeldef_bytes).unwrap();
+    assert_eq!(id, natnet::NAT_MODELDEF);
+    let defs = natnet::model_definitions(payload, v3).unwrap();
+    assert_eq!(defs.len(), 3);
+    assert!(
+        matches!(&defs[0], natnet::Description::RigidBody { name, id: 2, parent: -1, .. } if name == "RaceQuad")
+    );
+    let want: Vec<String> = (1..=5).map(|i| format!("Marker{i}")).collect();
+    assert!(
+        matches!(&defs[1], natnet::Description::MarkerSet { name, markers } if name == "RaceQuad" && *markers == want)
+    );
+    assert!(matches!(&defs[2], natnet::Description::MarkerSet { name, .. } if name == "all"));
+    let mut state = natnet::State::default();
+    assert!(state
+        .datagram(&recorded("serverinfo_packet_v3.bin"))
+        .unwrap()
+        .is_none());
+    assert_eq!(state.version, Some(natnet::Version(3, 0)));
+    // Every cut of a recorded packet is an error or nothing, never a panic.
+    for name in [
+        "mocapframe_packet_v3.bin",
+        "modeldef_packet_v3.bin",
+        "serverinfo_packet_v3.bin",
+    ] {
+        let full = recorded(name);
+        for n in 0..full.len() {
+            let mut st = natnet::State::default();
+            let _ = st.datagram(&full[..n]);
+        }
+    }
+}
+
+#[test]
+fn natnet_stream_shows_the_offline_poses() {
+    let model = Model::builtin().unwrap();
+    let (frames, source_rate) = real_frames();
+    let x = Xvfb::start(96);
+    let dir = tmp("live-natnet");
+    let log = dir.join("play.jsonl");
+    let port = 39767;
+    let mut child = player(
+        &x.1,
+        &format!("natnet://127.0.0.1:{port}"),
+        &["--quit-after", "100000"],
+        &log,
+    );
+    wait_for_window(&log, &mut child);
+    let to = format!("127.0.0.1:{port}").parse().unwrap();
+    let part = &frames[..240];
+    send::send(
+        Protocol::Natnet,
+        to,
+        part,
+        source_rate,
+        60.0,
+        false,
+        &AtomicBool::new(false),
+    )
+    .unwrap();
+    std::thread::sleep(Duration::from_millis(400));
+    let _ = child.kill();
+    let _ = child.wait();
+    let decoded: Vec<LiveFrame> = (0..120u64)
+        .map(|k| {
+            let lm = &part[send::schedule(240, source_rate, 60.0, k)];
+            decode_all(Protocol::Natnet, k, k as f64 / 60.0, lm)
+        })
+        .collect();
+    let want = offline(&model, &decoded);
+    let lines = log_lines(&log);
+    let (compared, distinct) = compare(&lines, &want);
+    assert!(
+        compared > 30 && distinct > 20,
+        "{compared} presents, {distinct} frames shown"
+    );
+    let status = &lines.last().unwrap()["live"]["status"];
+    assert_eq!(status["lost"], 0, "{status}");
 }

@@ -45,7 +45,7 @@ pub enum Command {
     Balance(balance::BalanceArgs),
     /// Play a motion on the humanoid in a physics simulation and report whether it falls.
     Simulate(simulate::SimulateArgs),
-    /// Send a capture as a live stream (Xsens MVN, VMC) for rehearsal without a suit.
+    /// Send a capture as a live stream (Xsens MVN, VMC, NatNet) for rehearsal without a suit.
     Stream(stream::StreamArgs),
     /// Keep many captures in an archive (SQLite) for search by example.
     Archive(archive::ArchiveArgs),

@@ -6,10 +6,12 @@
 //!
 //! Protocols: the Xsens MVN network streamer (UDP, big-endian `MXTP` datagrams, pose type 02
 //! with 23 segments) and the VMC protocol over OSC (UDP, Unity humanoid bones, local
-//! transforms, left-handed Y up). OptiTrack NatNet is recognised in a URL but not yet read.
+//! transforms, left-handed Y up) and OptiTrack Motive's NatNet (UDP, marker sets named by the
+//! model definitions).
 //! No GPU, no window.
 
 pub mod mvn;
+pub mod natnet;
 pub mod receiver;
 pub mod record;
 pub mod send;
@@ -39,10 +41,8 @@ pub struct LiveFrame {
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum LiveError {
-    #[error("{url}: not a live stream address ({what}); expected mvn://HOST:PORT, vmc://HOST:PORT or natnet://HOST")]
+    #[error("{url}: not a live stream address ({what}); expected mvn://HOST:PORT, vmc://HOST:PORT or natnet://SERVER[:DATA_PORT]")]
     Url { url: String, what: String },
-    #[error("{url}: the {protocol} protocol is recognised but not implemented yet")]
-    Unsupported { url: String, protocol: &'static str },
     #[error("{what}: {source}")]
     Net {
         what: String,
@@ -60,7 +60,7 @@ pub enum Protocol {
     Mvn,
     /// VMC protocol over OSC (UDP, default port 39539).
     Vmc,
-    /// OptiTrack Motive NatNet (UDP 1511, multicast 239.255.42.99); not implemented.
+    /// OptiTrack Motive NatNet (UDP data 1511, commands 1510, multicast 239.255.42.99).
     Natnet,
 }
 
@@ -136,6 +136,7 @@ impl std::str::FromStr for LiveUrl {
 pub enum Decoder {
     Mvn,
     Vmc(vmc::Assembler),
+    Natnet(natnet::State),
 }
 
 impl Decoder {
@@ -143,10 +144,7 @@ impl Decoder {
         match p {
             Protocol::Mvn => Ok(Decoder::Mvn),
             Protocol::Vmc => Ok(Decoder::Vmc(vmc::Assembler::default())),
-            Protocol::Natnet => Err(LiveError::Unsupported {
-                url: "natnet://".into(),
-                protocol: "NatNet",
-            }),
+            Protocol::Natnet => Ok(Decoder::Natnet(natnet::State::default())),
         }
     }
 
@@ -156,6 +154,7 @@ impl Decoder {
         match self {
             Decoder::Mvn => mvn::decode(bytes),
             Decoder::Vmc(a) => a.datagram(bytes),
+            Decoder::Natnet(s) => s.datagram(bytes),
         }
     }
 }
@@ -170,9 +169,14 @@ pub fn encode(
     match protocol {
         Protocol::Mvn => Ok(vec![mvn::encode(seq, time_s, landmarks)]),
         Protocol::Vmc => Ok(vec![vmc::encode(time_s, landmarks)]),
-        Protocol::Natnet => Err(LiveError::Unsupported {
-            url: "natnet://".into(),
-            protocol: "NatNet",
-        }),
+        // The model definitions first and twice a second at 60 Hz, as a client may join late.
+        Protocol::Natnet => {
+            let mut out = Vec::new();
+            if seq.is_multiple_of(30) {
+                out.push(natnet::encode_model_definitions());
+            }
+            out.push(natnet::encode_frame(seq, time_s, landmarks));
+            Ok(out)
+        }
     }
 }

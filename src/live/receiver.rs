@@ -110,14 +110,27 @@ impl LiveFeed {
         model: Model,
         record: Option<std::path::PathBuf>,
     ) -> Result<LiveFeed, LiveError> {
-        let mut decoder = Decoder::new(url.protocol).map_err(|_| LiveError::Unsupported {
-            url: url.text.clone(),
-            protocol: "NatNet",
-        })?;
-        let socket = UdpSocket::bind(url.addr).map_err(|source| LiveError::Net {
-            what: format!("{url}: cannot listen on {}", url.addr),
+        let mut decoder = Decoder::new(url.protocol)?;
+        // NatNet names the server: listen on its data port on every interface, join Motive's
+        // multicast group, and ask the server (command port = data port − 1) for the model
+        // definitions until they come.
+        let natnet = url.protocol == super::Protocol::Natnet;
+        let listen = if natnet {
+            SocketAddr::from(([0, 0, 0, 0], url.addr.port()))
+        } else {
+            url.addr
+        };
+        let socket = UdpSocket::bind(listen).map_err(|source| LiveError::Net {
+            what: format!("{url}: cannot listen on {listen}"),
             source,
         })?;
+        let command = SocketAddr::new(url.addr.ip(), url.addr.port().saturating_sub(1));
+        if natnet {
+            let _ = socket.join_multicast_v4(
+                &std::net::Ipv4Addr::new(239, 255, 42, 99),
+                &std::net::Ipv4Addr::UNSPECIFIED,
+            );
+        }
         socket
             .set_read_timeout(Some(Duration::from_millis(20)))
             .map_err(|source| LiveError::Net {
@@ -149,7 +162,16 @@ impl LiveFeed {
             let mut rate_t: Option<f64> = None;
             let mut recorder: Option<Recorder> = None;
             let mut last_stream_t: Option<f64> = None;
+            let mut asked: Option<f64> = None;
             while !st.load(Ordering::Relaxed) {
+                if let Decoder::Natnet(state) = &decoder {
+                    let t = start.elapsed().as_secs_f64();
+                    if state.names.is_empty() && asked.is_none_or(|a| t - a > 1.0) {
+                        let _ =
+                            socket.send_to(&super::natnet::request_model_definitions(), command);
+                        asked = Some(t);
+                    }
+                }
                 let got = socket.recv_from(&mut buf);
                 let now = start.elapsed().as_secs_f64();
                 let Ok((n, src)) = got else {

@@ -43,11 +43,15 @@ const fn central(l: Landmark, alternatives: &'static [&'static [&'static str]]) 
     }
 }
 
-const RULES: [Rule; 10] = [
+const RULES: [Rule; 11] = [
+    // Joint centres a model already computed (the Conventional Gait Model's `LHJC`, `LKJC`…)
+    // are the landmarks themselves.
+    sided(L::LeftHip, L::RightHip, &[&["{s}HJC"]]),
     sided(
         L::LeftKnee,
         L::RightKnee,
         &[
+            &["{s}KJC"],
             &["{s}LEK", "{s}MEK"],
             &["{s}KNE", "{s}KNM"],
             &["{s}FLE", "{s}FME"],
@@ -62,6 +66,7 @@ const RULES: [Rule; 10] = [
         L::LeftAnkle,
         L::RightAnkle,
         &[
+            &["{s}AJC"],
             &["{s}LM", "{s}MM"],
             &["{s}ANK", "{s}MED"],
             &["{s}FAL", "{s}TAM"],
@@ -126,12 +131,19 @@ const RULES: [Rule; 10] = [
     sided(
         L::LeftShoulder,
         L::RightShoulder,
-        &[&["{s}SHO"], &["{s}CAJ"], &["{s}SAE"], &["{s}ShoulderTop"]],
+        &[
+            &["{s}SJC"],
+            &["{s}SHO"],
+            &["{s}CAJ"],
+            &["{s}SAE"],
+            &["{s}ShoulderTop"],
+        ],
     ),
     sided(
         L::LeftElbow,
         L::RightElbow,
         &[
+            &["{s}EJC"],
             &["{s}HLE", "{s}HME"],
             &["{s}ElbowOut", "{s}ElbowIn"],
             &["{s}ELB"],
@@ -143,6 +155,7 @@ const RULES: [Rule; 10] = [
         L::LeftWrist,
         L::RightWrist,
         &[
+            &["{s}WJC"],
             &["{s}WRA", "{s}WRB"],
             &["{s}USP", "{s}RSP"],
             &["{s}WristOut", "{s}WristIn"],
@@ -218,7 +231,9 @@ pub fn marker_landmarks(
                     let ms: Option<Vec<usize>> =
                         alt.iter().map(|n| names.find(&side(n, s))).collect();
                     if let Some(ms) = ms {
+                        // A lone lateral marker, not a joint centre.
                         let lone = ms.len() == 1
+                            && !alt[0].ends_with("JC")
                             && matches!(
                                 lm,
                                 L::LeftKnee | L::RightKnee | L::LeftAnkle | L::RightAnkle

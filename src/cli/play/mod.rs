@@ -76,7 +76,8 @@ pub struct PlayArgs {
     #[arg(long)]
     pub screenshot: Option<String>,
     /// Drive the humanoid from a live stream: mvn://HOST:PORT (Xsens MVN), vmc://HOST:PORT
-    /// (VMC over OSC). HOST is where to listen (0.0.0.0: every interface).
+    /// (VMC over OSC), HOST where to listen (0.0.0.0: every interface); natnet://SERVER
+    /// (OptiTrack Motive).
     #[arg(long, conflicts_with = "motions")]
     pub live: Option<String>,
     /// With --live: take datagrams from this host only; others are ignored and logged.
