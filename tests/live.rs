@@ -486,7 +486,7 @@ fn natnet_packets_recorded_from_motive_read_as_its_sample_client_reads_them() {
     assert_eq!(b.id, 2);
     let close = |a: f32, b: f32| (a - b).abs() < 1e-6;
     assert!(close(b.position.x, 0.1744466) && close(b.position.y, 1.4471314));
-    assert!(close(b.position.z, -0.7343040));
+    assert!(close(b.position.z, -0.734_304));
     let q = b.orientation;
     assert!(close(q.x, -0.05459423) && close(q.y, 0.5099482));
     assert!(close(q.z, 0.04370357) && close(q.w, -0.8573577));
