@@ -585,3 +585,41 @@ fn natnet_stream_shows_the_offline_poses() {
     let status = &lines.last().unwrap()["live"]["status"];
     assert_eq!(status["lost"], 0, "{status}");
 }
+
+#[test]
+fn a_session_file_names_the_stream() {
+    let x = Xvfb::start(91);
+    let dir = tmp("live-session");
+    let session = dir.join("stage.toml");
+    std::fs::write(
+        &session,
+        "[stereo]\nlayout = \"tb\"\n\n[live]\nurl = \"vmc://127.0.0.1:39769\"\nfrom = \"127.0.0.1\"\nrecord = \"tonight.bvh\"\n",
+    )
+    .unwrap();
+    let log = dir.join("play.jsonl");
+    let (ok, text) = common::odori_on(
+        Some(&x.1),
+        &[
+            "play",
+            "--session",
+            session.to_str().unwrap(),
+            "--size",
+            "161x181",
+            "--quit-after",
+            "20",
+            "--log",
+            log.to_str().unwrap(),
+        ],
+    );
+    assert!(ok, "{text}");
+    assert!(
+        text.contains("listening for vmc on 127.0.0.1:39769, from 127.0.0.1 only"),
+        "{text}"
+    );
+    let lines = log_lines(&log);
+    assert_eq!(lines.len(), 20);
+    let last = lines.last().unwrap();
+    assert_eq!(last["layout"], "tb");
+    assert_eq!(last["live"]["status"]["url"], "vmc://127.0.0.1:39769");
+    assert_eq!(last["live"]["status"]["frames"], 0, "nothing was sent");
+}
