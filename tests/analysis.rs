@@ -606,3 +606,89 @@ fn a_primitive_of_the_real_hops_spans_both_feet() {
     assert!(spans("left_foot", "right_foot"));
     assert!(spans("left_hand", "right_hand"));
 }
+
+/// Segment shapes, still flags and start frames of one group (hands or feet).
+type Group = (Vec<Vec<glam::DVec3>>, Vec<bool>, Vec<f64>);
+
+/// The segments' shapes and still flags as `analyze` builds them, hands and feet apart.
+fn grouped_shapes(file: &str, repeat: usize) -> Vec<Group> {
+    use odori::analysis::{frames, segment, smooth};
+    let model = odori::humanoid::Model::builtin().unwrap();
+    let p = AnalysisParams::default();
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/data")
+        .join(file);
+    let mut m = odori::pipeline::load_motion(&model, &path, None)
+        .unwrap()
+        .motion;
+    let one = m.frames.clone();
+    for _ in 1..repeat {
+        m.frames.extend_from_slice(&one);
+    }
+    let rate = m.frame_rate as f64;
+    let body = frames::to_body_frames(&frames::from_motion(&model, &m).unwrap());
+    let mut groups = vec![
+        (Vec::new(), Vec::new(), Vec::new()),
+        (Vec::new(), Vec::new(), Vec::new()),
+    ];
+    for (k, traj) in body.iter().enumerate() {
+        let sm = smooth::gaussian(traj, p.sigma_s, rate);
+        let v = smooth::speed(&sm, rate);
+        let cuts = segment::cut_points(&v, rate, &p);
+        for (a, b) in segment::segments(&cuts) {
+            let g = &mut groups[usize::from(!frames::EFFECTORS[k].is_hand())];
+            g.0.push(odori::analysis::resample(&sm[a..b], rate, p.dtw_rate_hz));
+            g.1.push(v[a..b].iter().all(|&s| s < p.rest_speed));
+            g.2.push(a as f64);
+        }
+    }
+    groups
+}
+
+#[test]
+fn pruned_labels_equal_the_all_pairs_method() {
+    use odori::analysis::{cluster, dtw, sparse};
+    let p = AnalysisParams::default();
+    let d = dtw::Dtw::new(p.dtw_cost);
+    let mut pairs_total = 0usize;
+    let mut pairs_matched = 0usize;
+    for (file, repeat) in [
+        ("01_01.bvh", 2),
+        ("cmu_05_02_pirouette.bvh", 1),
+        ("test_mocapbank.bvh", 1),
+        ("treadmill_events.c3d", 1),
+    ] {
+        for (shapes, still, times) in grouped_shapes(file, repeat) {
+            let series: Vec<&[glam::DVec3]> = shapes.iter().map(|s| s.as_slice()).collect();
+            for threshold in [
+                p.label_threshold * 0.5,
+                p.label_threshold,
+                p.label_threshold * 2.0,
+            ] {
+                let full = dtw::distance_matrix_within(&d, &series, p.max_duration_ratio, &still);
+                let brute = cluster::single_linkage(&full, threshold, &times);
+                let (pruned, centre) =
+                    sparse::linkage(&d, &series, p.max_duration_ratio, &still, threshold, &times);
+                assert_eq!(brute, pruned, "{file}: clusters at threshold {threshold}");
+                for (a, c) in centre.iter().enumerate() {
+                    let m = brute.medoid[brute.label[a]];
+                    let want = if full[a][m].is_finite() {
+                        full[a][m]
+                    } else {
+                        d.normalised(series[a], series[m])
+                    };
+                    assert_eq!(
+                        c.to_bits(),
+                        want.to_bits(),
+                        "{file}: centre distance of {a}"
+                    );
+                }
+                let n = series.len();
+                pairs_total += n * n.saturating_sub(1) / 2;
+                pairs_matched +=
+                    sparse::close_pairs(&d, &series, p.max_duration_ratio, &still, threshold).len();
+            }
+        }
+    }
+    eprintln!("{pairs_matched} close pairs of {pairs_total}");
+}

@@ -14,6 +14,7 @@ pub mod params;
 pub mod plot;
 pub mod segment;
 pub mod smooth;
+pub mod sparse;
 pub mod synthetic;
 pub mod synthetic_body;
 
@@ -60,7 +61,7 @@ struct RawSegment {
 }
 
 /// Linear resampling of a trajectory from `from` to `to` frames/s (only ever down).
-pub(crate) fn resample(x: &[DVec3], from: f64, to: f64) -> Vec<DVec3> {
+pub fn resample(x: &[DVec3], from: f64, to: f64) -> Vec<DVec3> {
     if to >= from || x.len() < 2 {
         return x.to_vec();
     }
@@ -139,19 +140,21 @@ pub fn analyze_recorded(
             .collect();
         let series: Vec<&[DVec3]> = idx.iter().map(|&i| raw[i].shape.as_slice()).collect();
         let still: Vec<bool> = idx.iter().map(|&i| raw[i].still).collect();
-        let d = dtw::distance_matrix_within(&dtw, &series, p.max_duration_ratio, &still);
         let times: Vec<f64> = idx.iter().map(|&i| raw[i].start as f64).collect();
-        let c = cluster::single_linkage(&d, p.label_threshold, &times);
+        // Only the close pairs are matched (exactly the all-pairs result, see `sparse`);
+        // single linkage chains members to the centre through others, so a member's
+        // distance to it may be computed there for the first time.
+        let (c, centre) = sparse::linkage(
+            &dtw,
+            &series,
+            p.max_duration_ratio,
+            &still,
+            p.label_threshold,
+            &times,
+        );
         for (a, &i) in idx.iter().enumerate() {
             label_of[i] = format!("{prefix}{}", c.label[a]);
-            let m = c.medoid[c.label[a]];
-            // Single linkage chains members to the centre through others, so a member may
-            // be too different in duration to have been compared with it directly.
-            centre_dist[i] = if d[a][m].is_finite() {
-                d[a][m]
-            } else {
-                dtw.normalised(series[a], series[m])
-            };
+            centre_dist[i] = centre[a];
         }
         for (k, &m) in c.medoid.iter().enumerate() {
             let seg = idx[m];

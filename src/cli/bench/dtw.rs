@@ -190,6 +190,36 @@ pub fn analysis() -> anyhow::Result<()> {
         lib.labels.len(),
         lib.primitives.len()
     );
+    // A performance and a day of rehearsal: the same clip looped to 10 and 60 minutes.
+    println!("| capture | frames | segments | labels | analysis s | peak memory MB |");
+    println!("|---|---|---|---|---|---|");
+    for minutes in [1usize, 10, 60] {
+        let n = minutes * 60 * 120;
+        let mut long = m.clone();
+        long.frames.clear();
+        while long.frames.len() < n {
+            long.frames.extend_from_slice(&one);
+        }
+        long.frames.truncate(n);
+        let t = Instant::now();
+        let lib = analysis::analyze(
+            &model,
+            &long,
+            "01_01 looped",
+            &bytes,
+            AnalysisParams::default(),
+        )?;
+        let secs = t.elapsed().as_secs_f64();
+        println!(
+            "| {minutes} min (01_01 looped) | {n} | {} | {} | {secs:.2} | {} |",
+            lib.effectors
+                .values()
+                .map(|e| e.segments.len())
+                .sum::<usize>(),
+            lib.labels.len(),
+            peak_memory_mb().map_or("?".into(), |m| format!("{m:.0}")),
+        );
+    }
     println!("| joint-angle noise σ | ARI (mean of 5 seeds) | boundary F1 ±50 ms |");
     println!("|---|---|---|");
     for noise in [0.0f32, 0.005, synthetic::DEFAULT_NOISE, 0.02, 0.04, 0.08] {
@@ -218,4 +248,12 @@ pub fn analysis() -> anyhow::Result<()> {
         );
     }
     Ok(())
+}
+
+/// The process's peak resident memory so far (Linux `VmHWM`), MB.
+fn peak_memory_mb() -> Option<f64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kb: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kb / 1024.0)
 }

@@ -1,0 +1,168 @@
+//! Labels for long captures (SPEC §2.5 at the scale of a performance): single linkage
+//! needs only the pairs closer than the threshold, so most pairs need no DP matching at
+//! all. Segments are ordered by length, and only those within the duration ratio are
+//! candidates (still stretches with each other always); a lower bound (LB_Kim: every
+//! warping path matches the first points and the last points) drops a pair that cannot
+//! be close, and the DP abandons a match as soon as it exceeds the threshold. No distance
+//! matrix is held: the result — clusters, medoids, each segment's distance to its centre —
+//! equals the all-pairs method's exactly (`tests/analysis.rs` checks it).
+
+use super::cluster::Clusters;
+use super::dtw::Dtw;
+use super::params::DtwCost;
+use glam::DVec3;
+use rayon::prelude::*;
+use std::collections::HashMap;
+
+/// The pairs (i < j) closer than `threshold` (normalised DTW), with their exact distances.
+pub fn close_pairs(
+    dtw: &Dtw,
+    series: &[&[DVec3]],
+    max_ratio: f64,
+    exempt: &[bool],
+    threshold: f64,
+) -> Vec<(usize, usize, f64)> {
+    let len = |i: usize| series[i].len().max(1) as f64;
+    let still = |i: usize| exempt.get(i).copied().unwrap_or(false);
+    let mut order: Vec<usize> = (0..series.len()).collect();
+    order.sort_by(|&a, &b| len(a).total_cmp(&len(b)).then(a.cmp(&b)));
+    // Candidates: within the duration ratio (sorted by length, a window), and every pair of
+    // still stretches; each is bounded and matched where it is generated, so no list of
+    // candidates is ever held.
+    let close = |i: usize, j: usize| -> Option<(usize, usize, f64)> {
+        let (i, j) = (i.min(j), i.max(j));
+        let (a, b) = (series[i], series[j]);
+        let norm = (a.len() + b.len()).max(1) as f64;
+        if lower_bound(dtw.cost, a, b) / norm >= threshold {
+            return None;
+        }
+        let d = dtw.with_max_distance(threshold * norm).normalised(a, b);
+        (d < threshold).then_some((i, j, d))
+    };
+    let mut out: Vec<(usize, usize, f64)> = order
+        .par_iter()
+        .enumerate()
+        .flat_map_iter(|(k, &i)| {
+            order[k + 1..]
+                .iter()
+                .take_while(move |&&j| len(j) / len(i) <= max_ratio)
+                .filter(move |&&j| !(still(i) && still(j)))
+                .filter_map(move |&j| close(i, j))
+        })
+        .collect();
+    let stills: Vec<usize> = (0..series.len()).filter(|&i| still(i)).collect();
+    out.par_extend(
+        stills
+            .par_iter()
+            .enumerate()
+            .flat_map_iter(|(k, &i)| stills[k + 1..].iter().filter_map(move |&j| close(i, j))),
+    );
+    out
+}
+
+/// LB_Kim: the local costs of the first and the last cells, which every path contains.
+fn lower_bound(cost: DtwCost, a: &[DVec3], b: &[DVec3]) -> f64 {
+    let (Some(a0), Some(b0), Some(a1), Some(b1)) = (a.first(), b.first(), a.last(), b.last())
+    else {
+        return 0.0;
+    };
+    let one_cell = a.len() == 1 && b.len() == 1;
+    match cost {
+        DtwCost::Euclidean => a0.distance(*b0) + if one_cell { 0.0 } else { a1.distance(*b1) },
+        DtwCost::SquaredSqrt => (a0.distance_squared(*b0)
+            + if one_cell {
+                0.0
+            } else {
+                a1.distance_squared(*b1)
+            })
+        .sqrt(),
+    }
+}
+
+/// Single-linkage clusters from the close pairs, numbered by first appearance; medoids
+/// and distances to them as the all-pairs method computes them (a pair outside the
+/// duration ratio, unless both are still, counts as infinitely far).
+pub fn linkage(
+    dtw: &Dtw,
+    series: &[&[DVec3]],
+    max_ratio: f64,
+    exempt: &[bool],
+    threshold: f64,
+    order: &[f64],
+) -> (Clusters, Vec<f64>) {
+    let n = series.len();
+    let pairs = close_pairs(dtw, series, max_ratio, exempt, threshold);
+    let mut parent: Vec<usize> = (0..n).collect();
+    fn find(p: &mut [usize], mut x: usize) -> usize {
+        while p[x] != x {
+            p[x] = p[p[x]];
+            x = p[x];
+        }
+        x
+    }
+    let mut sorted = pairs.clone();
+    sorted.sort_by_key(|p| (p.0, p.1));
+    for &(i, j, _) in &sorted {
+        let (a, b) = (find(&mut parent, i), find(&mut parent, j));
+        if a != b {
+            parent[a] = b;
+        }
+    }
+    let roots: Vec<usize> = (0..n).map(|i| find(&mut parent, i)).collect();
+    let mut by_time: Vec<usize> = (0..n).collect();
+    by_time.sort_by(|&a, &b| order[a].total_cmp(&order[b]).then(a.cmp(&b)));
+    let mut id_of_root = HashMap::new();
+    for &i in &by_time {
+        let next = id_of_root.len();
+        id_of_root.entry(roots[i]).or_insert(next);
+    }
+    let label: Vec<usize> = roots.iter().map(|r| id_of_root[r]).collect();
+    let known: HashMap<(usize, usize), f64> = pairs.iter().map(|&(i, j, d)| ((i, j), d)).collect();
+    let len = |i: usize| series[i].len().max(1) as f64;
+    let still = |i: usize| exempt.get(i).copied().unwrap_or(false);
+    // The all-pairs matrix's entry, computed only where a cluster needs it.
+    let entry = |i: usize, j: usize| -> f64 {
+        if i == j {
+            return 0.0;
+        }
+        let (a, b) = (i.min(j), i.max(j));
+        if let Some(d) = known.get(&(a, b)) {
+            return *d;
+        }
+        if len(a).max(len(b)) / len(a).min(len(b)) > max_ratio && !(still(a) && still(b)) {
+            return f64::INFINITY;
+        }
+        dtw.normalised(series[a], series[b])
+    };
+    let k = id_of_root.len();
+    let mut members: Vec<Vec<usize>> = vec![Vec::new(); k];
+    for i in 0..n {
+        members[label[i]].push(i);
+    }
+    let medoid: Vec<usize> = members
+        .iter()
+        .map(|ms| {
+            let sums: Vec<f64> = ms
+                .par_iter()
+                .map(|&a| ms.iter().map(|&m| entry(a, m)).sum::<f64>())
+                .collect();
+            let best = (0..ms.len())
+                .min_by(|&x, &y| sums[x].total_cmp(&sums[y]).then(ms[x].cmp(&ms[y])))
+                .expect("clusters are not empty");
+            ms[best]
+        })
+        .collect();
+    let centre: Vec<f64> = (0..n)
+        .into_par_iter()
+        .map(|a| {
+            let m = medoid[label[a]];
+            let d = entry(a, m);
+            if d.is_finite() {
+                d
+            } else {
+                dtw.normalised(series[a], series[m])
+            }
+        })
+        .collect();
+    (Clusters { label, medoid }, centre)
+}
