@@ -607,14 +607,8 @@ fn a_primitive_of_the_real_hops_spans_both_feet() {
     assert!(spans("left_hand", "right_hand"));
 }
 
-/// Segment shapes, still flags and start frames of one group (hands or feet).
-type Group = (Vec<Vec<glam::DVec3>>, Vec<bool>, Vec<f64>);
-
-/// The segments' shapes and still flags as `analyze` builds them, hands and feet apart.
-fn grouped_shapes(file: &str, repeat: usize) -> Vec<Group> {
-    use odori::analysis::{frames, segment, smooth};
+fn grouped_shapes(file: &str, repeat: usize) -> [odori::analysis::sparse::ShapeGroup; 2] {
     let model = odori::humanoid::Model::builtin().unwrap();
-    let p = AnalysisParams::default();
     let path = Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("tests/data")
         .join(file);
@@ -625,24 +619,7 @@ fn grouped_shapes(file: &str, repeat: usize) -> Vec<Group> {
     for _ in 1..repeat {
         m.frames.extend_from_slice(&one);
     }
-    let rate = m.frame_rate as f64;
-    let body = frames::to_body_frames(&frames::from_motion(&model, &m).unwrap());
-    let mut groups = vec![
-        (Vec::new(), Vec::new(), Vec::new()),
-        (Vec::new(), Vec::new(), Vec::new()),
-    ];
-    for (k, traj) in body.iter().enumerate() {
-        let sm = smooth::gaussian(traj, p.sigma_s, rate);
-        let v = smooth::speed(&sm, rate);
-        let cuts = segment::cut_points(&v, rate, &p);
-        for (a, b) in segment::segments(&cuts) {
-            let g = &mut groups[usize::from(!frames::EFFECTORS[k].is_hand())];
-            g.0.push(odori::analysis::resample(&sm[a..b], rate, p.dtw_rate_hz));
-            g.1.push(v[a..b].iter().all(|&s| s < p.rest_speed));
-            g.2.push(a as f64);
-        }
-    }
-    groups
+    odori::analysis::sparse::segment_groups(&model, &m, &AnalysisParams::default()).unwrap()
 }
 
 #[test]
@@ -658,17 +635,18 @@ fn pruned_labels_equal_the_all_pairs_method() {
         ("test_mocapbank.bvh", 1),
         ("treadmill_events.c3d", 1),
     ] {
-        for (shapes, still, times) in grouped_shapes(file, repeat) {
-            let series: Vec<&[glam::DVec3]> = shapes.iter().map(|s| s.as_slice()).collect();
+        for g in grouped_shapes(file, repeat) {
+            let (still, times) = (&g.still, &g.starts);
+            let series: Vec<&[glam::DVec3]> = g.shapes.iter().map(|s| s.as_slice()).collect();
             for threshold in [
                 p.label_threshold * 0.5,
                 p.label_threshold,
                 p.label_threshold * 2.0,
             ] {
-                let full = dtw::distance_matrix_within(&d, &series, p.max_duration_ratio, &still);
-                let brute = cluster::single_linkage(&full, threshold, &times);
+                let full = dtw::distance_matrix_within(&d, &series, p.max_duration_ratio, still);
+                let brute = cluster::single_linkage(&full, threshold, times);
                 let (pruned, centre) =
-                    sparse::linkage(&d, &series, p.max_duration_ratio, &still, threshold, &times);
+                    sparse::linkage(&d, &series, p.max_duration_ratio, still, threshold, times);
                 assert_eq!(brute, pruned, "{file}: clusters at threshold {threshold}");
                 for (a, c) in centre.iter().enumerate() {
                     let m = brute.medoid[brute.label[a]];
@@ -686,7 +664,7 @@ fn pruned_labels_equal_the_all_pairs_method() {
                 let n = series.len();
                 pairs_total += n * n.saturating_sub(1) / 2;
                 pairs_matched +=
-                    sparse::close_pairs(&d, &series, p.max_duration_ratio, &still, threshold).len();
+                    sparse::close_pairs(&d, &series, p.max_duration_ratio, still, threshold).len();
             }
         }
     }

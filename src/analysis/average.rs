@@ -15,6 +15,9 @@
 use super::dtw::Dtw;
 use glam::DVec3;
 
+/// Most occurrences a primitive's reference (medoid) is chosen among.
+pub const MEDOID_POOL: usize = 32;
+
 /// One occurrence's samples over its frames.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Window {
@@ -39,16 +42,25 @@ pub fn dtw_average(
     {
         return None;
     }
+    // The reference: the medoid of the occurrences, or, for a primitive that occurs more
+    // than MEDOID_POOL times (a long performance), of that many spread evenly over it —
+    // all-pairs matching grows with the square of the occurrences, the average only with
+    // their number.
     let n = windows.len();
-    let series: Vec<&[DVec3]> = windows.iter().map(|w| w.key.as_slice()).collect();
+    let pool: Vec<usize> = if n <= MEDOID_POOL {
+        (0..n).collect()
+    } else {
+        (0..MEDOID_POOL).map(|k| k * n / MEDOID_POOL).collect()
+    };
+    let series: Vec<&[DVec3]> = pool.iter().map(|&i| windows[i].key.as_slice()).collect();
     let d = super::dtw::distance_matrix(dtw, &series);
-    let medoid = (0..n)
+    let medoid = pool[(0..pool.len())
         .min_by(|&a, &b| {
             d[a].iter()
                 .sum::<f64>()
                 .total_cmp(&d[b].iter().sum::<f64>())
         })
-        .expect("non-empty");
+        .expect("non-empty")];
     let reference = &windows[medoid];
     let m = reference.key.len();
     let width = reference.values[0].len();

@@ -4,8 +4,9 @@
 //! candidates (still stretches with each other always); a lower bound (LB_Kim: every
 //! warping path matches the first points and the last points) drops a pair that cannot
 //! be close, and the DP abandons a match as soon as it exceeds the threshold. No distance
-//! matrix is held: the result — clusters, medoids, each segment's distance to its centre —
-//! equals the all-pairs method's exactly (`tests/analysis.rs` checks it).
+//! matrix is held: the clusters equal the all-pairs method's exactly, and so do the medoids
+//! and each segment's distance to its centre for clusters of up to `MEDOID_POOL` members
+//! (`tests/analysis.rs` checks it).
 
 use super::cluster::Clusters;
 use super::dtw::Dtw;
@@ -13,6 +14,10 @@ use super::params::DtwCost;
 use glam::DVec3;
 use rayon::prelude::*;
 use std::collections::HashMap;
+
+/// Most members a label's centre (medoid) is chosen among: beyond it, the exact all-pairs
+/// medoid is replaced by the medoid of an even sample (the labels stay exact).
+pub const MEDOID_POOL: usize = 256;
 
 /// The pairs (i < j) closer than `threshold` (normalised DTW), with their exact distances.
 pub fn close_pairs(
@@ -139,17 +144,27 @@ pub fn linkage(
     for i in 0..n {
         members[label[i]].push(i);
     }
+    // The medoid of each cluster; a cluster of more than MEDOID_POOL members (a long
+    // capture's common movement) takes it among that many spread evenly over its members,
+    // since the sums grow with the square of the members. The labels never depend on it.
     let medoid: Vec<usize> = members
         .iter()
-        .map(|ms| {
-            let sums: Vec<f64> = ms
+        .map(|all| {
+            let pool: Vec<usize> = if all.len() <= MEDOID_POOL {
+                all.clone()
+            } else {
+                (0..MEDOID_POOL)
+                    .map(|k| all[k * all.len() / MEDOID_POOL])
+                    .collect()
+            };
+            let sums: Vec<f64> = pool
                 .par_iter()
-                .map(|&a| ms.iter().map(|&m| entry(a, m)).sum::<f64>())
+                .map(|&a| pool.iter().map(|&m| entry(a, m)).sum::<f64>())
                 .collect();
-            let best = (0..ms.len())
-                .min_by(|&x, &y| sums[x].total_cmp(&sums[y]).then(ms[x].cmp(&ms[y])))
+            let best = (0..pool.len())
+                .min_by(|&x, &y| sums[x].total_cmp(&sums[y]).then(pool[x].cmp(&pool[y])))
                 .expect("clusters are not empty");
-            ms[best]
+            pool[best]
         })
         .collect();
     let centre: Vec<f64> = (0..n)
@@ -165,4 +180,38 @@ pub fn linkage(
         })
         .collect();
     (Clusters { label, medoid }, centre)
+}
+
+/// One labelling group's segments as `analyze` builds them: resampled shapes, whether each
+/// is still, and its start frame.
+#[derive(Debug, Clone, Default)]
+pub struct ShapeGroup {
+    pub shapes: Vec<Vec<DVec3>>,
+    pub still: Vec<bool>,
+    pub starts: Vec<f64>,
+}
+
+/// The hands' and the feet's segments of `motion` (in that order), for checking the
+/// linkage against the all-pairs method outside `analyze`.
+pub fn segment_groups(
+    model: &crate::humanoid::Model,
+    motion: &crate::humanoid::Motion,
+    p: &super::params::AnalysisParams,
+) -> Result<[ShapeGroup; 2], super::AnalysisError> {
+    use super::{frames, segment, smooth};
+    let rate = motion.frame_rate as f64;
+    let body = frames::to_body_frames(&frames::from_motion(model, motion)?);
+    let mut groups: [ShapeGroup; 2] = Default::default();
+    for (k, traj) in body.iter().enumerate() {
+        let sm = smooth::gaussian(traj, p.sigma_s, rate);
+        let v = smooth::speed(&sm, rate);
+        for (a, b) in segment::segments(&segment::cut_points(&v, rate, p)) {
+            let g = &mut groups[usize::from(!frames::EFFECTORS[k].is_hand())];
+            g.shapes
+                .push(super::resample(&sm[a..b], rate, p.dtw_rate_hz));
+            g.still.push(v[a..b].iter().all(|&s| s < p.rest_speed));
+            g.starts.push(a as f64);
+        }
+    }
+    Ok(groups)
 }

@@ -44,7 +44,18 @@ pub fn run(a: AnalyzeArgs) -> anyhow::Result<()> {
         |n| n.to_string_lossy().into_owned(),
     );
     let recorded = odori::pipeline::recorded_effectors(&loaded);
+    // A long capture (a whole performance) takes seconds to minutes: say so while it runs.
+    let minutes = loaded.motion.duration() as f64 / 60.0;
+    let spinner = (minutes > 2.0).then(|| {
+        let pb = indicatif::ProgressBar::new_spinner();
+        pb.set_message(format!("analysing {minutes:.0} minutes of capture"));
+        pb.enable_steady_tick(std::time::Duration::from_millis(200));
+        pb
+    });
     let lib = analysis::analyze_recorded(&model, &loaded.motion, &name, &bytes, p, recorded)?;
+    if let Some(pb) = spinner {
+        pb.finish_and_clear();
+    }
     if let Some(out) = &a.out {
         let json = serde_json::to_string_pretty(&lib)?;
         odori::output::write_atomic(out, json.as_bytes())?;

@@ -191,8 +191,8 @@ pub fn analysis() -> anyhow::Result<()> {
         lib.primitives.len()
     );
     // A performance and a day of rehearsal: the same clip looped to 10 and 60 minutes.
-    println!("| capture | frames | segments | labels | analysis s | peak memory MB |");
-    println!("|---|---|---|---|---|---|");
+    println!("| capture | frames | segments | labels | analysis s | peak memory MB | labels equal all-pairs |");
+    println!("|---|---|---|---|---|---|---|");
     for minutes in [1usize, 10, 60] {
         let n = minutes * 60 * 120;
         let mut long = m.clone();
@@ -210,14 +210,29 @@ pub fn analysis() -> anyhow::Result<()> {
             AnalysisParams::default(),
         )?;
         let secs = t.elapsed().as_secs_f64();
+        let peak = peak_memory_mb().map_or("?".into(), |m| format!("{m:.0}"));
+        // The all-pairs matrix of an hour is 3.4 GB and minutes of matching: checked up to
+        // 10 minutes unless ODORI_ALL_PAIRS_MINUTES says more.
+        let upto: usize = std::env::var("ODORI_ALL_PAIRS_MINUTES")
+            .ok()
+            .and_then(|v| v.parse().ok())
+            .unwrap_or(10);
+        let same = if minutes <= upto {
+            if labels_equal_all_pairs(&model, &long)? {
+                "yes"
+            } else {
+                "NO"
+            }
+        } else {
+            "not run"
+        };
         println!(
-            "| {minutes} min (01_01 looped) | {n} | {} | {} | {secs:.2} | {} |",
+            "| {minutes} min (01_01 looped) | {n} | {} | {} | {secs:.2} | {peak} | {same} |",
             lib.effectors
                 .values()
                 .map(|e| e.segments.len())
                 .sum::<usize>(),
             lib.labels.len(),
-            peak_memory_mb().map_or("?".into(), |m| format!("{m:.0}")),
         );
     }
     println!("| joint-angle noise σ | ARI (mean of 5 seeds) | boundary F1 ±50 ms |");
@@ -256,4 +271,31 @@ fn peak_memory_mb() -> Option<f64> {
     let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
     let kb: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
     Some(kb / 1024.0)
+}
+
+/// Whether the pruned linkage `analyze` uses gives the same labels as the all-pairs
+/// distance matrix on `motion`'s segments (hands and feet apart, as `analyze` groups them).
+fn labels_equal_all_pairs(model: &Model, motion: &odori::humanoid::Motion) -> anyhow::Result<bool> {
+    use odori::analysis::{cluster, dtw, sparse};
+    let p = AnalysisParams::default();
+    let groups = sparse::segment_groups(model, motion, &p)?;
+    let d = dtw::Dtw::new(p.dtw_cost);
+    for g in &groups {
+        let (still, times) = (&g.still, &g.starts);
+        let series: Vec<&[DVec3]> = g.shapes.iter().map(|s| s.as_slice()).collect();
+        let full = dtw::distance_matrix_within(&d, &series, p.max_duration_ratio, still);
+        let brute = cluster::single_linkage(&full, p.label_threshold, times);
+        let (pruned, _) = sparse::linkage(
+            &d,
+            &series,
+            p.max_duration_ratio,
+            still,
+            p.label_threshold,
+            times,
+        );
+        if brute.label != pruned.label {
+            return Ok(false);
+        }
+    }
+    Ok(true)
 }
