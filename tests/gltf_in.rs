@@ -179,25 +179,7 @@ fn mixamo_style(clip: &mocap::SkeletonClip) -> Vec<u8> {
         "buffers": [{"byteLength": bin.len()}], "bufferViews": views, "accessors": accessors,
         "animations": [{"name": "mixamo.com", "samplers": samplers, "channels": channels}],
     });
-    let mut js = serde_json::to_vec(&doc).unwrap();
-    while !js.len().is_multiple_of(4) {
-        js.push(b' ');
-    }
-    while !bin.len().is_multiple_of(4) {
-        bin.push(0);
-    }
-    let total = 12 + 8 + js.len() + 8 + bin.len();
-    let mut out = Vec::new();
-    out.extend_from_slice(b"glTF");
-    out.extend_from_slice(&2u32.to_le_bytes());
-    out.extend_from_slice(&(total as u32).to_le_bytes());
-    out.extend_from_slice(&(js.len() as u32).to_le_bytes());
-    out.extend_from_slice(b"JSON");
-    out.extend_from_slice(&js);
-    out.extend_from_slice(&(bin.len() as u32).to_le_bytes());
-    out.extend_from_slice(b"BIN\0");
-    out.extend_from_slice(&bin);
-    out
+    odori::humanoid::gltf_anim::glb(serde_json::to_vec(&doc).unwrap(), bin)
 }
 
 #[test]

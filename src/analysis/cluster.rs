@@ -16,35 +16,15 @@ pub struct Clusters {
 /// item's time, to number clusters by first appearance.
 pub fn single_linkage(d: &[Vec<f64>], threshold: f64, order: &[f64]) -> Clusters {
     let n = d.len();
-    let mut parent: Vec<usize> = (0..n).collect();
-    fn find(p: &mut [usize], mut x: usize) -> usize {
-        while p[x] != x {
-            p[x] = p[p[x]];
-            x = p[x];
-        }
-        x
-    }
-    for (i, row) in d.iter().enumerate() {
-        for (j, &dij) in row.iter().enumerate().skip(i + 1) {
-            if dij < threshold {
-                let (a, b) = (find(&mut parent, i), find(&mut parent, j));
-                if a != b {
-                    parent[a] = b;
-                }
-            }
-        }
-    }
-    let roots: Vec<usize> = (0..n).map(|i| find(&mut parent, i)).collect();
-    // Number clusters by the earliest time among their members.
-    let mut by_time: Vec<usize> = (0..n).collect();
-    by_time.sort_by(|&a, &b| order[a].total_cmp(&order[b]).then(a.cmp(&b)));
-    let mut id_of_root = std::collections::HashMap::new();
-    for &i in &by_time {
-        let next = id_of_root.len();
-        id_of_root.entry(roots[i]).or_insert(next);
-    }
-    let label: Vec<usize> = roots.iter().map(|r| id_of_root[r]).collect();
-    let k = id_of_root.len();
+    let edges = d.iter().enumerate().flat_map(|(i, row)| {
+        row.iter()
+            .enumerate()
+            .skip(i + 1)
+            .filter(move |(_, &dij)| dij < threshold)
+            .map(move |(j, _)| (i, j))
+    });
+    let label = components(n, edges, order);
+    let k = label.iter().max().map_or(0, |m| m + 1);
     let medoid = (0..k)
         .map(|c| {
             let members: Vec<usize> = (0..n).filter(|&i| label[i] == c).collect();
@@ -59,4 +39,36 @@ pub fn single_linkage(d: &[Vec<f64>], threshold: f64, order: &[f64]) -> Clusters
         })
         .collect();
     Clusters { label, medoid }
+}
+
+/// The connected components of `edges` over `n` items, numbered by the earliest `order`
+/// among their members (ties by index), so the same capture always gets the same names.
+pub fn components(
+    n: usize,
+    edges: impl IntoIterator<Item = (usize, usize)>,
+    order: &[f64],
+) -> Vec<usize> {
+    let mut parent: Vec<usize> = (0..n).collect();
+    fn find(p: &mut [usize], mut x: usize) -> usize {
+        while p[x] != x {
+            p[x] = p[p[x]];
+            x = p[x];
+        }
+        x
+    }
+    for (i, j) in edges {
+        let (a, b) = (find(&mut parent, i), find(&mut parent, j));
+        if a != b {
+            parent[a] = b;
+        }
+    }
+    let roots: Vec<usize> = (0..n).map(|i| find(&mut parent, i)).collect();
+    let mut by_time: Vec<usize> = (0..n).collect();
+    by_time.sort_by(|&a, &b| order[a].total_cmp(&order[b]).then(a.cmp(&b)));
+    let mut id_of_root = std::collections::HashMap::new();
+    for &i in &by_time {
+        let next = id_of_root.len();
+        id_of_root.entry(roots[i]).or_insert(next);
+    }
+    roots.iter().map(|r| id_of_root[r]).collect()
 }

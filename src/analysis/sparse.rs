@@ -97,31 +97,7 @@ pub fn linkage(
 ) -> (Clusters, Vec<f64>) {
     let n = series.len();
     let pairs = close_pairs(dtw, series, max_ratio, exempt, threshold);
-    let mut parent: Vec<usize> = (0..n).collect();
-    fn find(p: &mut [usize], mut x: usize) -> usize {
-        while p[x] != x {
-            p[x] = p[p[x]];
-            x = p[x];
-        }
-        x
-    }
-    let mut sorted = pairs.clone();
-    sorted.sort_by_key(|p| (p.0, p.1));
-    for &(i, j, _) in &sorted {
-        let (a, b) = (find(&mut parent, i), find(&mut parent, j));
-        if a != b {
-            parent[a] = b;
-        }
-    }
-    let roots: Vec<usize> = (0..n).map(|i| find(&mut parent, i)).collect();
-    let mut by_time: Vec<usize> = (0..n).collect();
-    by_time.sort_by(|&a, &b| order[a].total_cmp(&order[b]).then(a.cmp(&b)));
-    let mut id_of_root = HashMap::new();
-    for &i in &by_time {
-        let next = id_of_root.len();
-        id_of_root.entry(roots[i]).or_insert(next);
-    }
-    let label: Vec<usize> = roots.iter().map(|r| id_of_root[r]).collect();
+    let label = super::cluster::components(n, pairs.iter().map(|&(i, j, _)| (i, j)), order);
     let known: HashMap<(usize, usize), f64> = pairs.iter().map(|&(i, j, d)| ((i, j), d)).collect();
     let len = |i: usize| series[i].len().max(1) as f64;
     let still = |i: usize| exempt.get(i).copied().unwrap_or(false);
@@ -139,7 +115,7 @@ pub fn linkage(
         }
         dtw.normalised(series[a], series[b])
     };
-    let k = id_of_root.len();
+    let k = label.iter().max().map_or(0, |m| m + 1);
     let mut members: Vec<Vec<usize>> = vec![Vec::new(); k];
     for i in 0..n {
         members[label[i]].push(i);

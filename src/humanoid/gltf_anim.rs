@@ -134,8 +134,14 @@ pub fn to_glb(model: &Model, motion: &Motion) -> Result<Vec<u8>, HumanoidError> 
     doc["animations"] =
         json!([{ "name": motion.name, "channels": channels, "samplers": samplers }]);
     doc["asset"]["generator"] = json!("odori motion export (src/humanoid/gltf_anim.rs)");
-    let mut js = serde_json::to_vec(&doc).map_err(|e| bad(e.to_string()))?;
+    let js = serde_json::to_vec(&doc).map_err(|e| bad(e.to_string()))?;
+    Ok(glb(js, bin))
+}
+
+/// A binary glTF container: the JSON chunk (space-padded) and the BIN chunk (zero-padded).
+pub fn glb(mut js: Vec<u8>, mut bin: Vec<u8>) -> Vec<u8> {
     pad(&mut js, b' ');
+    pad(&mut bin, 0);
     let total = 12 + 8 + js.len() + 8 + bin.len();
     let mut out = Vec::with_capacity(total);
     out.extend_from_slice(b"glTF");
@@ -147,7 +153,7 @@ pub fn to_glb(model: &Model, motion: &Motion) -> Result<Vec<u8>, HumanoidError> 
     out.extend_from_slice(&(bin.len() as u32).to_le_bytes());
     out.extend_from_slice(b"BIN\0");
     out.extend_from_slice(&bin);
-    Ok(out)
+    out
 }
 
 /// Reads the skeletal clip of a `.glb` written by [`to_glb`] back into a motion exactly:
