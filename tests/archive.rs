@@ -2,10 +2,12 @@
 //! search by example — a snippet finds itself, a mirrored copy is found and marked, a
 //! time-stretched copy is found, and pruned search equals brute force.
 
+mod common;
+
 use odori::analysis::frames::EFFECTORS;
 use odori::archive::search::search;
 use odori::archive::{prepare, query_trajectory, Archive, ArchiveError, Query, SearchParams};
-use odori::humanoid::{Model, Motion, Pose};
+use odori::humanoid::{Model, Motion};
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
@@ -166,24 +168,7 @@ fn a_snippet_is_found_at_its_own_place_first_with_distance_zero() {
 fn stretch(m: &Motion, factor: f32) -> Motion {
     // Frame k of the copy shows the original at time k / (factor · rate).
     let n = ((m.len() - 1) as f32 * factor) as usize + 1;
-    let frames = (0..n)
-        .map(|k| {
-            let t = k as f32 / factor;
-            let i = (t.floor() as usize).min(m.len() - 2);
-            let f = t - i as f32;
-            let (a, b) = (&m.frames[i], &m.frames[i + 1]);
-            Pose {
-                root_position: a.root_position.lerp(b.root_position, f),
-                root_orientation: a.root_orientation.slerp(b.root_orientation, f),
-                angles: a
-                    .angles
-                    .iter()
-                    .zip(&b.angles)
-                    .map(|(x, y)| x + (y - x) * f)
-                    .collect(),
-            }
-        })
-        .collect();
+    let frames = common::retime(m, n, |k| k as f32 / factor);
     Motion {
         name: format!("{} ×{factor}", m.name),
         frame_rate: m.frame_rate,

@@ -42,7 +42,8 @@ fn odori(args: &[&str]) -> (bool, String) {
 #[test]
 fn every_vendor_file_names_its_marker_set() {
     for (file, set, found, prefix) in [
-        ("cmu_85_02.c3d", "CMU Graphics Lab (41 markers)", 41, "Male"),
+        // `Male:` is a namespace, removed before any prefix is looked for.
+        ("cmu_85_02.c3d", "CMU Graphics Lab (41 markers)", 41, ""),
         (
             "cmu_01_01_first5s.c3d",
             "CMU Graphics Lab (41 markers)",
@@ -67,10 +68,7 @@ fn every_vendor_file_names_its_marker_set() {
         let r = set_of(&markers(file));
         assert!(r.recognised, "{file}: {r:?}");
         assert_eq!((r.set, r.found), (set, found), "{file}");
-        assert!(
-            r.prefix.trim_end_matches(':') == prefix || r.prefix.is_empty(),
-            "{file}: {r:?}"
-        );
+        assert_eq!(r.prefix, prefix, "{file}: {r:?}");
     }
 }
 

@@ -3,32 +3,17 @@
 //! within one 30 Hz frame — and the same labels (two segments share a label at one rate
 //! exactly when they do at the other) as at its own rate.
 
+mod common;
+
 use odori::analysis::library::Library;
 use odori::analysis::params::AnalysisParams;
-use odori::humanoid::{Model, Motion, Pose};
+use odori::humanoid::{Model, Motion};
 use std::path::Path;
 
 fn resample(m: &Motion, rate: f32) -> Motion {
     let dur = (m.len() - 1) as f32 / m.frame_rate;
     let n = (dur * rate).floor() as usize + 1;
-    let frames = (0..n)
-        .map(|k| {
-            let t = k as f32 / rate * m.frame_rate;
-            let i = (t.floor() as usize).min(m.len() - 2);
-            let s = t - i as f32;
-            let (a, b) = (&m.frames[i], &m.frames[i + 1]);
-            Pose {
-                root_position: a.root_position.lerp(b.root_position, s),
-                root_orientation: a.root_orientation.slerp(b.root_orientation, s),
-                angles: a
-                    .angles
-                    .iter()
-                    .zip(&b.angles)
-                    .map(|(x, y)| x + (y - x) * s)
-                    .collect(),
-            }
-        })
-        .collect();
+    let frames = common::retime(m, n, |k| k as f32 / rate * m.frame_rate);
     Motion {
         name: m.name.clone(),
         frame_rate: rate,

@@ -159,14 +159,19 @@ pub fn from_skeleton_clip(model: &Model, clip: &SkeletonClip) -> Option<Motion> 
             }
         })
         .collect();
-    Some(Motion {
+    Some(clip_motion(clip, frames))
+}
+
+/// A motion of `frames` named after the clip's file, at its rate.
+pub(crate) fn clip_motion(clip: &SkeletonClip, frames: Vec<Pose>) -> Motion {
+    Motion {
         name: clip
             .source
             .file_name()
             .map_or("motion".into(), |n| n.to_string_lossy().into_owned()),
         frame_rate: clip.frame_rate() as f32,
         frames,
-    })
+    }
 }
 
 /// The motion as CSV text: `time,root_x,root_y,root_z,root_qw,root_qx,root_qy,root_qz`, then

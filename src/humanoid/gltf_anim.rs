@@ -208,12 +208,5 @@ pub fn from_gltf_clip(model: &Model, clip: &SkeletonClip) -> Option<Motion> {
             }
         })
         .collect();
-    Some(Motion {
-        name: clip
-            .source
-            .file_name()
-            .map_or("motion".into(), |n| n.to_string_lossy().into_owned()),
-        frame_rate: clip.frame_rate() as f32,
-        frames,
-    })
+    Some(super::export::clip_motion(clip, frames))
 }
