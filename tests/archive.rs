@@ -2,8 +2,6 @@
 //! search by example — a snippet finds itself, a mirrored copy is found and marked, a
 //! time-stretched copy is found, and pruned search equals brute force.
 
-mod common;
-
 use odori::analysis::frames::EFFECTORS;
 use odori::archive::search::search;
 use odori::archive::{prepare, query_trajectory, Archive, ArchiveError, Query, SearchParams};
@@ -168,7 +166,7 @@ fn a_snippet_is_found_at_its_own_place_first_with_distance_zero() {
 fn stretch(m: &Motion, factor: f32) -> Motion {
     // Frame k of the copy shows the original at time k / (factor · rate).
     let n = ((m.len() - 1) as f32 * factor) as usize + 1;
-    let frames = common::retime(m, n, |k| k as f32 / factor);
+    let frames = m.retime(n, |k| k as f32 / factor);
     Motion {
         name: format!("{} ×{factor}", m.name),
         frame_rate: m.frame_rate,

@@ -3,23 +3,10 @@
 //! within one 30 Hz frame — and the same labels (two segments share a label at one rate
 //! exactly when they do at the other) as at its own rate.
 
-mod common;
-
 use odori::analysis::library::Library;
 use odori::analysis::params::AnalysisParams;
 use odori::humanoid::{Model, Motion};
 use std::path::Path;
-
-fn resample(m: &Motion, rate: f32) -> Motion {
-    let dur = (m.len() - 1) as f32 / m.frame_rate;
-    let n = (dur * rate).floor() as usize + 1;
-    let frames = common::retime(m, n, |k| k as f32 / rate * m.frame_rate);
-    Motion {
-        name: m.name.clone(),
-        frame_rate: rate,
-        frames,
-    }
-}
 
 /// Per effector, (start time, label) of each segment.
 fn segments(lib: &Library) -> Vec<Vec<(f64, String)>> {
@@ -50,7 +37,7 @@ fn segments_and_labels_do_not_depend_on_the_frame_rate() {
         };
         let base = segments(&analyse(&m));
         for rate in [30.0f32, 60.0, 200.0] {
-            let other = segments(&analyse(&resample(&m, rate)));
+            let other = segments(&analyse(&m.resampled(rate)));
             let (mut near, mut total, mut agree, mut pairs) = (0, 0, 0, 0);
             for (a, b) in base.iter().zip(&other) {
                 let matched: Vec<Option<usize>> = a

@@ -55,7 +55,7 @@ fn sole(m: &Model, pose: &odori::humanoid::Pose, side: Side) -> Vec3 {
 #[test]
 fn at_every_join_the_support_foot_stays_within_a_millimetre() {
     for arms in [ArmBlend::MinJerk, ArmBlend::MinAngleChange] {
-        let c = dance("P1 P11 P15 P1 P3 P11", arms);
+        let c = dance("P12 P17 P5 P12 P4 P17", arms);
         assert_eq!(c.joins.len(), 5);
         for j in &c.joins {
             // From the first primitive's last frame to the second's first, inclusive:
@@ -125,7 +125,7 @@ fn steps(m: &Motion, range: std::ops::Range<usize>) -> (f32, f32) {
 
 #[test]
 fn joins_jump_no_more_than_the_dance_itself() {
-    let c = dance("P1 P11 P15 P1 P3 P11", ArmBlend::MinJerk);
+    let c = dance("P12 P17 P5 P12 P4 P17", ArmBlend::MinJerk);
     // The motion's own largest frame-to-frame change, inside the primitives.
     let (mut own1, mut own2) = (0.0f32, 0.0f32);
     for p in &c.pieces {
@@ -185,13 +185,13 @@ fn fifty_joins_and_twenty_loops_stay_on_the_floor() {
         model(),
         hops(),
         "01_01.json",
-        &names("P1 P11 P15 P1 P3 P11"),
+        &names("P12 P17 P5 P12 P4 P17"),
         9,
         &p,
     )
     .unwrap();
     assert!(long.joins.len() >= 50);
-    check_on_the_floor("P1 P11 P15 P1 P3 P11 ×9", &long);
+    check_on_the_floor("P12 P17 P5 P12 P4 P17 ×9", &long);
     let looped = compose(model(), hops(), "01_01.json", &names("P0 P2"), 20, &p).unwrap();
     assert_eq!(looped.joins.len(), 39);
     check_on_the_floor("P0 P2 --loop 20", &looped);
@@ -261,7 +261,7 @@ fn a_join_between_two_turns_keeps_turning() {
 
 #[test]
 fn seams_keep_turning() {
-    let c = dance("P1 P11 P15 P1 P3 P11", ArmBlend::MinJerk);
+    let c = dance("P12 P17 P5 P12 P4 P17", ArmBlend::MinJerk);
     let own = c
         .pieces
         .iter()
@@ -284,7 +284,7 @@ fn seams_keep_turning() {
 
 #[test]
 fn the_free_foot_speed_is_bell_shaped() {
-    let c = dance("P1 P11 P15 P1 P3 P11", ArmBlend::MinJerk);
+    let c = dance("P12 P17 P5 P12 P4 P17", ArmBlend::MinJerk);
     let mut checked = 0;
     for j in &c.joins {
         let free = j.report.support.other();
@@ -478,8 +478,8 @@ fn balance_filter_on_the_real_treadmill_gait() {
 
 #[test]
 fn balance_filter_on_a_composed_dance() {
-    let m = dance("P1 P15 P1 P11", ArmBlend::MinJerk).motion;
-    check_balanced("P1 P15 P1 P11", &m, BalanceParams::default(), 0.99);
+    let m = dance("P12 P17 P12 P4", ArmBlend::MinJerk).motion;
+    check_balanced("P12 P17 P12 P4", &m, BalanceParams::default(), 0.99);
 }
 
 #[test]

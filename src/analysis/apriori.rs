@@ -101,6 +101,9 @@ pub fn frequent(
     register(&mut all);
     let mut amb = ambiguities(&mut all);
     amb.extend(repetitions(&mut all));
+    // Two rotations of a longer stretch that both turn out to repeat a shorter unit: the
+    // unit is what is registered, and which rotation to keep is no longer a question.
+    amb.retain(|a| all.iter().any(|p| p.labels == a.kept && p.registered));
     (all, amb)
 }
 
@@ -146,7 +149,7 @@ fn register(all: &mut [Pattern]) {
             .find(|&&(_, covered)| covered == p.occurrences.len())
         {
             p.registered = false;
-            p.rule = format!("always inside the same longer sequence (#{j})");
+            p.rule = format!("always inside the same longer sequence {:?}", all_labels[j]);
             continue;
         }
         // Distinct containers: those not containing another container.
@@ -270,5 +273,89 @@ fn repetitions(all: &mut [Pattern]) -> Vec<Ambiguity> {
             break;
         }
     }
+    out
+}
+
+/// Keeps alternative `choice` of an ambiguity (1: `a`, what was kept anyway; 2: `b`,
+/// registered in `a`'s place at the top level) and drops the other; `why` goes into both
+/// rules the library shows.
+fn decide(patterns: &mut [Pattern], amb: &mut Ambiguity, choice: u8, why: &str) {
+    let (keep, drop) = if choice == 2 {
+        (amb.b.clone(), amb.a.clone())
+    } else {
+        (amb.a.clone(), amb.b.clone())
+    };
+    for p in patterns.iter_mut() {
+        if p.labels == keep {
+            p.registered = true;
+            p.level = 0;
+            p.rule = format!("kept over {drop:?}: {why}");
+        } else if p.labels == drop {
+            p.registered = false;
+            p.rule = format!("{keep:?} kept instead: {why}");
+        }
+    }
+    amb.kept = keep;
+}
+
+/// The user's cuts (`decisions` by ambiguity id; `ids[i]` names `ambiguities[i]`). An
+/// undecided ambiguity whose default the user dropped elsewhere keeps its other
+/// alternative: the default is the more frequent of what still stands.
+pub fn apply_decisions(
+    patterns: &mut [Pattern],
+    ambiguities: &mut [Ambiguity],
+    ids: &[String],
+    decisions: &std::collections::BTreeMap<String, u8>,
+) {
+    let mut dropped: Vec<(Vec<usize>, String)> = Vec::new();
+    for (a, id) in ambiguities.iter_mut().zip(ids) {
+        if let Some(&choice) = decisions.get(id) {
+            let other = if choice == 2 { &a.a } else { &a.b };
+            dropped.push((other.clone(), format!("{id}={choice}")));
+            decide(
+                patterns,
+                a,
+                choice,
+                &format!("the user's decision {id}={choice}"),
+            );
+        }
+    }
+    for (a, id) in ambiguities.iter_mut().zip(ids) {
+        if decisions.contains_key(id) {
+            continue;
+        }
+        if let Some((_, by)) = dropped.iter().find(|(l, _)| *l == a.kept) {
+            let other = if a.kept == a.a { 2 } else { 1 };
+            decide(
+                patterns,
+                a,
+                other,
+                &format!("{by} dropped the default of {id}"),
+            );
+        }
+    }
+}
+
+/// A rule with its label-id lists (`[0, 3, 2]`) written as the labels' names (`F0 F5 F2`):
+/// the ids are one effector's own numbering, meaningless to a reader of the library.
+pub fn rule_with_names(rule: &str, name: impl Fn(usize) -> Option<String>) -> String {
+    let mut out = String::new();
+    let mut rest = rule;
+    while let Some(open) = rest.find('[') {
+        let Some(close) = rest[open..].find(']').map(|c| open + c) else {
+            break;
+        };
+        let names: Option<Vec<String>> = rest[open + 1..close]
+            .split(',')
+            .map(|t| t.trim().parse().ok().and_then(&name))
+            .collect();
+        out.push_str(&rest[..open]);
+        match names {
+            Some(n) => out.push_str(&n.join(" ")),
+            None => out.push_str(&rest[open..=close]),
+        }
+        rest = &rest[close + 1..];
+    }
+    out.push_str(rest);
     out
 }

@@ -74,10 +74,16 @@ pub struct Sequence {
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Ambiguity {
+    /// `A1`, `A2`…, numbered over the effectors in order: what `--decide` names.
+    #[serde(default)]
+    pub id: String,
     pub a: Vec<String>,
     pub b: Vec<String>,
     pub at: Span,
     pub kept: Vec<String>,
+    /// Whether `kept` is the user's decision rather than the default (the more frequent).
+    #[serde(default)]
+    pub decided: bool,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

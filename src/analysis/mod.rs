@@ -12,6 +12,7 @@ pub mod frames;
 pub mod library;
 pub mod params;
 pub mod plot;
+pub mod repeats;
 pub mod segment;
 pub mod smooth;
 pub mod sparse;
@@ -42,6 +43,8 @@ pub enum AnalysisError {
     TooShort { frames: usize, needed: usize },
     #[error("{file}: {what}")]
     Library { file: PathBuf, what: String },
+    #[error("decision {id}: {why}")]
+    BadDecision { id: String, why: String },
     #[error(transparent)]
     Humanoid(#[from] HumanoidError),
 }
@@ -174,6 +177,7 @@ pub fn analyze_recorded(
     let mut effectors = BTreeMap::new();
     // Registered patterns across effectors, for association: (effector, labels, intervals).
     let mut registered: Vec<Registered> = Vec::new();
+    let mut numbered = 0;
     for (k, e) in EFFECTORS.iter().enumerate() {
         let segs: Vec<usize> = (0..raw.len()).filter(|&i| raw[i].effector == k).collect();
         let names: Vec<&String> = segs.iter().map(|&i| &label_of[i]).collect();
@@ -184,7 +188,13 @@ pub fn analyze_recorded(
         }
         let back: BTreeMap<usize, &String> = ids.iter().map(|(n, i)| (*i, *n)).collect();
         let seq: Vec<usize> = names.iter().map(|n| ids[n]).collect();
-        let (patterns, ambiguities) = apriori::frequent(&seq, p.min_support, p.max_sequence);
+        let (mut patterns, mut ambiguities) =
+            apriori::frequent(&seq, p.min_support, p.max_sequence);
+        let ids: Vec<String> = (numbered + 1..=numbered + ambiguities.len())
+            .map(|n| format!("A{n}"))
+            .collect();
+        numbered += ambiguities.len();
+        apriori::apply_decisions(&mut patterns, &mut ambiguities, &ids, &p.decisions);
         let span_of = |start: usize, len: usize| {
             Span::new(raw[segs[start]].start, raw[segs[start + len - 1]].end, rate)
         };
@@ -196,7 +206,7 @@ pub fn analyze_recorded(
                 support: pt.support(),
                 level: pt.level,
                 registered: pt.registered,
-                rule: pt.rule.clone(),
+                rule: apriori::rule_with_names(&pt.rule, |i| back.get(&i).map(|n| n.to_string())),
                 occurrences: pt
                     .occurrences
                     .iter()
@@ -243,7 +253,10 @@ pub fn analyze_recorded(
                 sequences,
                 ambiguities: ambiguities
                     .iter()
-                    .map(|a| library::Ambiguity {
+                    .zip(ids)
+                    .map(|(a, id)| library::Ambiguity {
+                        decided: p.decisions.contains_key(&id),
+                        id,
                         a: to_names(&a.a),
                         b: to_names(&a.b),
                         at: span_of(a.at_segment, 1),
@@ -252,6 +265,19 @@ pub fn analyze_recorded(
                     .collect(),
             },
         );
+    }
+    if let Some(id) = p.decisions.keys().find(|id| {
+        id[1..]
+            .parse::<usize>()
+            .map_or(true, |n| n == 0 || n > numbered)
+    }) {
+        return Err(AnalysisError::BadDecision {
+            id: id.clone(),
+            why: match numbered {
+                0 => "this analysis found no ambiguity".into(),
+                n => format!("this analysis has ambiguities A1–A{n}"),
+            },
+        });
     }
     // Step 7: association across effectors, then primitives and their averages.
     let total = motion.len();

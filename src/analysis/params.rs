@@ -4,6 +4,7 @@
 
 use super::AnalysisError;
 use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
 
 /// Local cost of the DP matching.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -44,6 +45,11 @@ pub struct AnalysisParams {
     pub max_sequence: usize,
     /// Cross-effector association needs p(A∩B) / (p(A) p(B)) at least this.
     pub association_threshold: f64,
+    /// The user's cut for each ambiguity, as numbered by `odori analyze --explain` (`A3`):
+    /// 1 keeps its first alternative (the default), 2 its second. SPEC §2.6 leaves the cut
+    /// to the user; the library records what was decided.
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub decisions: BTreeMap<String, u8>,
 }
 
 impl Default for AnalysisParams {
@@ -60,6 +66,7 @@ impl Default for AnalysisParams {
             min_support: 2,
             max_sequence: 6,
             association_threshold: 3.0,
+            decisions: BTreeMap::new(),
         }
     }
 }
@@ -125,7 +132,45 @@ impl AnalysisParams {
                 "must be positive",
             );
         }
+        for (id, &choice) in &self.decisions {
+            let numbered = id
+                .strip_prefix('A')
+                .is_some_and(|n| !n.is_empty() && n.bytes().all(|b| b.is_ascii_digit()));
+            if !numbered {
+                return Err(AnalysisError::BadDecision {
+                    id: id.clone(),
+                    why: "an ambiguity is named A1, A2… as `odori analyze --explain` numbers them"
+                        .into(),
+                });
+            }
+            if !(1..=2).contains(&choice) {
+                return Err(AnalysisError::BadDecision {
+                    id: id.clone(),
+                    why: format!("{choice} is no alternative: choose 1 or 2"),
+                });
+            }
+        }
         Ok(self)
+    }
+
+    /// The decisions from `A3=2,A5=1`.
+    pub fn parse_decisions(list: &str) -> Result<BTreeMap<String, u8>, AnalysisError> {
+        let mut out = BTreeMap::new();
+        for item in list.split(',').map(str::trim).filter(|s| !s.is_empty()) {
+            let bad = |why: &str| AnalysisError::BadDecision {
+                id: item.into(),
+                why: why.into(),
+            };
+            let (id, choice) = item
+                .split_once('=')
+                .ok_or_else(|| bad("write it as A3=2 (the ambiguity, then 1 or 2)"))?;
+            let choice: u8 = choice
+                .trim()
+                .parse()
+                .map_err(|_| bad("the alternative is a number, 1 or 2"))?;
+            out.insert(id.trim().to_string(), choice);
+        }
+        Ok(out)
     }
 
     pub fn sigma_s(mut self, v: f64) -> Self {

@@ -53,7 +53,9 @@ pub fn cut_points(speed: &[f64], rate: f64, p: &AnalysisParams) -> Vec<usize> {
     let peak = |a: usize, b: usize| speed[a..=b].iter().copied().fold(0.0, f64::max);
     loop {
         // The weakest interior cut that breaks a guard, by how far it is from passing.
-        let mut worst: Option<(usize, f64)> = None;
+        // A cut bounding a too-short segment goes first, the least deep of them (the
+        // highest speed) before the others; then by how far it is from passing.
+        let mut worst: Option<(usize, (bool, f64))> = None;
         for k in 1..cuts.len() - 1 {
             let (a, c, b) = (cuts[k - 1], cuts[k], cuts[k + 1]);
             if forced.contains(&c) {
@@ -71,13 +73,10 @@ pub fn cut_points(speed: &[f64], rate: f64, p: &AnalysisParams) -> Vec<usize> {
             let drop_bad = v - (1.0 - p.min_speed_drop) * low;
             let rest_bad = p.rest_speed - low;
             let short = (c - a < min_len) || (b - c < min_len);
-            let bad = if short {
-                f64::INFINITY - v
-            } else {
-                drop_bad.max(rest_bad)
-            };
+            let bad = (short, if short { v } else { drop_bad.max(rest_bad) });
             let fails = short || drop_bad > 0.0 || rest_bad > 0.0;
-            if fails && worst.is_none_or(|(_, w)| bad > w) {
+            let worse = |w: (bool, f64)| (bad.0 && !w.0) || (bad.0 == w.0 && bad.1 > w.1);
+            if fails && worst.is_none_or(|(_, w)| worse(w)) {
                 worst = Some((k, bad));
             }
         }
@@ -105,4 +104,48 @@ pub fn segments(cuts: &[usize]) -> Vec<(usize, usize)> {
         .enumerate()
         .map(|(i, w)| (w[0], if i + 2 == cuts.len() { w[1] + 1 } else { w[1] }))
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::cut_points;
+    use crate::analysis::params::AnalysisParams;
+
+    /// Piecewise-linear speeds through the given (frame, speed) corners.
+    fn profile(corners: &[(usize, f64)]) -> Vec<f64> {
+        let mut v = Vec::new();
+        for w in corners.windows(2) {
+            let ((a, x), (b, y)) = (w[0], w[1]);
+            for f in a..b {
+                v.push(x + (y - x) * (f - a) as f64 / (b - a) as f64);
+            }
+        }
+        v.push(corners.last().unwrap().1);
+        v
+    }
+
+    #[test]
+    fn a_too_short_segment_loses_its_shallower_cut() {
+        // 100 frames/s, shortest segment 20 frames. A deep minimum (0.2 m/s) at frame 100
+        // and a shallow one (0.5 m/s) 10 frames later: the segment between them is too
+        // short, and the cut to drop is the shallow one, whichever comes first.
+        let v = profile(&[
+            (0, 0.3),
+            (50, 1.0),
+            (100, 0.2),
+            (105, 1.0),
+            (110, 0.5),
+            (150, 1.0),
+            (199, 0.3),
+        ]);
+        let cuts = cut_points(&v, 100.0, &AnalysisParams::default());
+        assert!(
+            cuts.contains(&100),
+            "the deep minimum was dropped: {cuts:?}"
+        );
+        assert!(
+            !cuts.contains(&110),
+            "the shallow minimum was kept: {cuts:?}"
+        );
+    }
 }

@@ -25,6 +25,30 @@ pub struct AnalyzeArgs {
     /// Label threshold: normalised DTW distance, metres.
     #[arg(long, allow_negative_numbers = true)]
     pub threshold: Option<f64>,
+    /// Cut the ambiguities that `--explain` numbers: `A3=2,A5=1` (1 keeps the first
+    /// alternative, 2 the second), or a TOML file of such lines (`A3 = 2`).
+    #[arg(long, value_name = "A3=2,… | FILE.toml")]
+    pub decide: Option<String>,
+}
+
+/// The decisions of `--decide`: a list, or a TOML file of `A3 = 2` lines.
+fn decisions(arg: &str) -> anyhow::Result<std::collections::BTreeMap<String, u8>> {
+    let path = std::path::Path::new(arg);
+    if !arg.contains('=') || path.is_file() {
+        let text = std::fs::read_to_string(path).with_context(|| {
+            format!("{arg}: neither a list such as A3=2,A5=1 nor a readable decisions file")
+        })?;
+        let table: toml::Table =
+            toml::from_str(&text).with_context(|| format!("{arg}: not a TOML table"))?;
+        return table
+            .iter()
+            .map(|(k, v)| match v.as_integer() {
+                Some(c @ 1..=2) => Ok((k.clone(), c as u8)),
+                _ => anyhow::bail!("{arg}: {k} = {v}: choose alternative 1 or 2"),
+            })
+            .collect();
+    }
+    Ok(AnalysisParams::parse_decisions(arg)?)
 }
 
 pub fn run(a: AnalyzeArgs) -> anyhow::Result<()> {
@@ -38,6 +62,9 @@ pub fn run(a: AnalyzeArgs) -> anyhow::Result<()> {
     }
     if let Some(t) = a.threshold {
         p = p.label_threshold(t);
+    }
+    if let Some(d) = &a.decide {
+        p.decisions = decisions(d)?;
     }
     let name = a.file.file_name().map_or_else(
         || a.file.display().to_string(),
@@ -111,12 +138,38 @@ pub fn explain(lib: &Library) {
             );
         }
         for amb in &e.ambiguities {
+            // Each alternative with where it occurs, so the user can look before choosing.
+            let alt = |labels: &[String]| {
+                let at: Vec<String> = e
+                    .sequences
+                    .iter()
+                    .find(|s| s.labels == labels)
+                    .map(|s| {
+                        s.occurrences
+                            .iter()
+                            .take(6)
+                            .map(|o| format!("{:.2}s", o.start_s))
+                            .collect()
+                    })
+                    .unwrap_or_default();
+                format!("{} at {}", labels.join(" "), at.join(", "))
+            };
+            let which = if amb.kept == amb.a { 1 } else { 2 };
             println!(
-                "             ambiguous: {} vs {} at {:.2}s (kept {})",
-                amb.a.join(" "),
-                amb.b.join(" "),
+                "             {} ambiguous at {:.2}s: 1) {}  2) {} — keeping {which} ({}; --decide {}={} keeps the other)",
+                amb.id,
                 amb.at.start_s,
-                amb.kept.join(" ")
+                alt(&amb.a),
+                alt(&amb.b),
+                if amb.decided {
+                    "your decision"
+                } else if which == 1 {
+                    "the more frequent"
+                } else {
+                    "another decision dropped the first"
+                },
+                amb.id,
+                3 - which
             );
         }
     }

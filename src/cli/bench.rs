@@ -4,6 +4,7 @@ mod archive;
 mod dtw;
 mod export;
 mod floor;
+mod repeats;
 mod synthesis;
 
 use anyhow::bail;
@@ -16,7 +17,7 @@ use std::time::Instant;
 #[derive(clap::Args, Debug)]
 pub struct BenchArgs {
     /// What to measure: `render` (stereo pairs per second), `parse` (capture files, MB/s)
-    /// `retarget` (frames per second onto the humanoid), `dtw`, `analysis` or `synthesis`
+    /// `retarget` (frames per second onto the humanoid), `dtw`, `analysis`, `repeats` (label agreement of repeated real snippets) or `synthesis`
     /// (composing and balancing, per minute of motion) `archive` (search against size) or `export` (video export against ffmpeg alone).
     pub what: String,
     /// Stereo pairs to time per size (after a warm-up of 3).
@@ -38,10 +39,11 @@ pub fn run(a: BenchArgs) -> anyhow::Result<()> {
         "dtw" => dtw::run(),
         "analysis" => dtw::analysis(),
         "synthesis" => synthesis::run(),
+        "repeats" => repeats::run(),
         "archive" => archive::run(&a.hours),
         "export" => export::run(a.frames, &a.sizes),
         other => {
-            bail!("unknown benchmark {other:?} (known: render, parse, retarget, dtw, analysis, synthesis, archive, export)")
+            bail!("unknown benchmark {other:?} (known: render, parse, retarget, dtw, analysis, synthesis, repeats, archive, export)")
         }
     }
 }

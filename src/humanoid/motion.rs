@@ -22,6 +22,21 @@ impl Pose {
             angles: vec![0.0; DOF],
         }
     }
+
+    /// The pose a fraction `f` of the way from `self` to `b`: root position and angles
+    /// lerped, orientation slerped.
+    pub fn lerp(&self, b: &Pose, f: f32) -> Pose {
+        Pose {
+            root_position: self.root_position.lerp(b.root_position, f),
+            root_orientation: self.root_orientation.slerp(b.root_orientation, f),
+            angles: self
+                .angles
+                .iter()
+                .zip(&b.angles)
+                .map(|(x, y)| x + (y - x) * f)
+                .collect(),
+        }
+    }
 }
 
 /// A motion of the humanoid.
@@ -46,5 +61,30 @@ impl Motion {
     /// Duration in seconds.
     pub fn duration(&self) -> f32 {
         self.frames.len() as f32 / self.frame_rate
+    }
+
+    /// `n` poses, pose k interpolated at source frame `at(k)` (clamped to the motion): the
+    /// capture played faster, slower or at another rate.
+    pub fn retime(&self, n: usize, at: impl Fn(usize) -> f32) -> Vec<Pose> {
+        if self.frames.len() < 2 {
+            return vec![self.frames.first().cloned().unwrap_or_else(Pose::rest); n];
+        }
+        (0..n)
+            .map(|k| {
+                let t = at(k).clamp(0.0, (self.len() - 1) as f32);
+                let i = (t.floor() as usize).min(self.len() - 2);
+                self.frames[i].lerp(&self.frames[i + 1], t - i as f32)
+            })
+            .collect()
+    }
+
+    /// The same motion sampled at `rate` frames/s.
+    pub fn resampled(&self, rate: f32) -> Motion {
+        let n = ((self.len().max(1) - 1) as f32 / self.frame_rate * rate).floor() as usize + 1;
+        Motion {
+            name: self.name.clone(),
+            frame_rate: rate,
+            frames: self.retime(n, |k| k as f32 / rate * self.frame_rate),
+        }
     }
 }

@@ -243,30 +243,3 @@ impl Drop for Xvfb {
         let _ = self.0.wait();
     }
 }
-
-/// `n` poses of `m`, pose k interpolated at source frame `at(k)` (root position lerped,
-/// orientation slerped, angles lerped): a capture played faster, slower or at another rate.
-pub fn retime(
-    m: &odori::humanoid::Motion,
-    n: usize,
-    at: impl Fn(usize) -> f32,
-) -> Vec<odori::humanoid::Pose> {
-    (0..n)
-        .map(|k| {
-            let t = at(k);
-            let i = (t.floor() as usize).min(m.len() - 2);
-            let f = t - i as f32;
-            let (a, b) = (&m.frames[i], &m.frames[i + 1]);
-            odori::humanoid::Pose {
-                root_position: a.root_position.lerp(b.root_position, f),
-                root_orientation: a.root_orientation.slerp(b.root_orientation, f),
-                angles: a
-                    .angles
-                    .iter()
-                    .zip(&b.angles)
-                    .map(|(x, y)| x + (y - x) * f)
-                    .collect(),
-            }
-        })
-        .collect()
-}

@@ -1,0 +1,97 @@
+//! The repeats benchmark, smaller (`odori bench repeats` has the full table): real snippets
+//! of five captures — three the defaults were looked at on, two from other labs kept out —
+//! repeated, mirrored, stretched ×0.8 and ×1.25 and mixed with distractors from the other
+//! files. At the default parameters a repeat must read as a repeat and a distractor must
+//! not, on every file, over enough of its frames that the figure means something.
+
+use odori::analysis::params::AnalysisParams;
+use odori::analysis::repeats::{self, Agreement};
+use odori::humanoid::{Model, Motion};
+use std::path::Path;
+
+fn snippet(model: &Model, file: &str) -> (Motion, [bool; 4]) {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/data")
+        .join(file);
+    let loaded = odori::pipeline::load_motion(model, &path, None).unwrap();
+    let rec = odori::pipeline::recorded_effectors(&loaded);
+    let s = repeats::busiest_window(model, &loaded.motion, repeats::SNIPPET_S).unwrap();
+    (s, rec)
+}
+
+#[test]
+fn repeats_read_as_repeats_and_distractors_do_not() {
+    let model = Model::builtin().unwrap();
+    let tuning = ["cmu_05_02_pirouette.bvh", "01_01.bvh", "test_mocapbank.bvh"];
+    let held_out = ["c3d/mac_evart.c3d", "treadmill_events.c3d"];
+    let snips: Vec<(Motion, [bool; 4])> = tuning
+        .iter()
+        .chain(&held_out)
+        .map(|f| snippet(&model, f))
+        .collect();
+    for (k, file) in tuning.iter().chain(&held_out).enumerate() {
+        let distractors: Vec<Motion> = (0..tuning.len())
+            .filter(|&j| j != k)
+            .map(|j| snips[j].0.clone())
+            .collect();
+        let s = repeats::measure(
+            &model,
+            &snips[k].0,
+            snips[k].1,
+            &distractors,
+            &AnalysisParams::default(),
+        )
+        .unwrap();
+        eprintln!("{file}: {s:?}");
+        let check = |what: &str, a: Option<Agreement>, ok: &dyn Fn(f64) -> bool| {
+            let a = a.unwrap_or_else(|| panic!("{file}: no {what} pair"));
+            assert!(ok(a.inside), "{file}: {what} agreement {:.2}", a.inside);
+            assert!(
+                a.inside_share >= 0.5,
+                "{file}: {what} scored on only {:.0} % of its frames",
+                100.0 * a.inside_share
+            );
+        };
+        check("same", s.same, &|x| x >= 0.9);
+        check("mirrored", s.mirrored, &|x| x >= 0.8);
+        check("stretched", s.stretched, &|x| x >= 0.7);
+        check("different", s.different, &|x| x <= 0.1);
+    }
+}
+
+#[test]
+fn a_mirrored_copy_is_scored_against_the_other_side() {
+    // The mirrored piece's left hand is the original's right: scoring the same side
+    // instead would see two different movements. Checked by breaking the construction:
+    // a "mirrored" piece that is not mirrored must score lower than a true one.
+    let model = Model::builtin().unwrap();
+    let (s, rec) = snippet(&model, "01_01.bvh");
+    let (d, _) = snippet(&model, "cmu_05_02_pirouette.bvh");
+    let p = AnalysisParams::default();
+    let true_mirror = repeats::measure(&model, &s, rec, std::slice::from_ref(&d), &p)
+        .unwrap()
+        .mirrored
+        .unwrap();
+    let mut cap = repeats::build(&model, &s, std::slice::from_ref(&d), repeats::FADE_S).unwrap();
+    // Replace the mirrored piece by the unchanged snippet.
+    let m = cap
+        .pieces
+        .iter()
+        .find(|x| x.variant == repeats::Variant::Mirrored)
+        .copied()
+        .unwrap();
+    let fade = cap.fade;
+    for j in fade..m.len - fade {
+        let mut pose = s.frames[j].clone();
+        pose.root_position = cap.motion.frames[m.start + j].root_position;
+        cap.motion.frames[m.start + j] = pose;
+    }
+    let lib = odori::analysis::analyze_recorded(&model, &cap.motion, "x", &[], p, rec).unwrap();
+    let fake = repeats::score(&lib, &cap).mirrored.unwrap();
+    assert!(
+        fake.inside < true_mirror.inside - 0.2,
+        "unmirrored {:.2} vs mirrored {:.2}",
+        fake.inside,
+        true_mirror.inside
+    );
+}
