@@ -22,8 +22,10 @@ fn analyse(decisions: &[(&str, u8)]) -> Result<Library, odori::analysis::Analysi
     let m = odori::pipeline::load_motion(&model, &path, None)
         .unwrap()
         .motion;
-    let mut p = AnalysisParams::default();
-    p.decisions = decisions.iter().map(|&(k, v)| (k.to_string(), v)).collect();
+    let p = AnalysisParams {
+        decisions: decisions.iter().map(|&(k, v)| (k.to_string(), v)).collect(),
+        ..Default::default()
+    };
     odori::analysis::analyze(&model, &m, "01_01.bvh", b"", p)
 }
 
