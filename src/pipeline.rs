@@ -25,6 +25,9 @@ pub struct Loaded {
     pub motion: Motion,
     pub capture: Option<Capture>,
     pub report: Option<RetargetReport>,
+    /// The capture's landmarks that were retargeted, frame for frame with `motion` (none
+    /// for a humanoid motion read as it is).
+    pub track: Option<mapping::LandmarkTrack>,
 }
 
 /// Which end effectors (in the analysis order: left hand, right hand, left foot, right
@@ -35,6 +38,15 @@ pub fn recorded_effectors(loaded: &Loaded) -> [bool; 4] {
         return [true; 4];
     };
     crate::analysis::frames::EFFECTORS.map(|e| report.per_effector.contains_key(e.name()))
+}
+
+/// The capture's own waist, wrist and ankle points, frame for frame with the motion and
+/// scaled to the humanoid's size (the retargeting scale): what the analysis segments and
+/// labels by default (`--body auto`; BENCHMARKS.md, "Which body"). `None` for a humanoid
+/// motion read as it is, or a capture without hip landmarks.
+pub fn own_points(loaded: &Loaded) -> Option<crate::analysis::frames::BodyPoints> {
+    let (track, report) = (loaded.track.as_ref()?, loaded.report.as_ref()?);
+    Some(crate::analysis::frames::from_track(track)?.scaled(report.scale as f64))
 }
 
 /// Reads any supported file as a humanoid motion.
@@ -68,6 +80,7 @@ pub fn load_motion_bytes(
                     motion,
                     capture: None,
                     report: None,
+                    track: None,
                 });
             }
         }
@@ -88,6 +101,7 @@ pub fn load_motion_bytes(
                         motion,
                         capture: Some(capture),
                         report: None,
+                        track: None,
                     });
                 }
             }
@@ -100,6 +114,7 @@ pub fn load_motion_bytes(
         motion,
         capture: Some(capture),
         report: Some(report),
+        track: Some(track),
     })
 }
 

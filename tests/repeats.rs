@@ -4,6 +4,8 @@
 //! files. At the default parameters a repeat must read as a repeat and a distractor must
 //! not, on every file, over enough of its frames that the figure means something.
 
+mod common;
+
 use odori::analysis::params::AnalysisParams;
 use odori::analysis::repeats::{self, Agreement};
 use odori::humanoid::{Model, Motion};
@@ -93,5 +95,76 @@ fn a_mirrored_copy_is_scored_against_the_other_side() {
         "unmirrored {:.2} vs mirrored {:.2}",
         fake.inside,
         true_mirror.inside
+    );
+}
+
+#[test]
+fn on_a_retargeted_capture_the_capture_body_reads_repeats_as_repeats() {
+    // The repeats capture built on the capture's landmarks and retargeted once, as a real
+    // capture is: the capture's own points must meet the targets (they are the default).
+    let model = Model::builtin().unwrap();
+    let track = |file: &str| {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("tests/data")
+            .join(file);
+        let loaded = odori::pipeline::load_motion(&model, &path, None).unwrap();
+        let r = repeats::busiest_range(&model, &loaded.motion, repeats::SNIPPET_S).unwrap();
+        let t = loaded.track.unwrap();
+        odori::mocap::mapping::LandmarkTrack {
+            frames: t.frames[r].to_vec(),
+            ..t
+        }
+    };
+    let distractors = [
+        track("cmu_05_02_pirouette.bvh"),
+        track("test_mocapbank.bvh"),
+    ];
+    for file in ["01_01.bvh", "c3d/mac_walk1.c3d"] {
+        let t = track(file);
+        assert!(odori::analysis::repeats_body::complete(&t), "{file}");
+        let (humanoid, capture) = odori::analysis::repeats_body::measure_bodies(
+            &model,
+            &t,
+            &distractors,
+            &AnalysisParams::default(),
+        )
+        .unwrap();
+        eprintln!("{file}: humanoid {humanoid:?}\n  capture {capture:?}");
+        let inside = |a: Option<Agreement>| a.unwrap().inside;
+        assert!(inside(capture.same) >= 0.9, "{file}: {capture:?}");
+        assert!(inside(capture.mirrored) >= 0.8, "{file}: {capture:?}");
+        assert!(inside(capture.stretched) >= 0.7, "{file}: {capture:?}");
+        assert!(inside(capture.different) <= 0.1, "{file}: {capture:?}");
+    }
+}
+
+#[test]
+fn analyze_labels_the_capture_body_where_the_file_has_one() {
+    let d = Path::new(env!("CARGO_TARGET_TMPDIR")).join("body");
+    std::fs::create_dir_all(&d).unwrap();
+    let hops = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/01_01.bvh");
+    let hops = hops.to_str().unwrap();
+    let body = |args: &[&str], out: &str| -> String {
+        let out = d.join(out);
+        let mut all = vec!["analyze"];
+        all.extend_from_slice(args);
+        all.extend(["--out", out.to_str().unwrap()]);
+        let (ok, text) = common::odori(&all);
+        assert!(ok, "{text}");
+        let lib: odori::analysis::library::Library =
+            serde_json::from_str(&std::fs::read_to_string(out).unwrap()).unwrap();
+        format!("{:?}", lib.params.body)
+    };
+    assert_eq!(body(&[hops], "auto.json"), "Capture");
+    assert_eq!(body(&[hops, "--body", "humanoid"], "h.json"), "Humanoid");
+    // A humanoid motion has no capture of its own: auto falls back, capture is refused.
+    let csv = d.join("hops.csv");
+    let (ok, text) = common::odori(&["convert", hops, csv.to_str().unwrap()]);
+    assert!(ok, "{text}");
+    assert_eq!(body(&[csv.to_str().unwrap()], "csv.json"), "Humanoid");
+    let (ok, text) = common::odori(&["analyze", csv.to_str().unwrap(), "--body", "capture"]);
+    assert!(
+        !ok && text.contains("no capture points of its own"),
+        "{text}"
     );
 }

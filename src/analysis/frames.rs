@@ -62,6 +62,18 @@ impl BodyPoints {
     pub fn is_empty(&self) -> bool {
         self.left_waist.is_empty()
     }
+
+    /// Every point scaled by `s` about the origin: a performer's points at the humanoid's
+    /// size (the retargeting scale), so lengths and thresholds mean the same on both.
+    pub fn scaled(mut self, s: f64) -> BodyPoints {
+        for v in [&mut self.left_waist, &mut self.right_waist]
+            .into_iter()
+            .chain(self.effectors.iter_mut())
+        {
+            v.iter_mut().for_each(|p| *p *= s);
+        }
+        self
+    }
 }
 
 /// Each effector's trajectory in its limb's body-centred frame.
@@ -122,4 +134,40 @@ pub fn from_motion(
         }
     }
     Ok(out)
+}
+
+/// Waist and end-effector points of the capture itself (the performer's hip joints,
+/// wrists and ankles, at the performer's own size): SPEC §2.1 allows analysing these
+/// instead of the retargeted humanoid's. A landmark missing in a frame keeps its last
+/// position (its first, before it appears); `None` without both hips.
+pub fn from_track(track: &crate::mocap::mapping::LandmarkTrack) -> Option<BodyPoints> {
+    use crate::mocap::mapping::Landmark as L;
+    let series = |lm: L| -> Option<Vec<DVec3>> {
+        let first = track.frames.iter().find_map(|f| f.get(&lm))?.as_dvec3();
+        let mut last = first;
+        Some(
+            track
+                .frames
+                .iter()
+                .map(|f| {
+                    if let Some(p) = f.get(&lm) {
+                        last = p.as_dvec3();
+                    }
+                    last
+                })
+                .collect(),
+        )
+    };
+    let or_zero = |lm: L| series(lm).unwrap_or_else(|| vec![DVec3::ZERO; track.frames.len()]);
+    Some(BodyPoints {
+        frame_rate: track.frame_rate,
+        left_waist: series(L::LeftHip)?,
+        right_waist: series(L::RightHip)?,
+        effectors: [
+            or_zero(L::LeftWrist),
+            or_zero(L::RightWrist),
+            or_zero(L::LeftAnkle),
+            or_zero(L::RightAnkle),
+        ],
+    })
 }

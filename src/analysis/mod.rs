@@ -13,6 +13,7 @@ pub mod library;
 pub mod params;
 pub mod plot;
 pub mod repeats;
+pub mod repeats_body;
 pub mod segment;
 pub mod smooth;
 pub mod sparse;
@@ -45,6 +46,10 @@ pub enum AnalysisError {
     Library { file: PathBuf, what: String },
     #[error("decision {id}: {why}")]
     BadDecision { id: String, why: String },
+    #[error("the capture's points have {capture} frames but the motion {motion}")]
+    BodyMismatch { capture: usize, motion: usize },
+    #[error("the capture has no hip landmarks, so its own points cannot be analysed (analyse the humanoid instead)")]
+    NoWaist,
     #[error(transparent)]
     Humanoid(#[from] HumanoidError),
 }
@@ -101,6 +106,26 @@ pub fn analyze_recorded(
     params: AnalysisParams,
     recorded: [bool; 4],
 ) -> Result<Library, AnalysisError> {
+    analyze_body(model, motion, None, source, bytes, params, recorded)
+}
+
+/// As [`analyze_recorded`], with the segments and labels found on `capture` — the
+/// performer's own points, frame for frame with `motion` ([`frames::from_track`]) — where
+/// given; primitives are still averaged on the humanoid, which is what synthesis replays.
+/// The library's `params.body` says which body was analysed.
+pub fn analyze_body(
+    model: &Model,
+    motion: &Motion,
+    capture: Option<&frames::BodyPoints>,
+    source: &str,
+    bytes: &[u8],
+    mut params: AnalysisParams,
+    recorded: [bool; 4],
+) -> Result<Library, AnalysisError> {
+    params.body = match capture {
+        Some(_) => params::Body::Capture,
+        None => params::Body::Humanoid,
+    };
     let p = params.check()?;
     let rate = motion.frame_rate as f64;
     let needed = ((2.0 * p.min_segment_s * rate).ceil() as usize).max(4);
@@ -112,9 +137,23 @@ pub fn analyze_recorded(
     }
     let pts = frames::from_motion(model, motion)?;
     let body = frames::to_body_frames(&pts);
+    let own;
+    let label_body = match capture {
+        Some(c) if c.len() != motion.len() => {
+            return Err(AnalysisError::BodyMismatch {
+                capture: c.len(),
+                motion: motion.len(),
+            })
+        }
+        Some(c) => {
+            own = frames::to_body_frames(c);
+            &own
+        }
+        None => &body,
+    };
     // Steps 3: smoothing, speed, cuts.
     let mut raw: Vec<RawSegment> = Vec::new();
-    for (k, traj) in body.iter().enumerate() {
+    for (k, traj) in label_body.iter().enumerate() {
         if !recorded[k] {
             continue;
         }

@@ -16,6 +16,18 @@ pub enum DtwCost {
     SquaredSqrt,
 }
 
+/// Which body's points are segmented and labelled (SPEC §2.1).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Body {
+    /// The retargeted humanoid's palms and soles: every capture at one size and with one
+    /// skeleton.
+    #[default]
+    Humanoid,
+    /// The performer's own wrists and ankles, before retargeting.
+    Capture,
+}
+
 /// Everything the analysis can be tuned by. Lengths in metres, times in seconds.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct AnalysisParams {
@@ -50,6 +62,9 @@ pub struct AnalysisParams {
     /// to the user; the library records what was decided.
     #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
     pub decisions: BTreeMap<String, u8>,
+    /// Set by the analysis to the body it segmented and labelled.
+    #[serde(default)]
+    pub body: Body,
 }
 
 impl Default for AnalysisParams {
@@ -67,6 +82,7 @@ impl Default for AnalysisParams {
             max_sequence: 6,
             association_threshold: 3.0,
             decisions: BTreeMap::new(),
+            body: Body::Humanoid,
         }
     }
 }

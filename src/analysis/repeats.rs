@@ -10,7 +10,8 @@
 //! (which frames are copies of which) comes from the construction, not from the analysis.
 
 use super::library::Library;
-use crate::humanoid::{mirror, HumanoidError, Model, Motion};
+use crate::humanoid::{mirror, HumanoidError, Model, Motion, Pose};
+use glam::Vec3;
 
 /// How a piece of the benchmark capture was made from the snippet.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -86,10 +87,30 @@ pub fn layout(distractors: usize) -> Vec<Variant> {
 /// end effectors relative to the waist), searched every tenth of a second: a benchmark
 /// snippet is a stretch of dancing, not of standing.
 pub fn busiest_window(model: &Model, m: &Motion, seconds: f32) -> Result<Motion, HumanoidError> {
+    let r = busiest_range(model, m, seconds)?;
+    let rate = m.frame_rate;
+    Ok(Motion {
+        name: format!(
+            "{} [{:.1}–{:.1} s]",
+            m.name,
+            r.start as f32 / rate,
+            r.end as f32 / rate
+        ),
+        frame_rate: rate,
+        frames: m.frames[r].to_vec(),
+    })
+}
+
+/// The frames of [`busiest_window`].
+pub fn busiest_range(
+    model: &Model,
+    m: &Motion,
+    seconds: f32,
+) -> Result<std::ops::Range<usize>, HumanoidError> {
     let rate = m.frame_rate;
     let n = ((seconds * rate).round() as usize).clamp(2, m.len().max(2));
     if m.len() <= n {
-        return Ok(m.clone());
+        return Ok(0..m.len());
     }
     let body = super::frames::to_body_frames(&super::frames::from_motion(model, m)?);
     let speed: Vec<f64> = (0..m.len() - 1)
@@ -107,21 +128,102 @@ pub fn busiest_window(model: &Model, m: &Motion, seconds: f32) -> Result<Motion,
             sa.total_cmp(&sb).then(b.cmp(&a))
         })
         .unwrap_or(0);
-    Ok(Motion {
-        name: format!(
-            "{} [{:.1}–{:.1} s]",
-            m.name,
-            best as f32 / rate,
-            (best + n) as f32 / rate
-        ),
-        frame_rate: rate,
-        frames: m.frames[best..best + n].to_vec(),
-    })
+    Ok(best..best + n)
 }
 
-/// Lays the pieces of [`layout`] end to end, joined by cross-fades of `fade_s` seconds.
-/// Distractors are resampled to the snippet's rate. Each piece is moved on the floor to
-/// start where the previous one stood, so the waist never jumps.
+/// A frame of something that can be laid end to end: a humanoid pose, or a capture's
+/// landmarks.
+pub trait Blend: Clone {
+    /// The frame a fraction `w` of the way to `other`.
+    fn blend(&self, other: &Self, w: f32) -> Self;
+    /// Where the body stands (its waist).
+    fn anchor(&self) -> Vec3;
+    /// Moves the whole body by `d`.
+    fn shift(&mut self, d: Vec3);
+}
+
+impl Blend for Pose {
+    fn blend(&self, other: &Self, w: f32) -> Self {
+        self.lerp(other, w)
+    }
+    fn anchor(&self) -> Vec3 {
+        self.root_position
+    }
+    fn shift(&mut self, d: Vec3) {
+        self.root_position += d;
+    }
+}
+
+/// `n` frames, frame k interpolated at source frame `at(k)` (clamped).
+pub fn retime<T: Blend>(frames: &[T], n: usize, at: impl Fn(usize) -> f32) -> Vec<T> {
+    let last = frames.len().saturating_sub(1);
+    (0..n)
+        .map(|k| {
+            let t = at(k).clamp(0.0, last as f32);
+            let i = (t.floor() as usize).min(last.saturating_sub(1));
+            match frames.get(i + 1) {
+                Some(next) => frames[i].blend(next, t - i as f32),
+                None => frames[i].clone(),
+            }
+        })
+        .collect()
+}
+
+/// The pieces of [`layout`], end to end: `snippet` as it is, `mirrored` (its mirror
+/// image), stretched copies, and `distractors` (at the snippet's rate), each join a
+/// cross-fade of `fade` frames, each piece moved on the floor to start where the previous
+/// one stood, so the waist never jumps.
+pub fn lay_out<T: Blend>(
+    snippet: &[T],
+    mirrored: &[T],
+    distractors: &[Vec<T>],
+    fade: usize,
+) -> (Vec<T>, Vec<Piece>) {
+    let stretched = |f: f32| {
+        let n = ((snippet.len().max(1) - 1) as f32 * f).round() as usize + 1;
+        retime(snippet, n, |k| k as f32 / f)
+    };
+    let mut frames: Vec<T> = Vec::new();
+    let mut pieces = Vec::new();
+    for variant in layout(distractors.len()) {
+        let mut piece = match variant {
+            Variant::Same => snippet.to_vec(),
+            Variant::Mirrored => mirrored.to_vec(),
+            Variant::Stretched(f) => stretched(f),
+            Variant::Distractor(k) => distractors[k].clone(),
+        };
+        // The join: this piece's first `fade` frames blend with the last `fade` frames so
+        // far, the piece shifted to start where that blend starts.
+        let overlap = if frames.is_empty() {
+            0
+        } else {
+            fade.min(frames.len()).min(piece.len() / 2)
+        };
+        let start = frames.len() - overlap;
+        if let (Some(first), Some(at)) = (piece.first(), frames.get(start)) {
+            let d = (at.anchor() - first.anchor()).with_z(0.0);
+            piece.iter_mut().for_each(|p| p.shift(d));
+        }
+        for (j, p) in piece.iter().enumerate() {
+            if j < overlap {
+                let w = (j + 1) as f32 / (overlap + 1) as f32;
+                frames[start + j] = frames[start + j].blend(p, w);
+            } else {
+                frames.push(p.clone());
+            }
+        }
+        pieces.push(Piece {
+            variant,
+            start,
+            len: piece.len(),
+        });
+    }
+    (frames, pieces)
+}
+
+/// Lays the pieces of [`layout`] end to end ([`lay_out`]), joined by cross-fades of
+/// `fade_s` seconds, mirrored with the humanoid's own mirror. Distractors are resampled to
+/// the snippet's rate.
 pub fn build(
     model: &Model,
     snippet: &Motion,
@@ -131,51 +233,11 @@ pub fn build(
     let rate = snippet.frame_rate;
     let fade = (fade_s * rate).round() as usize;
     let mirrored = mirror::mirror(model, snippet)?;
-    let stretched = |f: f32| {
-        let n = ((snippet.len() - 1) as f32 * f).round() as usize + 1;
-        snippet.retime(n, |k| k as f32 / f)
-    };
-    let mut frames: Vec<crate::humanoid::Pose> = Vec::new();
-    let mut pieces = Vec::new();
-    for variant in layout(distractors.len()) {
-        let mut poses = match variant {
-            Variant::Same => snippet.frames.clone(),
-            Variant::Mirrored => mirrored.frames.clone(),
-            Variant::Stretched(f) => stretched(f),
-            Variant::Distractor(k) => distractors[k].resampled(rate).frames,
-        };
-        // The join: this piece's first `fade` frames blend with the last `fade` frames so
-        // far, the piece shifted to start where that blend starts.
-        let overlap = if frames.is_empty() {
-            0
-        } else {
-            fade.min(frames.len()).min(poses.len() / 2)
-        };
-        if let (Some(first), Some(at)) = (poses.first(), frames.len().checked_sub(overlap)) {
-            let anchor = frames
-                .get(at)
-                .map_or(first.root_position, |p| p.root_position);
-            let shift = (anchor - first.root_position).with_z(0.0);
-            for p in &mut poses {
-                p.root_position += shift;
-            }
-        }
-        let start = frames.len() - overlap;
-        for (j, p) in poses.iter().enumerate() {
-            if j < overlap {
-                let w = (j + 1) as f32 / (overlap + 1) as f32;
-                let old = &frames[start + j];
-                frames[start + j] = old.lerp(p, w);
-            } else {
-                frames.push(p.clone());
-            }
-        }
-        pieces.push(Piece {
-            variant,
-            start,
-            len: poses.len(),
-        });
-    }
+    let others: Vec<Vec<Pose>> = distractors
+        .iter()
+        .map(|d| d.resampled(rate).frames)
+        .collect();
+    let (frames, pieces) = lay_out(&snippet.frames, &mirrored.frames, &others, fade);
     Ok(RepeatsCapture {
         motion: Motion {
             name: format!("repeats of {}", snippet.name),

@@ -77,14 +77,17 @@ pub fn prepare(
     format: &str,
     bytes: &[u8],
 ) -> Result<Prepared, ArchiveError> {
-    prepare_recorded(model, motion, name, path, format, bytes, [true; 4])
+    prepare_recorded(model, motion, None, name, path, format, bytes, [true; 4])
 }
 
 /// As [`prepare`], for a capture that recorded only some end effectors (see
-/// [`crate::analysis::analyze_recorded`]).
+/// [`crate::analysis::analyze_recorded`]), segmented and labelled on its own points where
+/// given (see [`crate::pipeline::own_points`]).
+#[allow(clippy::too_many_arguments)]
 pub fn prepare_recorded(
     model: &Model,
     motion: &Motion,
+    own: Option<&crate::analysis::frames::BodyPoints>,
     name: &str,
     path: &str,
     format: &str,
@@ -92,9 +95,10 @@ pub fn prepare_recorded(
     recorded: [bool; 4],
 ) -> Result<Prepared, ArchiveError> {
     let sha256 = sha256_hex(bytes);
-    let library = crate::analysis::analyze_recorded(
+    let library = crate::analysis::analyze_body(
         model,
         motion,
+        own,
         name,
         bytes,
         AnalysisParams::default(),

@@ -29,6 +29,19 @@ pub struct AnalyzeArgs {
     /// alternative, 2 the second), or a TOML file of such lines (`A3 = 2`).
     #[arg(long, value_name = "A3=2,… | FILE.toml")]
     pub decide: Option<String>,
+    /// Which body's points are segmented and labelled: the `capture`'s own wrists and
+    /// ankles (scaled to the humanoid's size), or the retargeted `humanoid`'s palms and
+    /// soles; `auto` is the capture's wherever the file has them (the better on the repeats
+    /// benchmark, BENCHMARKS.md). Primitives are averaged on the humanoid either way.
+    #[arg(long, value_enum, default_value = "auto")]
+    pub body: BodyArg,
+}
+
+#[derive(clap::ValueEnum, Clone, Copy, Debug)]
+pub enum BodyArg {
+    Auto,
+    Humanoid,
+    Capture,
 }
 
 /// The decisions of `--decide`: a list, or a TOML file of `A3 = 2` lines.
@@ -79,7 +92,25 @@ pub fn run(a: AnalyzeArgs) -> anyhow::Result<()> {
         pb.enable_steady_tick(std::time::Duration::from_millis(200));
         pb
     });
-    let lib = analysis::analyze_recorded(&model, &loaded.motion, &name, &bytes, p, recorded)?;
+    let own = match a.body {
+        BodyArg::Humanoid => None,
+        BodyArg::Auto => odori::pipeline::own_points(&loaded),
+        BodyArg::Capture => Some(odori::pipeline::own_points(&loaded).with_context(|| {
+            format!(
+                "{}: --body capture: the file has no capture points of its own (a humanoid motion, or no hip landmarks)",
+                a.file.display()
+            )
+        })?),
+    };
+    let lib = analysis::analyze_body(
+        &model,
+        &loaded.motion,
+        own.as_ref(),
+        &name,
+        &bytes,
+        p,
+        recorded,
+    )?;
     if let Some(pb) = spinner {
         pb.finish_and_clear();
     }

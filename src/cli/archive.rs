@@ -113,6 +113,7 @@ fn add(
             let p = prepare_recorded(
                 &model,
                 &loaded.motion,
+                odori::pipeline::own_points(&loaded).as_ref(),
                 &name,
                 &path.display().to_string(),
                 &format,

@@ -4,7 +4,9 @@
 
 use odori::analysis::params::AnalysisParams;
 use odori::analysis::repeats::{self, Scores};
+use odori::analysis::repeats_body;
 use odori::humanoid::{Model, Motion};
+use odori::mocap::mapping::LandmarkTrack;
 use std::path::{Path, PathBuf};
 
 /// (file under tests/data, kept out of tuning).
@@ -29,35 +31,58 @@ fn path(file: &str) -> PathBuf {
 /// tuning files.
 pub fn file_scores(
     model: &Model,
-    snippets: &[(String, Motion, [bool; 4])],
+    snippets: &[Snippet],
     k: usize,
     params: &AnalysisParams,
 ) -> anyhow::Result<Scores> {
-    let (_, snippet, recorded) = &snippets[k];
-    let distractors: Vec<Motion> = snippets
-        .iter()
-        .enumerate()
-        .filter(|(j, s)| *j != k && !FILES.iter().any(|f| f.0 == s.0 && f.1))
-        .map(|(_, s)| s.1.clone())
-        .collect();
+    let distractors: Vec<Motion> = distractors(snippets, k).map(|s| s.motion.clone()).collect();
+    let s = &snippets[k];
     Ok(repeats::measure(
         model,
-        snippet,
-        *recorded,
+        &s.motion,
+        s.recorded,
         &distractors,
         params,
     )?)
 }
 
-/// The busiest snippet of every file, with which effectors it recorded.
-pub fn snippets(model: &Model) -> anyhow::Result<Vec<(String, Motion, [bool; 4])>> {
+/// The distractors for file `k`: the other tuning files' snippets.
+fn distractors(snippets: &[Snippet], k: usize) -> impl Iterator<Item = &Snippet> {
+    snippets
+        .iter()
+        .enumerate()
+        .filter(move |(j, s)| *j != k && !FILES.iter().any(|f| f.0 == s.file && f.1))
+        .map(|(_, s)| s)
+}
+
+/// A file's busiest snippet: on the humanoid, with which effectors it recorded, and as the
+/// capture's landmarks over the same frames.
+pub struct Snippet {
+    pub file: String,
+    pub motion: Motion,
+    pub recorded: [bool; 4],
+    pub track: Option<LandmarkTrack>,
+}
+
+/// The busiest snippet of every file.
+pub fn snippets(model: &Model) -> anyhow::Result<Vec<Snippet>> {
     FILES
         .iter()
         .map(|(f, _)| {
             let loaded = odori::pipeline::load_motion(model, &path(f), None)?;
-            let rec = odori::pipeline::recorded_effectors(&loaded);
-            let s = repeats::busiest_window(model, &loaded.motion, repeats::SNIPPET_S)?;
-            Ok((f.to_string(), s, rec))
+            let recorded = odori::pipeline::recorded_effectors(&loaded);
+            let r = repeats::busiest_range(model, &loaded.motion, repeats::SNIPPET_S)?;
+            let motion = repeats::busiest_window(model, &loaded.motion, repeats::SNIPPET_S)?;
+            let track = loaded.track.map(|t| LandmarkTrack {
+                frames: t.frames[r].to_vec(),
+                ..t
+            });
+            Ok(Snippet {
+                file: f.to_string(),
+                motion,
+                recorded,
+                track,
+            })
         })
         .collect()
 }
@@ -95,10 +120,10 @@ pub fn run() -> anyhow::Result<()> {
         let s = file_scores(&model, &snips, k, &params)?;
         println!(
             "| {} | {} | {} | {} | {} | {} | {} |",
-            snips[k].0,
+            snips[k].file,
             if FILES[k].1 { "yes" } else { "no" },
             snips[k]
-                .1
+                .motion
                 .name
                 .rsplit_once(" [")
                 .map_or("", |x| x.1)
@@ -108,6 +133,30 @@ pub fn run() -> anyhow::Result<()> {
             pct(s.stretched),
             pct(s.different)
         );
+    }
+    println!();
+    println!("Which body is segmented and labelled: the humanoid's palms and soles, or the capture's own wrists and ankles (same repeats capture, built on the landmarks and retargeted once; inside agreement %)");
+    println!();
+    println!("| file | humanoid same / mirrored / stretched / different | capture same / mirrored / stretched / different |");
+    println!("|---|---|---|");
+    let inside = |s: &Scores| {
+        [s.same, s.mirrored, s.stretched, s.different]
+            .map(|a| a.map_or("—".into(), |a| format!("{:.0}", 100.0 * a.inside)))
+            .join(" / ")
+    };
+    for (k, s) in snips.iter().enumerate() {
+        let Some(track) = s.track.as_ref().filter(|t| repeats_body::complete(t)) else {
+            println!(
+                "| {} | (no wrists, hips or ankles in every frame: not compared) | |",
+                s.file
+            );
+            continue;
+        };
+        let others: Vec<LandmarkTrack> = distractors(&snips, k)
+            .filter_map(|d| d.track.clone().filter(repeats_body::complete))
+            .collect();
+        let (h, c) = repeats_body::measure_bodies(&model, track, &others, &params)?;
+        println!("| {} | {} | {} |", s.file, inside(&h), inside(&c));
     }
     Ok(())
 }
