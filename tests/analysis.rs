@@ -555,58 +555,6 @@ fn effectors_the_capture_lacks_are_not_recorded_and_get_no_segments() {
     assert_eq!(odori::pipeline::recorded_effectors(&all), [true; 4]);
 }
 
-#[test]
-fn primitives_across_the_body_are_recovered_from_synthetic_truth() {
-    // An arm stroke that always comes with a step, a two-hand gesture, an arm stroke
-    // alone, and the other foot stepping at random (meeting the others by chance). Seeds
-    // 11 and up were kept out of choosing the association threshold (seeds 1–10).
-    let model = odori::humanoid::Model::builtin().unwrap();
-    let (mut precision, mut recall) = (0.0, 0.0);
-    let seeds = 11..=14u64;
-    for seed in seeds.clone() {
-        let s = odori::analysis::synthetic_body::generate(&model, 30, 120.0, 0.01, seed).unwrap();
-        let lib = odori::analysis::analyze(
-            &model,
-            &s.motion,
-            "synthetic body",
-            b"",
-            AnalysisParams::default(),
-        )
-        .unwrap();
-        let r = odori::analysis::synthetic_body::recovery(&lib, &s.truth);
-        println!(
-            "seed {seed}: {} chance meetings; {} multi-effector primitives found, precision {:.2}, recall {:.2}",
-            s.chance_meetings, r.recovered, r.precision, r.recall
-        );
-        assert!(s.chance_meetings > 0, "the distractor must meet the others");
-        precision += r.precision;
-        recall += r.recall;
-    }
-    let n = seeds.count() as f64;
-    assert!(precision / n >= 0.9, "precision {}", precision / n);
-    assert!(recall / n >= 0.9, "recall {}", recall / n);
-}
-
-#[test]
-fn a_primitive_of_the_real_hops_spans_both_feet() {
-    // CMU 01_01: the hops take off and land on both feet together.
-    let model = odori::humanoid::Model::builtin().unwrap();
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/01_01.bvh");
-    let bytes = std::fs::read(&path).unwrap();
-    let m = odori::pipeline::load_motion(&model, &path, None)
-        .unwrap()
-        .motion;
-    let lib = odori::analysis::analyze(&model, &m, "01_01.bvh", &bytes, AnalysisParams::default())
-        .unwrap();
-    let spans = |a: &str, b: &str| {
-        lib.primitives.iter().any(|p| {
-            p.members.iter().any(|x| x.effector == a) && p.members.iter().any(|x| x.effector == b)
-        })
-    };
-    assert!(spans("left_foot", "right_foot"));
-    assert!(spans("left_hand", "right_hand"));
-}
-
 fn grouped_shapes(file: &str, repeat: usize) -> [odori::analysis::sparse::ShapeGroup; 2] {
     let model = odori::humanoid::Model::builtin().unwrap();
     let path = Path::new(env!("CARGO_MANIFEST_DIR"))

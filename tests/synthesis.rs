@@ -392,13 +392,13 @@ fn bad_sequences_are_refused_by_name() {
     let c = compose(model(), hops(), "hops.json", &names("P0 P2"), 3, &p).unwrap();
     let order: Vec<&str> = c.pieces.iter().map(|p| p.name.as_str()).collect();
     assert_eq!(order, ["P0", "P2", "P0", "P2", "P0", "P2"]);
-    // A seam with no foot on the floor at both ends (a hop's flight: P6 ends in the air,
+    // A seam with no foot on the floor at both ends (a hop's flight: P7 ends in the air,
     // P8 begins in it) is refused, naming the join and the feet's heights.
-    let e = compose(model(), hops(), "hops.json", &names("P0 P6 P8"), 1, &p).unwrap_err();
+    let e = compose(model(), hops(), "hops.json", &names("P0 P7 P8"), 1, &p).unwrap_err();
     let msg = e.to_string();
     assert!(
         matches!(e, SynthesisError::NoSupport { join: 2, .. })
-            && msg.contains("P6 → P8")
+            && msg.contains("P7 → P8")
             && msg.contains("above"),
         "{msg}"
     );

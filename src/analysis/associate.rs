@@ -10,10 +10,17 @@
 //! primitives and chance meetings (`synthetic_body`; BENCHMARKS.md): the true pairs' lifts
 //! were 3.1–9.0, the chance pairs' at most 2.5.
 //!
-//! Known limit: the measure can never exceed 1 / max(p(A), p(B)), so a periodic pattern
-//! that covers most of the capture (the steps of a gait) meets everything as often as
-//! chance says and is never associated; telling phase-locked repetition from chance needs
-//! a measure of its own (a first try, by start offsets, let chance pairs through).
+//! The measure can never exceed 1 / max(p(A), p(B)), so a periodic pattern that covers
+//! most of the capture (the steps of a gait) meets everything as often as chance says.
+//! Where the lift cannot reach the threshold for that reason, [`phase_locked`] decides:
+//! two periodic patterns are associated when each starts at a steady phase of the other's
+//! cycles (a Rayleigh test against uniform phases). Measured on synthetic captures with
+//! both feet stepping in turn and a hand waving on its own clock: precision and recall
+//! 1.0, where without the Rayleigh test the hand's rhythm joins the feet (precision 0).
+//!
+//! p(N) is measured in frames; SPEC §2.7's "frequency among the effector's segments"
+//! ([`lift_segments`]) recovers the same truth at its best threshold (1.5) and cannot work
+//! with the phase test's ceiling, so frames are the default (BENCHMARKS.md).
 //!
 //! Associated groups are the dance's motion primitives; a registered sequence associated
 //! with nothing is a primitive of its own.
@@ -142,4 +149,98 @@ pub fn exclusive_groups(effector: &[usize], pairs: &[(usize, usize, f64)]) -> Ve
             m
         })
         .collect()
+}
+
+/// Fewest cycles for [`phase_locked`] to judge.
+pub const MIN_CYCLES: usize = 6;
+/// Largest chance probability (Rayleigh test) [`phase_locked`] accepts.
+pub const PHASE_P: f64 = 1e-3;
+
+/// Phases of `b`'s starts in `a`'s cycles: for each occurrence of `a` but the last, where
+/// the first occurrence of `b` starting in `[start, next start)` starts, as an angle of that
+/// cycle (0..2π).
+fn phases(a: &[(usize, usize)], b: &[(usize, usize)]) -> Vec<f64> {
+    let mut starts: Vec<usize> = b.iter().map(|x| x.0).collect();
+    starts.sort_unstable();
+    a.windows(2)
+        .filter_map(|w| {
+            let (s, next) = (w[0].0, w[1].0);
+            let i = starts.partition_point(|&t| t < s);
+            let t = *starts.get(i)?;
+            (t < next && next > s)
+                .then(|| std::f64::consts::TAU * (t - s) as f64 / (next - s) as f64)
+        })
+        .collect()
+}
+
+/// Chance probability of phases this concentrated if they were uniform (the Rayleigh
+/// test, Zar's approximation).
+pub fn rayleigh_p(phases: &[f64]) -> f64 {
+    let n = phases.len() as f64;
+    if n == 0.0 {
+        return 1.0;
+    }
+    let (c, s) = phases
+        .iter()
+        .fold((0.0, 0.0), |(c, s), t| (c + t.cos(), s + t.sin()));
+    let r = (c * c + s * s).sqrt();
+    let p = ((1.0 + 4.0 * n + 4.0 * (n * n - r * r)).sqrt() - (1.0 + 2.0 * n)).exp();
+    p.clamp(0.0, 1.0)
+}
+
+/// The association of periodic patterns, which [`lift`] cannot see: a pattern repeated
+/// through most of the capture (a gait's steps) covers so many frames that its lift can
+/// never reach `threshold` (it is at most 1 / coverage). Two patterns are phase-locked when
+/// each starts at a steady phase of the other's cycles: at least [`MIN_CYCLES`] cycles of
+/// each, most of them holding a start of the other, and the phases concentrated beyond
+/// chance (Rayleigh p < [`PHASE_P`]) both ways. Judged only where the lift cannot decide.
+pub fn phase_locked(
+    a: &[(usize, usize)],
+    b: &[(usize, usize)],
+    total: usize,
+    threshold: f64,
+) -> bool {
+    let (mut a, mut b) = (a.to_vec(), b.to_vec());
+    a.sort_unstable();
+    b.sort_unstable();
+    let ceiling = 1.0 / coverage(&a, total).max(coverage(&b, total)).max(1e-9);
+    if ceiling >= threshold || a.len() <= MIN_CYCLES || b.len() <= MIN_CYCLES {
+        return false;
+    }
+    let locked = |x: &[(usize, usize)], y: &[(usize, usize)]| {
+        let ph = phases(x, y);
+        ph.len() >= MIN_CYCLES && 2 * ph.len() >= x.len() - 1 && rayleigh_p(&ph) < PHASE_P
+    };
+    locked(&a, &b) && locked(&b, &a)
+}
+
+/// SPEC §2.7 read literally: p(N) as the fraction of its effector's (moving) segments that
+/// lie in N's occurrences, and p(A∩B) as the mean of the two effectors' fractions of
+/// segments in their own pattern's occurrences that meet the other's. `seg_a` and `seg_b`
+/// are the effectors' segments. Kept to compare with [`lift`] (BENCHMARKS.md,
+/// "Association"); [`AssociationMeasure`](super::params::AssociationMeasure) chooses.
+pub fn lift_segments(
+    seg_a: &[(usize, usize)],
+    a: &[(usize, usize)],
+    seg_b: &[(usize, usize)],
+    b: &[(usize, usize)],
+) -> f64 {
+    let inside =
+        |s: &(usize, usize), iv: &[(usize, usize)]| iv.iter().any(|o| s.0 >= o.0 && s.1 <= o.1);
+    let meets =
+        |s: &(usize, usize), iv: &[(usize, usize)]| iv.iter().any(|o| s.0 < o.1 && o.0 < s.1);
+    let frac =
+        |segs: &[(usize, usize)], own: &[(usize, usize)], other: Option<&[(usize, usize)]>| {
+            let n = segs
+                .iter()
+                .filter(|s| inside(s, own) && other.is_none_or(|o| meets(s, o)))
+                .count();
+            n as f64 / segs.len().max(1) as f64
+        };
+    let (pa, pb) = (frac(seg_a, a, None), frac(seg_b, b, None));
+    if pa == 0.0 || pb == 0.0 {
+        return 0.0;
+    }
+    let pab = 0.5 * (frac(seg_a, a, Some(b)) + frac(seg_b, b, Some(a)));
+    pab / (pa * pb)
 }

@@ -320,6 +320,14 @@ pub fn analyze_body(
     }
     // Step 7: association across effectors, then primitives and their averages.
     let total = motion.len();
+    let moving_segments: Vec<Vec<(usize, usize)>> = (0..EFFECTORS.len())
+        .map(|k| {
+            raw.iter()
+                .filter(|r| r.effector == k && !r.still)
+                .map(|r| (r.start, r.end))
+                .collect()
+        })
+        .collect();
     let mut pairs = Vec::new();
     for i in 0..registered.len() {
         for j in i + 1..registered.len() {
@@ -331,9 +339,21 @@ pub fn analyze_body(
                 .iter()
                 .filter(|x| b.iter().any(|y| x.0 < y.1 && y.0 < x.1))
                 .count();
-            let lift = associate::lift(a, b, total);
+            let lift = match p.association_measure {
+                params::AssociationMeasure::Frames => associate::lift(a, b, total),
+                params::AssociationMeasure::Segments => associate::lift_segments(
+                    &moving_segments[registered[i].0],
+                    a,
+                    &moving_segments[registered[j].0],
+                    b,
+                ),
+            };
             if together >= p.min_support && lift >= p.association_threshold {
                 pairs.push((i, j, lift));
+            } else if associate::phase_locked(a, b, total, p.association_threshold) {
+                // Ranked with the weakest lifts: phase-locking says "together", not how
+                // strongly.
+                pairs.push((i, j, p.association_threshold));
             }
         }
     }
@@ -354,10 +374,17 @@ pub fn analyze_body(
             e.dedup();
             e.len()
         };
-        let windows: Vec<(usize, usize)> = associate::merge_overlapping(&all)
+        let mut windows: Vec<(usize, usize)> = associate::merge_overlapping(&all)
             .into_iter()
             .filter(|w| g.len() == 1 || effectors_in(w) >= 2)
             .collect();
+        let fewest = g.iter().map(|&i| registered[i].2.len()).min().unwrap_or(0);
+        if windows.len() < fewest {
+            // Phase-locked cycles (both feet of a gait) overlap end to end, so merging runs
+            // them into one long window: one cycle of the first member is one occurrence.
+            windows = registered[g[0]].2.clone();
+            windows.sort_unstable();
+        }
         if windows.len() >= p.min_support {
             prims.push((g, windows));
         }

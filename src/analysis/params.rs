@@ -16,6 +16,18 @@ pub enum DtwCost {
     SquaredSqrt,
 }
 
+/// What p(N) is measured in for association (SPEC §2.7).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum AssociationMeasure {
+    /// The fraction of the clip's frames N's occurrences cover where they move: every
+    /// effector's segments tile the same frames, so frames are a common unit.
+    #[default]
+    Frames,
+    /// The fraction of the effector's moving segments inside N's occurrences.
+    Segments,
+}
+
 /// Which body's points are segmented and labelled (SPEC §2.1).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -57,6 +69,9 @@ pub struct AnalysisParams {
     pub max_sequence: usize,
     /// Cross-effector association needs p(A∩B) / (p(A) p(B)) at least this.
     pub association_threshold: f64,
+    /// What p(N) is measured in.
+    #[serde(default)]
+    pub association_measure: AssociationMeasure,
     /// The user's cut for each ambiguity, as numbered by `odori analyze --explain` (`A3`):
     /// 1 keeps its first alternative (the default), 2 its second. SPEC §2.6 leaves the cut
     /// to the user; the library records what was decided.
@@ -81,6 +96,7 @@ impl Default for AnalysisParams {
             min_support: 2,
             max_sequence: 6,
             association_threshold: 3.0,
+            association_measure: AssociationMeasure::Frames,
             decisions: BTreeMap::new(),
             body: Body::Humanoid,
         }

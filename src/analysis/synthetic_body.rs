@@ -55,29 +55,6 @@ pub fn generate(
     seed: u64,
 ) -> Result<SyntheticBody, HumanoidError> {
     let mut rng = Rng::new(seed);
-    let j = |n: &str| model.joint_index(n);
-    let joints = [
-        [
-            j("left_shoulder_pitch")?,
-            j("left_shoulder_roll")?,
-            j("left_elbow_pitch")?,
-        ],
-        [
-            j("right_shoulder_pitch")?,
-            j("right_shoulder_roll")?,
-            j("right_elbow_pitch")?,
-        ],
-        [
-            j("left_hip_pitch")?,
-            j("left_knee_pitch")?,
-            j("left_ankle_pitch")?,
-        ],
-        [
-            j("right_hip_pitch")?,
-            j("right_knee_pitch")?,
-            j("right_ankle_pitch")?,
-        ],
-    ];
     let still: Frame = [REST, REST, [0.0; 3], [0.0; 3]];
     let mut frames: Vec<Frame> = vec![still; (0.6 * rate) as usize];
     let mut stroke_step = Vec::new();
@@ -137,8 +114,59 @@ pub fn generate(
         }
         at += 2 * n;
     }
+    let motion = to_motion(model, &frames, rate, noise_rad, &mut rng, seed)?;
+    Ok(SyntheticBody {
+        motion,
+        truth: vec![
+            TruePrimitive {
+                name: "arm stroke with a step",
+                effectors: vec!["left_foot", "left_hand"],
+                occurrences: stroke_step,
+            },
+            TruePrimitive {
+                name: "two-hand gesture",
+                effectors: vec!["left_hand", "right_hand"],
+                occurrences: two_hands,
+            },
+        ],
+        chance_meetings: chance,
+    })
+}
+
+/// The limbs' three angles per frame as humanoid poses, with joint noise σ `noise_rad`.
+fn to_motion(
+    model: &Model,
+    frames: &[Frame],
+    rate: f32,
+    noise_rad: f32,
+    rng: &mut Rng,
+    seed: u64,
+) -> Result<Motion, HumanoidError> {
+    let j = |n: &str| model.joint_index(n);
+    let joints = [
+        [
+            j("left_shoulder_pitch")?,
+            j("left_shoulder_roll")?,
+            j("left_elbow_pitch")?,
+        ],
+        [
+            j("right_shoulder_pitch")?,
+            j("right_shoulder_roll")?,
+            j("right_elbow_pitch")?,
+        ],
+        [
+            j("left_hip_pitch")?,
+            j("left_knee_pitch")?,
+            j("left_ankle_pitch")?,
+        ],
+        [
+            j("right_hip_pitch")?,
+            j("right_knee_pitch")?,
+            j("right_ankle_pitch")?,
+        ],
+    ];
     let mut poses = Vec::with_capacity(frames.len());
-    for f in &frames {
+    for f in frames {
         let mut p = Pose::rest();
         for (limb, js) in joints.iter().enumerate() {
             // The right arm mirrors the roll.
@@ -154,25 +182,81 @@ pub fn generate(
         model.clamp_angles(&mut p.angles)?;
         poses.push(p);
     }
+    Ok(Motion {
+        name: format!("synthetic body (seed {seed})"),
+        frame_rate: rate,
+        frames: poses,
+    })
+}
+
+/// A periodic capture: both feet stepping in place in turn through the whole capture
+/// (phase-locked: the right lift starts half way through each cycle, the tempo drifting
+/// ±10 % from cycle to cycle), the left hand waving on a clock of its own (0.7 s, drifting
+/// independently: a partner only by chance, though it covers most of the capture and a
+/// wave starts in nearly every step and a step in nearly every wave), and the right hand
+/// reaching forward at random moments. The truth is the feet's primitive.
+pub fn generate_periodic(
+    model: &Model,
+    cycles: usize,
+    rate: f32,
+    noise_rad: f32,
+    seed: u64,
+) -> Result<SyntheticBody, HumanoidError> {
+    let mut rng = Rng::new(seed);
+    let still: Frame = [REST, REST, [0.0; 3], [0.0; 3]];
+    let lead = (0.5 * rate) as usize;
+    let mut frames: Vec<Frame> = vec![still; lead];
+    let mut steps = Vec::new();
+    // A lift and lowering of one limb over `n` frames.
+    let bump = |i: usize, n: usize| mj(1.0 - (2.0 * i as f32 / n as f32 - 1.0).abs());
+    for _ in 0..cycles {
+        let period = ((0.9 + 0.2 * rng.uniform()) * rate as f64) as usize;
+        let half = period / 2;
+        let start = frames.len();
+        for i in 0..period {
+            let mut f = still;
+            if i < half {
+                f[2] = lerp([0.0; 3], LIFT, bump(i, half));
+            } else {
+                f[3] = lerp([0.0; 3], LIFT, bump(i - half, period - half));
+            }
+            frames.push(f);
+        }
+        steps.push((start, frames.len()));
+    }
+    frames.extend(std::iter::repeat_n(still, lead));
+    let total = frames.len();
+    // The left hand's wave, on its own clock.
+    let mut at = lead / 2;
+    while at < total {
+        let period = ((0.7 * (0.9 + 0.2 * rng.uniform())) * rate as f64) as usize;
+        for i in 0..period.min(total - at) {
+            frames[at + i][0] = lerp(REST, SIDE, bump(i, period));
+        }
+        at += period;
+    }
+    // The right hand now and then.
+    let mut at = lead;
+    loop {
+        at += ((1.0 + 3.0 * rng.uniform()) * rate as f64) as usize;
+        let n = ((0.6 + 0.2 * rng.uniform()) * rate as f64) as usize;
+        if at + n >= total {
+            break;
+        }
+        for i in 0..n {
+            frames[at + i][1] = lerp(REST, FORWARD, bump(i, n));
+        }
+        at += n;
+    }
+    let motion = to_motion(model, &frames, rate, noise_rad, &mut rng, seed)?;
     Ok(SyntheticBody {
-        motion: Motion {
-            name: format!("synthetic body (seed {seed})"),
-            frame_rate: rate,
-            frames: poses,
-        },
-        truth: vec![
-            TruePrimitive {
-                name: "arm stroke with a step",
-                effectors: vec!["left_foot", "left_hand"],
-                occurrences: stroke_step,
-            },
-            TruePrimitive {
-                name: "two-hand gesture",
-                effectors: vec!["left_hand", "right_hand"],
-                occurrences: two_hands,
-            },
-        ],
-        chance_meetings: chance,
+        motion,
+        truth: vec![TruePrimitive {
+            name: "steps of both feet in turn",
+            effectors: vec!["left_foot", "right_foot"],
+            occurrences: steps,
+        }],
+        chance_meetings: 0,
     })
 }
 
