@@ -1,5 +1,5 @@
 //! The repeats benchmark, smaller (`odori bench repeats` has the full table): real snippets
-//! of five captures — three the defaults were looked at on, two from other labs kept out —
+//! of six captures — three the defaults were looked at on, three kept out —
 //! repeated, mirrored, stretched ×0.8 and ×1.25 and mixed with distractors from the other
 //! files. At the default parameters a repeat must read as a repeat and a distractor must
 //! not, on every file, over enough of its frames that the figure means something.
@@ -25,7 +25,11 @@ fn snippet(model: &Model, file: &str) -> (Motion, [bool; 4]) {
 fn repeats_read_as_repeats_and_distractors_do_not() {
     let model = Model::builtin().unwrap();
     let tuning = ["cmu_05_02_pirouette.bvh", "01_01.bvh", "test_mocapbank.bvh"];
-    let held_out = ["c3d/mac_evart.c3d", "treadmill_events.c3d"];
+    let held_out = [
+        "c3d/mac_evart.c3d",
+        "treadmill_events.c3d",
+        "cmu_131_01_walk.bvh",
+    ];
     let snips: Vec<(Motion, [bool; 4])> = tuning
         .iter()
         .chain(&held_out)

@@ -10,7 +10,7 @@ use odori::mocap::mapping::LandmarkTrack;
 use std::path::{Path, PathBuf};
 
 /// (file under tests/data, kept out of tuning).
-pub const FILES: [(&str, bool); 8] = [
+pub const FILES: [(&str, bool); 9] = [
     ("cmu_05_02_pirouette.bvh", false),
     ("01_01.bvh", false),
     ("test_mocapbank.bvh", false),
@@ -19,6 +19,7 @@ pub const FILES: [(&str, bool); 8] = [
     ("c3d/mac_evart.c3d", true),
     ("c3d/mac_walk1.c3d", true),
     ("treadmill_events.c3d", true),
+    ("cmu_131_01_walk.bvh", true),
 ];
 
 fn path(file: &str) -> PathBuf {
