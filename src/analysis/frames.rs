@@ -163,11 +163,7 @@ pub fn from_track(track: &crate::mocap::mapping::LandmarkTrack) -> Option<BodyPo
         frame_rate: track.frame_rate,
         left_waist: series(L::LeftHip)?,
         right_waist: series(L::RightHip)?,
-        effectors: [
-            or_zero(L::LeftWrist),
-            or_zero(L::RightWrist),
-            or_zero(L::LeftAnkle),
-            or_zero(L::RightAnkle),
-        ],
+        // The retargeting's own effector landmarks, in the same order as [`EFFECTORS`].
+        effectors: crate::humanoid::retarget::EFFECTORS.map(|(_, lm)| or_zero(lm)),
     })
 }

@@ -440,10 +440,7 @@ pub fn analyze_body(
 /// into ±180° would jump by a whole turn mid-primitive and average two occurrences' ±179°
 /// into a flip.
 pub(crate) fn relative_yaws(motion: &Motion, a: usize, b: usize) -> Vec<f64> {
-    let heading = |f: usize| {
-        let h = (motion.frames[f].root_orientation * glam::Vec3::X).with_z(0.0);
-        h.y.atan2(h.x) as f64
-    };
+    let heading = |f: usize| crate::humanoid::heading::of(motion.frames[f].root_orientation) as f64;
     let yaw0 = heading(a);
     let mut last = 0.0f64;
     (a..b)
@@ -470,16 +467,14 @@ fn average_windows(
         .iter()
         .map(|&(a, b)| {
             let start = &motion.frames[a];
-            let heading = (start.root_orientation * glam::Vec3::X).with_z(0.0);
-            let yaw0 = heading.y.atan2(heading.x) as f64;
+            let yaw0 = crate::humanoid::heading::of(start.root_orientation) as f64;
             let yaws = relative_yaws(motion, a, b);
             let values = (a..b)
                 .map(|f| {
                     let pose = &motion.frames[f];
                     let d = (pose.root_position - start.root_position).as_dvec3();
                     let (c, s) = (yaw0.cos(), yaw0.sin());
-                    let h = (pose.root_orientation * glam::Vec3::X).with_z(0.0);
-                    let heading_now = h.y.atan2(h.x);
+                    let heading_now = crate::humanoid::heading::of(pose.root_orientation);
                     let yaw = yaws[f - a];
                     // The lean, sign-fixed (w ≥ 0) so component means stay meaningful.
                     let mut tilt =

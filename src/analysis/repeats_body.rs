@@ -33,34 +33,10 @@ impl Blend for Marks {
     }
 }
 
-/// The landmark on the other side of the body (itself for the spine, neck and head).
-fn other_side(l: Landmark) -> Landmark {
-    use Landmark as L;
-    match l {
-        L::LeftHip => L::RightHip,
-        L::RightHip => L::LeftHip,
-        L::LeftShoulder => L::RightShoulder,
-        L::RightShoulder => L::LeftShoulder,
-        L::LeftElbow => L::RightElbow,
-        L::RightElbow => L::LeftElbow,
-        L::LeftWrist => L::RightWrist,
-        L::RightWrist => L::LeftWrist,
-        L::LeftHandTip => L::RightHandTip,
-        L::RightHandTip => L::LeftHandTip,
-        L::LeftKnee => L::RightKnee,
-        L::RightKnee => L::LeftKnee,
-        L::LeftAnkle => L::RightAnkle,
-        L::RightAnkle => L::LeftAnkle,
-        L::LeftToe => L::RightToe,
-        L::RightToe => L::LeftToe,
-        other => other,
-    }
-}
-
 /// A frame mirrored through y = 0.
 pub fn mirror(m: &Marks) -> Marks {
     m.iter()
-        .map(|(k, p)| (other_side(*k), *p * Vec3::new(1.0, -1.0, 1.0)))
+        .map(|(k, p)| (k.mirrored(), *p * Vec3::new(1.0, -1.0, 1.0)))
         .collect()
 }
 

@@ -294,7 +294,7 @@ fn mean_heading(m: &Motion) -> f32 {
     if f.length() < 1e-6 {
         0.0
     } else {
-        f.y.atan2(f.x)
+        odori::humanoid::heading::of_direction(f)
     }
 }
 

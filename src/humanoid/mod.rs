@@ -13,6 +13,7 @@ pub mod fk;
 pub mod geometry;
 pub mod gltf_anim;
 pub mod gltf_gen;
+pub mod heading;
 pub mod ik;
 mod limb;
 pub mod mirror;

@@ -61,6 +61,31 @@ pub const ALL_LANDMARKS: [Landmark; 19] = [
 ];
 
 impl Landmark {
+    /// The landmark on the other side of the body (itself for the spine, neck and head):
+    /// what a mirrored capture has here.
+    pub fn mirrored(self) -> Landmark {
+        use Landmark as L;
+        match self {
+            L::LeftHip => L::RightHip,
+            L::RightHip => L::LeftHip,
+            L::LeftShoulder => L::RightShoulder,
+            L::RightShoulder => L::LeftShoulder,
+            L::LeftElbow => L::RightElbow,
+            L::RightElbow => L::LeftElbow,
+            L::LeftWrist => L::RightWrist,
+            L::RightWrist => L::LeftWrist,
+            L::LeftHandTip => L::RightHandTip,
+            L::RightHandTip => L::LeftHandTip,
+            L::LeftKnee => L::RightKnee,
+            L::RightKnee => L::LeftKnee,
+            L::LeftAnkle => L::RightAnkle,
+            L::RightAnkle => L::LeftAnkle,
+            L::LeftToe => L::RightToe,
+            L::RightToe => L::LeftToe,
+            other => other,
+        }
+    }
+
     pub fn name(self) -> String {
         serde_json::to_value(self)
             .ok()

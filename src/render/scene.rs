@@ -225,7 +225,7 @@ pub fn balance_overlay(sphere: MeshId, com: Vec3, zmp: Vec3, polygon: &[Vec2]) -
             OVERLAY_SUPPORT,
             Affine3A::from_scale_rotation_translation(
                 Vec3::new(d.length() * 0.5, 0.01, 0.002),
-                glam::Quat::from_rotation_z(d.y.atan2(d.x)),
+                glam::Quat::from_rotation_z(crate::humanoid::heading::of_direction(d.extend(0.0))),
                 Vec3::new(mid.x, mid.y, 0.003),
             ),
         ));

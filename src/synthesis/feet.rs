@@ -116,8 +116,7 @@ impl Feet {
 
     /// The foot's heading: the turn about the vertical of its forward axis.
     pub fn heading(&self, t: &LinkTransforms, side: Side) -> f32 {
-        let x = self.pose(t, side).transform_vector3(Vec3::X);
-        x.y.atan2(x.x)
+        crate::humanoid::heading::of_direction(self.pose(t, side).transform_vector3(Vec3::X))
     }
 
     /// The foot transform that has orientation `q` and its sole centre at `centre`.

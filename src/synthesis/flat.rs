@@ -67,8 +67,9 @@ fn laid_flat(feet: &Feet, side: Side, foot: &Affine3A) -> Affine3A {
         }
     }
     let (local, at) = (local / n.max(1.0), at / n.max(1.0));
-    let x = foot.transform_vector3(Vec3::X);
-    let level = Quat::from_rotation_z(x.y.atan2(x.x));
+    let level = Quat::from_rotation_z(crate::humanoid::heading::of_direction(
+        foot.transform_vector3(Vec3::X),
+    ));
     Affine3A::from_rotation_translation(level, at - level * local)
 }
 

@@ -174,8 +174,7 @@ fn max_speed<T>(frames: &[T], rate: f32, f: impl Fn(&T, &T) -> f32) -> f32 {
 }
 
 fn heading(q: Quat) -> f32 {
-    let x = q * Vec3::X;
-    x.y.atan2(x.x)
+    crate::humanoid::heading::of(q)
 }
 
 /// The frames strictly between `a`'s last frame and `b`'s first (both already placed in
