@@ -8,6 +8,8 @@ use crate::output::RgbaImage;
 use font8x8::UnicodeFonts;
 
 const W: u32 = 1600;
+/// Primitive rows drawn before the rest are summed up in one line.
+const MAX_PRIMITIVE_ROWS: usize = 40;
 const LEFT: u32 = 130;
 const RIGHT: u32 = 24;
 const BAND: u32 = 34;
@@ -98,7 +100,11 @@ pub fn timeline(lib: &Library) -> RgbaImage {
     let effectors = ["left_hand", "right_hand", "left_foot", "right_foot"];
     let pattern_rows = 3u32;
     let band_block = BAND + 8 + pattern_rows * 7 + 14;
-    let prims = lib.primitives.len().min(14) as u32;
+    // A row per primitive, up to a page of them; past that one line says how many more
+    // (`--explain` lists them all) rather than dropping them silently.
+    let shown = lib.primitives.len().min(MAX_PRIMITIVE_ROWS);
+    let more = lib.primitives.len() - shown;
+    let prims = (shown + usize::from(more > 0)) as u32;
     let legend_rows = (lib.labels.len() as u32).div_ceil(12).max(1);
     let h = 60 + 4 * band_block + 24 + prims * 18 + 50 + legend_rows * 22 + 20;
     let mut c = Canvas::new(W, h);
@@ -183,7 +189,12 @@ pub fn timeline(lib: &Library) -> RgbaImage {
     }
     // Primitives.
     let py = top + 4 * band_block + 8;
-    for (i, p) in lib.primitives.iter().take(14).enumerate() {
+    if more > 0 {
+        let y = py + shown as u32 * 18;
+        let note = format!("+{more} more primitives: odori analyze --explain lists them all");
+        c.text(12, y + 2, &note, INK, 1);
+    }
+    for (i, p) in lib.primitives.iter().take(shown).enumerate() {
         let y = py + i as u32 * 18;
         let col = hsv((i as f64 * 0.618_033_988_75 + 0.3).fract(), 0.7, 0.6);
         c.text(12, y + 2, &p.name, col, 1);
@@ -203,7 +214,9 @@ pub fn timeline(lib: &Library) -> RgbaImage {
                     .collect::<String>()
             })
             .collect();
-        c.text(36, y + 2, &who.join(" "), col, 1);
+        // After the name, however long it is (P10 and up would run into it at a fixed x).
+        let x = 12 + 8 * (p.name.chars().count() as u32 + 1);
+        c.text(x, y + 2, &who.join(" "), col, 1);
     }
     // Legend.
     let ly = bottom + 24;
@@ -215,4 +228,48 @@ pub fn timeline(lib: &Library) -> RgbaImage {
         c.text(x + 24, y + 2, &format!("{} x{}", l.name, l.count), INK, 1);
     }
     c.img
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_primitive_gets_its_row_up_to_a_page_then_a_line_says_how_many_more() {
+        let model = crate::humanoid::Model::builtin().unwrap();
+        let s = crate::analysis::synthetic_body::generate(&model, 30, 120.0, 0.01, 11).unwrap();
+        let mut lib =
+            crate::analysis::analyze(&model, &s.motion, "synthetic", b"", Default::default())
+                .unwrap();
+        assert!(!lib.primitives.is_empty());
+        let base = lib.primitives[0].clone();
+        let with = |n: usize, lib: &mut Library| {
+            lib.primitives.truncate(1);
+            while lib.primitives.len() < n {
+                let mut p = base.clone();
+                p.name = format!("P{}", lib.primitives.len());
+                lib.primitives.push(p);
+            }
+        };
+        // The last of 21 primitives is drawn in its own row: its first occurrence's bar.
+        with(21, &mut lib);
+        let img = timeline(&lib);
+        let band_block = BAND + 8 + 3 * 7 + 14;
+        let py = 50 + 4 * band_block + 8;
+        let duration = lib.source.frames as f64 / lib.source.frame_rate;
+        let o = base.occurrences[0];
+        let x = LEFT + ((o.start_s / duration) * (W - LEFT - RIGHT) as f64).round() as u32 + 3;
+        let y = py + 20 * 18 + 6;
+        assert_ne!(
+            img.pixel(x, y),
+            [BG[0], BG[1], BG[2], 255],
+            "row 21 is empty"
+        );
+        // 45 primitives: 40 rows and one line for the other five.
+        with(45, &mut lib);
+        let tall = timeline(&lib);
+        with(40, &mut lib);
+        let page = timeline(&lib);
+        assert_eq!(tall.height, page.height + 18);
+    }
 }
