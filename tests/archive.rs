@@ -73,6 +73,7 @@ fn real_archive() -> &'static Path {
 }
 
 fn query(file: &str, effector: usize, frames: std::ops::Range<usize>) -> Query {
+    let effector = EFFECTORS[effector];
     let t = query_trajectory(model(), &motion(file), effector, frames).unwrap();
     Query {
         effector,
@@ -82,7 +83,7 @@ fn query(file: &str, effector: usize, frames: std::ops::Range<usize>) -> Query {
 }
 
 fn run(a: &Archive, q: &Query, top: usize, brute: bool) -> Vec<odori::archive::Match> {
-    let stored = a.trajectories(EFFECTORS[q.effector].is_hand()).unwrap();
+    let stored = a.trajectories(q.effector.is_hand()).unwrap();
     let p = SearchParams {
         top,
         brute_force: brute,
@@ -152,7 +153,7 @@ fn a_snippet_is_found_at_its_own_place_first_with_distance_zero() {
         let rate = motion(file).frame_rate as f64;
         println!("{file} {frames:?}: first {first:?}");
         assert_eq!(first.capture, file);
-        assert_eq!(first.effector, EFFECTORS[effector].name());
+        assert_eq!(first.effector, EFFECTORS[effector]);
         assert!(!first.mirrored);
         assert_eq!(first.distance, 0.0);
         assert!(
@@ -199,7 +200,7 @@ fn a_mirrored_copy_is_found_and_marked_and_a_stretched_one_is_in_the_top_three()
         .iter()
         .position(|x| x.capture == "pirouette mirrored")
         .expect("the mirrored copy");
-    assert!(m[mirrored].mirrored && m[mirrored].effector == "right_hand");
+    assert!(m[mirrored].mirrored && m[mirrored].effector.name() == "right_hand");
     assert!(m[mirrored].distance < 1e-4, "{}", m[mirrored].distance);
     assert!((m[mirrored].start_s - 1.0).abs() < 0.04);
     let slow = m
@@ -366,6 +367,6 @@ fn bad_archives_and_queries_are_clear_errors_and_change_nothing() {
     let e = search(&q, &a.trajectories(true).unwrap(), &SearchParams::default()).unwrap_err();
     assert!(matches!(e, ArchiveError::NothingToSearch { .. }), "{e}");
     // A query outside its file.
-    let e = query_trajectory(model(), &motion("01_01.bvh"), 0, 5000..5100).unwrap_err();
+    let e = query_trajectory(model(), &motion("01_01.bvh"), EFFECTORS[0], 5000..5100).unwrap_err();
     assert!(e.to_string().contains("5000"), "{e}");
 }

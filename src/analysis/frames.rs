@@ -42,6 +42,32 @@ impl Effector {
     pub fn is_hand(self) -> bool {
         matches!(self, Effector::LeftHand | Effector::RightHand)
     }
+
+    /// Its place in [`EFFECTORS`] (and in every per-effector array).
+    pub fn index(self) -> usize {
+        self as usize
+    }
+}
+
+impl std::fmt::Display for Effector {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl std::str::FromStr for Effector {
+    type Err = String;
+
+    /// The JSON name (`left_hand`…); the error lists the four.
+    fn from_str(s: &str) -> Result<Effector, String> {
+        EFFECTORS
+            .into_iter()
+            .find(|e| e.name() == s)
+            .ok_or_else(|| {
+                let names: Vec<&str> = EFFECTORS.iter().map(|e| e.name()).collect();
+                format!("expected one of {}", names.join(", "))
+            })
+    }
 }
 
 /// World positions per frame of the two waist points and the four end effectors.

@@ -5,7 +5,7 @@
 //! a 120 Hz capture for the same answer.
 
 use super::ArchiveError;
-use crate::analysis::frames::{from_motion, to_body_frames, EFFECTORS};
+use crate::analysis::frames::{from_motion, to_body_frames};
 use crate::analysis::library::Library;
 use crate::analysis::params::AnalysisParams;
 use crate::humanoid::{Model, Motion};
@@ -122,10 +122,10 @@ pub fn prepare_recorded(
 pub fn query_trajectory(
     model: &Model,
     motion: &Motion,
-    effector: usize,
+    effector: crate::analysis::frames::Effector,
     frames: std::ops::Range<usize>,
 ) -> Result<Trajectory, ArchiveError> {
-    let all = trajectories(model, motion)?.swap_remove(effector);
+    let all = trajectories(model, motion)?.swap_remove(effector.index());
     let per_frame = all.rate / motion.frame_rate as f64;
     let a = (frames.start as f64 * per_frame).round() as usize;
     let b = ((frames.end as f64 * per_frame).round() as usize).min(all.points.len());
@@ -135,7 +135,7 @@ pub fn query_trajectory(
                 "frames {}..{} of {} are empty at {:.0} Hz",
                 frames.start,
                 frames.end,
-                EFFECTORS[effector].name(),
+                effector.name(),
                 all.rate
             ),
         });

@@ -18,7 +18,7 @@
 
 use super::store::Stored;
 use super::ArchiveError;
-use crate::analysis::frames::EFFECTORS;
+use crate::analysis::frames::{Effector, EFFECTORS};
 use glam::DVec3;
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -47,7 +47,7 @@ impl Default for SearchParams {
 /// A query: its trajectory and which effector it is of.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Query {
-    pub effector: usize,
+    pub effector: Effector,
     pub points: Vec<DVec3>,
     pub rate: f64,
 }
@@ -56,7 +56,7 @@ pub struct Query {
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct Match {
     pub capture: String,
-    pub effector: String,
+    pub effector: Effector,
     /// On the other side from the query's effector: the movement performed mirrored.
     pub mirrored: bool,
     pub start_s: f64,
@@ -234,7 +234,7 @@ pub fn search(
             what: "--top must be at least 1".into(),
         });
     }
-    let hand = EFFECTORS[query.effector].is_hand();
+    let hand = query.effector.is_hand();
     let mut candidates: Vec<&Stored> = stored
         .iter()
         .filter(|s| EFFECTORS[s.effector].is_hand() == hand && s.points.len() >= m)
@@ -400,14 +400,14 @@ pub fn search(
     }
     units.par_iter().skip(1).for_each(visit);
     let best = best.into_inner().expect("not poisoned");
-    let query_left = EFFECTORS[query.effector].is_left();
+    let query_left = query.effector.is_left();
     let matches = best
         .into_iter()
         .map(|(d, ci, j)| {
             let s = candidates[ci];
             Match {
                 capture: s.capture.clone(),
-                effector: EFFECTORS[s.effector].name().into(),
+                effector: EFFECTORS[s.effector],
                 mirrored: EFFECTORS[s.effector].is_left() != query_left,
                 start_s: j as f64 / s.rate,
                 end_s: (j + m) as f64 / s.rate,

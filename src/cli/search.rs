@@ -1,6 +1,6 @@
 use super::render::{FrameRange, Size};
 use anyhow::{bail, Context};
-use odori::analysis::frames::EFFECTORS;
+use odori::analysis::frames::{Effector, EFFECTORS};
 use odori::archive::search::search;
 use odori::archive::{query_trajectory, Archive, Query, SearchParams};
 use odori::humanoid::Model;
@@ -23,7 +23,7 @@ pub struct SearchArgs {
     pub library: Option<PathBuf>,
     /// left_hand, right_hand, left_foot or right_foot (default: the one that moves most).
     #[arg(long)]
-    pub effector: Option<String>,
+    pub effector: Option<Effector>,
     /// How many matches.
     #[arg(long, default_value_t = 10, allow_negative_numbers = true)]
     pub top: usize,
@@ -42,18 +42,6 @@ pub struct SearchArgs {
     /// Draw the matches on the captures' timelines (PNG).
     #[arg(long)]
     pub plot: Option<PathBuf>,
-}
-
-fn effector_index(name: &str) -> anyhow::Result<usize> {
-    EFFECTORS
-        .iter()
-        .position(|e| e.name() == name)
-        .with_context(|| {
-            format!(
-                "--effector {name}: expected one of {}",
-                EFFECTORS.map(|e| e.name()).join(", ")
-            )
-        })
 }
 
 fn path_length(p: &[glam::DVec3]) -> f64 {
@@ -83,19 +71,19 @@ fn build_query(a: &SearchArgs, model: &Model) -> anyhow::Result<(Query, String)>
                         .join(" ")
                 )
             })?;
-        let members: Vec<usize> = p
+        let members: Vec<Effector> = p
             .members
             .iter()
-            .filter_map(|m| EFFECTORS.iter().position(|e| e.name() == m.effector))
+            .filter_map(|m| m.effector.parse().ok())
             .collect();
-        let effector = match &a.effector {
-            Some(e) => effector_index(e)?,
+        let effector = match a.effector {
+            Some(e) => e,
             None => *members.first().context("the primitive has no members")?,
         };
         let pts: Vec<glam::DVec3> = p
             .average
             .effectors
-            .get(EFFECTORS[effector].name())
+            .get(effector.name())
             .context("the primitive's average lacks that effector")?
             .iter()
             .map(|v| glam::DVec3::from_array(*v))
@@ -104,9 +92,8 @@ fn build_query(a: &SearchArgs, model: &Model) -> anyhow::Result<(Query, String)>
         let t = odori::archive::search_trajectory(&pts, p.average.frame_rate, lib.params.sigma_s);
         let points = t.points.iter().map(|v| v.as_vec3().as_dvec3()).collect();
         let label = format!(
-            "primitive {} ({}) of {}",
+            "primitive {} ({effector}) of {}",
             p.name,
-            EFFECTORS[effector].name(),
             lib_path.display()
         );
         return Ok((
@@ -131,18 +118,20 @@ fn build_query(a: &SearchArgs, model: &Model) -> anyhow::Result<(Query, String)>
     let frames = range
         .resolve(motion.len())
         .with_context(|| format!("{}: --frames", file.display()))?;
-    let effector = match &a.effector {
-        Some(e) => effector_index(e)?,
-        None => (0..4)
-            .map(|k| {
-                let t = query_trajectory(model, &motion, k, frames.clone())?;
-                Ok((k, path_length(&t.points)))
-            })
-            .collect::<anyhow::Result<Vec<_>>>()?
-            .into_iter()
-            .max_by(|x, y| x.1.total_cmp(&y.1))
-            .map(|x| x.0)
-            .expect("four effectors"),
+    let effector = match a.effector {
+        Some(e) => e,
+        None => {
+            // The one that moves most over the frames.
+            let mut best = (EFFECTORS[0], f64::NEG_INFINITY);
+            for e in EFFECTORS {
+                let t = query_trajectory(model, &motion, e, frames.clone())?;
+                let moved = path_length(&t.points);
+                if moved > best.1 {
+                    best = (e, moved);
+                }
+            }
+            best.0
+        }
     };
     let t = query_trajectory(model, &motion, effector, frames.clone())?;
     let label = format!(
@@ -151,7 +140,7 @@ fn build_query(a: &SearchArgs, model: &Model) -> anyhow::Result<(Query, String)>
             .map_or("?".into(), |n| n.to_string_lossy().into_owned()),
         frames.start,
         frames.end,
-        EFFECTORS[effector].name()
+        effector
     );
     Ok((
         Query {
@@ -174,7 +163,7 @@ pub fn run(a: SearchArgs) -> anyhow::Result<()> {
     }
     let model = Model::builtin()?;
     let (query, label) = build_query(&a, &model)?;
-    let stored = archive.trajectories(EFFECTORS[query.effector].is_hand())?;
+    let stored = archive.trajectories(query.effector.is_hand())?;
     let p = SearchParams {
         top: a.top,
         brute_force: a.brute_force,

@@ -102,9 +102,14 @@ pub fn run(sizes: &[f64]) -> anyhow::Result<()> {
         sources.push(t.into_iter().map(|t| t.points).collect::<Vec<_>>());
     }
     let hops = odori::pipeline::load_motion(&model, &files[1], None)?.motion;
-    let q = query_trajectory(&model, &hops, 0, 240..840)?;
+    let q = query_trajectory(
+        &model,
+        &hops,
+        odori::analysis::frames::Effector::LeftHand,
+        240..840,
+    )?;
     let query = Query {
-        effector: 0,
+        effector: odori::analysis::frames::Effector::LeftHand,
         points: q.points,
         rate: q.rate,
     };
