@@ -12,30 +12,14 @@ fn primitives_across_the_body_are_recovered_from_synthetic_truth() {
     // alone, and the other foot stepping at random (meeting the others by chance). Seeds
     // 11 and up were kept out of choosing the association threshold (seeds 1–10).
     let model = odori::humanoid::Model::builtin().unwrap();
-    let (mut precision, mut recall) = (0.0, 0.0);
-    let seeds = 11..=14u64;
-    for seed in seeds.clone() {
+    let (precision, recall) = recovery_over(11..=14, |seed| {
         let s = odori::analysis::synthetic_body::generate(&model, 30, 120.0, 0.01, seed).unwrap();
-        let lib = odori::analysis::analyze(
-            &model,
-            &s.motion,
-            "synthetic body",
-            b"",
-            AnalysisParams::default(),
-        )
-        .unwrap();
-        let r = odori::analysis::synthetic_body::recovery(&lib, &s.truth);
-        println!(
-            "seed {seed}: {} chance meetings; {} multi-effector primitives found, precision {:.2}, recall {:.2}",
-            s.chance_meetings, r.recovered, r.precision, r.recall
-        );
+        println!("seed {seed}: {} chance meetings", s.chance_meetings);
         assert!(s.chance_meetings > 0, "the distractor must meet the others");
-        precision += r.precision;
-        recall += r.recall;
-    }
-    let n = seeds.count() as f64;
-    assert!(precision / n >= 0.9, "precision {}", precision / n);
-    assert!(recall / n >= 0.9, "recall {}", recall / n);
+        s
+    });
+    assert!(precision >= 0.9, "precision {precision}");
+    assert!(recall >= 0.9, "recall {recall}");
 }
 
 #[test]
