@@ -31,7 +31,7 @@ pub struct Prepared {
     pub frames: usize,
     pub frame_rate: f64,
     pub library: Option<Library>,
-    /// Indexed like [`EFFECTORS`].
+    /// Indexed like [`EFFECTORS`](crate::analysis::frames::EFFECTORS).
     pub trajectories: Vec<Trajectory>,
 }
 

@@ -18,7 +18,7 @@ use Landmark as L;
 
 /// The per-capture state of retargeting: the proportions measured once (the legs' scale,
 /// the floor, the humanoid's segment lengths) and the previous pose each frame starts from.
-/// Offline, [`retarget`] calibrates on the whole clip; live, the first second received does.
+/// Offline, [`retarget`](super::retarget::retarget) calibrates on the whole clip; live, the first second received does.
 pub struct Retargeter<'m> {
     model: &'m Model,
     /// Performer → humanoid scale factor.
