@@ -8,6 +8,9 @@ use crate::output::RgbaImage;
 use font8x8::UnicodeFonts;
 
 const W: u32 = 1600;
+/// Height of a pattern's row under its band: the 8-pixel font and a blank line (at 7 the
+/// margin's names ran into each other).
+const PATTERN_ROW: u32 = 10;
 /// Primitive rows drawn before the rest are summed up in one line.
 const MAX_PRIMITIVE_ROWS: usize = 40;
 const LEFT: u32 = 130;
@@ -99,7 +102,7 @@ pub fn timeline(lib: &Library) -> RgbaImage {
     let duration = lib.source.frames as f64 / lib.source.frame_rate;
     let effectors = ["left_hand", "right_hand", "left_foot", "right_foot"];
     let pattern_rows = 3u32;
-    let band_block = BAND + 8 + pattern_rows * 7 + 14;
+    let band_block = BAND + 8 + pattern_rows * PATTERN_ROW + 14;
     // A row per primitive, up to a page of them; past that one line says how many more
     // (`--explain` lists them all) rather than dropping them silently.
     let shown = lib.primitives.len().min(MAX_PRIMITIVE_ROWS);
@@ -165,7 +168,7 @@ pub fn timeline(lib: &Library) -> RgbaImage {
         let mut reg: Vec<_> = e.sequences.iter().filter(|s| s.registered).collect();
         reg.sort_by_key(|s| std::cmp::Reverse(s.support * s.labels.len()));
         for (r, s) in reg.iter().take(pattern_rows as usize).enumerate() {
-            let yy = y + BAND + 4 + r as u32 * 7;
+            let yy = y + BAND + 4 + r as u32 * PATTERN_ROW;
             let col = hsv(0.08 + 0.3 * r as f64, 0.8, 0.55);
             for o in &s.occurrences {
                 let (x0, x1) = (x_of(o.start_s), x_of(o.end_s));
@@ -254,7 +257,7 @@ mod tests {
         // The last of 21 primitives is drawn in its own row: its first occurrence's bar.
         with(21, &mut lib);
         let img = timeline(&lib);
-        let band_block = BAND + 8 + 3 * 7 + 14;
+        let band_block = BAND + 8 + 3 * PATTERN_ROW + 14;
         let py = 50 + 4 * band_block + 8;
         let duration = lib.source.frames as f64 / lib.source.frame_rate;
         let o = base.occurrences[0];
@@ -271,5 +274,40 @@ mod tests {
         with(40, &mut lib);
         let page = timeline(&lib);
         assert_eq!(tall.height, page.height + 18);
+    }
+
+    #[test]
+    fn the_pattern_names_in_the_margin_do_not_run_into_each_other() {
+        let model = crate::humanoid::Model::builtin().unwrap();
+        let s = crate::analysis::synthetic_body::generate(&model, 30, 120.0, 0.01, 11).unwrap();
+        let lib = crate::analysis::analyze(&model, &s.motion, "synthetic", b"", Default::default())
+            .unwrap();
+        let img = timeline(&lib);
+        let band_block = BAND + 8 + 3 * PATTERN_ROW + 14;
+        let names = ["left_hand", "right_hand", "left_foot", "right_foot"];
+        let mut checked = 0;
+        for (k, name) in names.iter().enumerate() {
+            let rows = lib.effectors[*name]
+                .sequences
+                .iter()
+                .filter(|q| q.registered)
+                .count()
+                .min(3);
+            if rows < 2 {
+                continue;
+            }
+            // Margin lines with ink below the band: each name must be its own run of lines.
+            let y0 = 50 + k as u32 * band_block + BAND + 1;
+            let inked: Vec<bool> = (y0..y0 + 3 * PATTERN_ROW + 4)
+                .map(|y| (0..LEFT - 4).any(|x| img.pixel(x, y) != [BG[0], BG[1], BG[2], 255]))
+                .collect();
+            let runs = inked.windows(2).filter(|w| w[1] && !w[0]).count() + usize::from(inked[0]);
+            assert_eq!(
+                runs, rows,
+                "{name}: {rows} names drawn as {runs} runs of lines"
+            );
+            checked += 1;
+        }
+        assert!(checked > 0, "no effector had two patterns to draw");
     }
 }
