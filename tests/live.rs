@@ -172,6 +172,16 @@ fn tmp(name: &str) -> PathBuf {
     d
 }
 
+/// Starts `odori play --live URL` on X display `:n`, its log in `dir`, and waits for its
+/// window. The `Xvfb` must live as long as the player.
+fn live_player(n: u32, dir: &Path, url: &str, extra: &[&str]) -> (Xvfb, PathBuf, Child) {
+    let x = Xvfb::start(n);
+    let log = dir.join("play.jsonl");
+    let mut child = player(&x.1, url, extra, &log);
+    wait_for_window(&log, &mut child);
+    (x, log, child)
+}
+
 /// Waits until the player's log has a line (the window is up and presenting).
 fn wait_for_window(log: &Path, child: &mut Child) {
     for _ in 0..600 {
@@ -251,17 +261,14 @@ fn compare(log: &[serde_json::Value], want: &[Vec<f32>]) -> (usize, usize) {
 fn mvn_stream_shows_the_offline_poses_and_survives_a_pause() {
     let model = Model::builtin().unwrap();
     let (frames, source_rate) = real_frames();
-    let x = Xvfb::start(93);
     let dir = tmp("live-mvn");
-    let log = dir.join("play.jsonl");
     let port = 39763;
-    let mut child = player(
-        &x.1,
+    let (_x, log, mut child) = live_player(
+        93,
+        &dir,
         &format!("mvn://127.0.0.1:{port}"),
         &["--quit-after", "100000"],
-        &log,
     );
-    wait_for_window(&log, &mut child);
     let to = format!("127.0.0.1:{port}").parse().unwrap();
     let stop = AtomicBool::new(false);
     let (a, b) = (&frames[..240], &frames[240..]);
@@ -328,17 +335,14 @@ fn mvn_stream_shows_the_offline_poses_and_survives_a_pause() {
 fn vmc_stream_ignores_a_stray_sender_and_garbage() {
     let model = Model::builtin().unwrap();
     let (frames, source_rate) = real_frames();
-    let x = Xvfb::start(94);
     let dir = tmp("live-vmc");
-    let log = dir.join("play.jsonl");
     let port = 39764;
-    let mut child = player(
-        &x.1,
+    let (_x, log, mut child) = live_player(
+        94,
+        &dir,
         &format!("vmc://127.0.0.1:{port}"),
         &["--from", "127.0.0.1", "--quit-after", "100000"],
-        &log,
     );
-    wait_for_window(&log, &mut child);
     // A stray sender on the same network (another loopback address) and garbage.
     let stray = UdpSocket::bind("127.0.0.2:0").unwrap();
     let noise = UdpSocket::bind("127.0.0.1:0").unwrap();
@@ -407,18 +411,15 @@ fn vmc_stream_ignores_a_stray_sender_and_garbage() {
 #[test]
 fn a_recording_killed_midway_is_readable_and_archived() {
     let (frames, source_rate) = real_frames();
-    let x = Xvfb::start(95);
     let dir = tmp("live-record");
-    let log = dir.join("play.jsonl");
     let rec = dir.join("performance.bvh");
     let port = 39765;
-    let mut child = player(
-        &x.1,
+    let (_x, _log, mut child) = live_player(
+        95,
+        &dir,
         &format!("mvn://127.0.0.1:{port}"),
         &["--record", rec.to_str().unwrap(), "--quit-after", "100000"],
-        &log,
     );
-    wait_for_window(&log, &mut child);
     let to = format!("127.0.0.1:{port}").parse().unwrap();
     let sender = std::thread::spawn(move || {
         send::send(
@@ -543,17 +544,14 @@ fn natnet_packets_recorded_from_motive_read_as_its_sample_client_reads_them() {
 fn natnet_stream_shows_the_offline_poses() {
     let model = Model::builtin().unwrap();
     let (frames, source_rate) = real_frames();
-    let x = Xvfb::start(96);
     let dir = tmp("live-natnet");
-    let log = dir.join("play.jsonl");
     let port = 39767;
-    let mut child = player(
-        &x.1,
+    let (_x, log, mut child) = live_player(
+        96,
+        &dir,
         &format!("natnet://127.0.0.1:{port}"),
         &["--quit-after", "100000"],
-        &log,
     );
-    wait_for_window(&log, &mut child);
     let to = format!("127.0.0.1:{port}").parse().unwrap();
     let part = &frames[..240];
     send::send(

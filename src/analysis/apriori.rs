@@ -59,12 +59,27 @@ pub fn occurrences(seq: &[usize], pat: &[usize]) -> Vec<usize> {
     out
 }
 
+/// How a rule writes a label sequence: the library's label names (`F0 F5 F2`), not the
+/// effector's own numbering.
+pub type Namer<'a> = &'a dyn Fn(&[usize]) -> String;
+
 /// Frequent sequences of length ≥ 2 (up to `max_len`) with at least `min_support`
-/// non-overlapping occurrences, with the registration rules applied.
+/// non-overlapping occurrences, with the registration rules applied; rules write
+/// sequences as their ids (see [`frequent_named`]).
 pub fn frequent(
     seq: &[usize],
     min_support: usize,
     max_len: usize,
+) -> (Vec<Pattern>, Vec<Ambiguity>) {
+    frequent_named(seq, min_support, max_len, &|l| format!("{l:?}"))
+}
+
+/// As [`frequent`], the rules writing sequences with `name`.
+pub fn frequent_named(
+    seq: &[usize],
+    min_support: usize,
+    max_len: usize,
+    name: Namer<'_>,
 ) -> (Vec<Pattern>, Vec<Ambiguity>) {
     // Level-wise growth.
     let labels: std::collections::BTreeSet<usize> = seq.iter().copied().collect();
@@ -98,9 +113,9 @@ pub fn frequent(
         }
         level = next;
     }
-    register(&mut all);
-    let mut amb = ambiguities(&mut all);
-    amb.extend(repetitions(&mut all));
+    register(&mut all, name);
+    let mut amb = ambiguities(&mut all, name);
+    amb.extend(repetitions(&mut all, name));
     // Two rotations of a longer stretch that both turn out to repeat a shorter unit: the
     // unit is what is registered, and which rotation to keep is no longer a question.
     amb.retain(|a| all.iter().any(|p| p.labels == a.kept && p.registered));
@@ -112,7 +127,7 @@ fn contains(hay: &[usize], needle: &[usize]) -> Option<usize> {
         .find(|&i| hay.len() >= needle.len() && &hay[i..i + needle.len()] == needle)
 }
 
-fn register(all: &mut [Pattern]) {
+fn register(all: &mut [Pattern], name: Namer<'_>) {
     // Longest first, so a pattern's super-sequences are classified before it.
     let mut order: Vec<usize> = (0..all.len()).collect();
     order.sort_by_key(|&i| std::cmp::Reverse(all[i].labels.len()));
@@ -149,7 +164,10 @@ fn register(all: &mut [Pattern]) {
             .find(|&&(_, covered)| covered == p.occurrences.len())
         {
             p.registered = false;
-            p.rule = format!("always inside the same longer sequence {:?}", all_labels[j]);
+            p.rule = format!(
+                "always inside the same longer sequence {}",
+                name(&all_labels[j])
+            );
             continue;
         }
         // Distinct containers: those not containing another container.
@@ -181,7 +199,7 @@ fn register(all: &mut [Pattern]) {
     }
 }
 
-fn ambiguities(all: &mut [Pattern]) -> Vec<Ambiguity> {
+fn ambiguities(all: &mut [Pattern], name: Namer<'_>) -> Vec<Ambiguity> {
     // Only competing top-level sequences: shorter ones are settled by the hierarchy. Greedy,
     // in order of preference (more occurrences, then earlier): a sequence overlapping one
     // already kept, of the same length, is the ambiguous alternative.
@@ -219,9 +237,9 @@ fn ambiguities(all: &mut [Pattern]) -> Vec<Ambiguity> {
                     at_segment: at,
                     kept: all[k].labels.clone(),
                 });
-                let winner = all[k].labels.clone();
+                let winner = name(&all[k].labels);
                 all[i].registered = false;
-                all[i].rule = format!("ambiguous with {winner:?}, which occurs more often or earlier (the user may choose)");
+                all[i].rule = format!("ambiguous with {winner}, which occurs more often or earlier (the user may choose)");
             }
             None => kept.push(i),
         }
@@ -240,7 +258,7 @@ fn inside_repetition(s: &[usize], u: &[usize]) -> bool {
 /// period is kept: a registered sequence that is a stretch of a shorter registered one
 /// repeated is unregistered ("repeats …"), and of two rotations of the same period (`A B`,
 /// `B A`) the more frequent is kept and the pair reported as an ambiguity.
-fn repetitions(all: &mut [Pattern]) -> Vec<Ambiguity> {
+fn repetitions(all: &mut [Pattern], name: Namer<'_>) -> Vec<Ambiguity> {
     let mut out = Vec::new();
     let mut order: Vec<usize> = (0..all.len()).collect();
     // Shorter first; among equals the more frequent, then the earlier.
@@ -269,7 +287,7 @@ fn repetitions(all: &mut [Pattern]) -> Vec<Ambiguity> {
                 });
             }
             all[i].registered = false;
-            all[i].rule = format!("repeats {unit:?}");
+            all[i].rule = format!("repeats {}", name(&unit));
             break;
         }
     }
@@ -279,7 +297,7 @@ fn repetitions(all: &mut [Pattern]) -> Vec<Ambiguity> {
 /// Keeps alternative `choice` of an ambiguity (1: `a`, what was kept anyway; 2: `b`,
 /// registered in `a`'s place at the top level) and drops the other; `why` goes into both
 /// rules the library shows.
-fn decide(patterns: &mut [Pattern], amb: &mut Ambiguity, choice: u8, why: &str) {
+fn decide(patterns: &mut [Pattern], amb: &mut Ambiguity, choice: u8, why: &str, name: Namer<'_>) {
     let (keep, drop) = if choice == 2 {
         (amb.b.clone(), amb.a.clone())
     } else {
@@ -289,10 +307,10 @@ fn decide(patterns: &mut [Pattern], amb: &mut Ambiguity, choice: u8, why: &str) 
         if p.labels == keep {
             p.registered = true;
             p.level = 0;
-            p.rule = format!("kept over {drop:?}: {why}");
+            p.rule = format!("kept over {}: {why}", name(&drop));
         } else if p.labels == drop {
             p.registered = false;
-            p.rule = format!("{keep:?} kept instead: {why}");
+            p.rule = format!("{} kept instead: {why}", name(&keep));
         }
     }
     amb.kept = keep;
@@ -306,6 +324,7 @@ pub fn apply_decisions(
     ambiguities: &mut [Ambiguity],
     ids: &[String],
     decisions: &std::collections::BTreeMap<String, u8>,
+    name: Namer<'_>,
 ) {
     let mut dropped: Vec<(Vec<usize>, String)> = Vec::new();
     for (a, id) in ambiguities.iter_mut().zip(ids) {
@@ -317,6 +336,7 @@ pub fn apply_decisions(
                 a,
                 choice,
                 &format!("the user's decision {id}={choice}"),
+                name,
             );
         }
     }
@@ -331,31 +351,8 @@ pub fn apply_decisions(
                 a,
                 other,
                 &format!("{by} dropped the default of {id}"),
+                name,
             );
         }
     }
-}
-
-/// A rule with its label-id lists (`[0, 3, 2]`) written as the labels' names (`F0 F5 F2`):
-/// the ids are one effector's own numbering, meaningless to a reader of the library.
-pub fn rule_with_names(rule: &str, name: impl Fn(usize) -> Option<String>) -> String {
-    let mut out = String::new();
-    let mut rest = rule;
-    while let Some(open) = rest.find('[') {
-        let Some(close) = rest[open..].find(']').map(|c| open + c) else {
-            break;
-        };
-        let names: Option<Vec<String>> = rest[open + 1..close]
-            .split(',')
-            .map(|t| t.trim().parse().ok().and_then(&name))
-            .collect();
-        out.push_str(&rest[..open]);
-        match names {
-            Some(n) => out.push_str(&n.join(" ")),
-            None => out.push_str(&rest[open..=close]),
-        }
-        rest = &rest[close + 1..];
-    }
-    out.push_str(rest);
-    out
 }

@@ -227,13 +227,19 @@ pub fn analyze_body(
         }
         let back: BTreeMap<usize, &String> = ids.iter().map(|(n, i)| (*i, *n)).collect();
         let seq: Vec<usize> = names.iter().map(|n| ids[n]).collect();
+        let name = |l: &[usize]| {
+            l.iter()
+                .map(|i| back[i].as_str())
+                .collect::<Vec<_>>()
+                .join(" ")
+        };
         let (mut patterns, mut ambiguities) =
-            apriori::frequent(&seq, p.min_support, p.max_sequence);
+            apriori::frequent_named(&seq, p.min_support, p.max_sequence, &name);
         let ids: Vec<String> = (numbered + 1..=numbered + ambiguities.len())
             .map(|n| format!("A{n}"))
             .collect();
         numbered += ambiguities.len();
-        apriori::apply_decisions(&mut patterns, &mut ambiguities, &ids, &p.decisions);
+        apriori::apply_decisions(&mut patterns, &mut ambiguities, &ids, &p.decisions, &name);
         let span_of = |start: usize, len: usize| {
             Span::new(raw[segs[start]].start, raw[segs[start + len - 1]].end, rate)
         };
@@ -245,7 +251,7 @@ pub fn analyze_body(
                 support: pt.support(),
                 level: pt.level,
                 registered: pt.registered,
-                rule: apriori::rule_with_names(&pt.rule, |i| back.get(&i).map(|n| n.to_string())),
+                rule: pt.rule.clone(),
                 occurrences: pt
                     .occurrences
                     .iter()

@@ -154,19 +154,10 @@ impl Blend for Pose {
     }
 }
 
-/// `n` frames, frame k interpolated at source frame `at(k)` (clamped).
+/// `n` frames, frame k interpolated at source frame `at(k)` (clamped; see
+/// [`crate::humanoid::retime_frames`]).
 pub fn retime<T: Blend>(frames: &[T], n: usize, at: impl Fn(usize) -> f32) -> Vec<T> {
-    let last = frames.len().saturating_sub(1);
-    (0..n)
-        .map(|k| {
-            let t = at(k).clamp(0.0, last as f32);
-            let i = (t.floor() as usize).min(last.saturating_sub(1));
-            match frames.get(i + 1) {
-                Some(next) => frames[i].blend(next, t - i as f32),
-                None => frames[i].clone(),
-            }
-        })
-        .collect()
+    crate::humanoid::retime_frames(frames, n, at, T::blend)
 }
 
 /// The pieces of [`layout`], end to end: `snippet` as it is, `mirrored` (its mirror

@@ -66,16 +66,10 @@ impl Motion {
     /// `n` poses, pose k interpolated at source frame `at(k)` (clamped to the motion): the
     /// capture played faster, slower or at another rate.
     pub fn retime(&self, n: usize, at: impl Fn(usize) -> f32) -> Vec<Pose> {
-        if self.frames.len() < 2 {
-            return vec![self.frames.first().cloned().unwrap_or_else(Pose::rest); n];
+        if self.frames.is_empty() {
+            return vec![Pose::rest(); n];
         }
-        (0..n)
-            .map(|k| {
-                let t = at(k).clamp(0.0, (self.len() - 1) as f32);
-                let i = (t.floor() as usize).min(self.len() - 2);
-                self.frames[i].lerp(&self.frames[i + 1], t - i as f32)
-            })
-            .collect()
+        retime_frames(&self.frames, n, at, Pose::lerp)
     }
 
     /// The same motion sampled at `rate` frames/s.
@@ -87,4 +81,28 @@ impl Motion {
             frames: self.retime(n, |k| k as f32 / rate * self.frame_rate),
         }
     }
+}
+
+/// `n` frames, frame k interpolated by `lerp` at source frame `at(k)` (clamped to the
+/// frames): the one resampling every retimed sequence uses (poses here, a capture's
+/// landmarks in the repeats benchmark). Empty in, empty out.
+pub fn retime_frames<T: Clone>(
+    frames: &[T],
+    n: usize,
+    at: impl Fn(usize) -> f32,
+    lerp: impl Fn(&T, &T, f32) -> T,
+) -> Vec<T> {
+    let Some(last) = frames.len().checked_sub(1) else {
+        return Vec::new();
+    };
+    (0..n)
+        .map(|k| {
+            let t = at(k).clamp(0.0, last as f32);
+            let i = (t.floor() as usize).min(last.saturating_sub(1));
+            match frames.get(i + 1) {
+                Some(next) => lerp(&frames[i], next, t - i as f32),
+                None => frames[i].clone(),
+            }
+        })
+        .collect()
 }
