@@ -6,6 +6,7 @@ pub mod humanoid;
 pub mod live;
 pub mod mocap;
 pub mod output;
+pub mod picture;
 pub mod pipeline;
 pub mod render;
 pub mod simulation;

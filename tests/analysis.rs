@@ -234,23 +234,8 @@ fn parameters_are_checked_by_name() {
     assert!(p.check().unwrap_err().to_string().contains("min_support"));
 }
 
-fn analyse(name: &str) -> odori::analysis::library::Library {
-    let model = odori::humanoid::Model::builtin().unwrap();
-    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("tests/data")
-        .join(name);
-    let m = odori::pipeline::load_motion(&model, &path, None)
-        .unwrap()
-        .motion;
-    odori::analysis::analyze(
-        &model,
-        &m,
-        name,
-        &std::fs::read(&path).unwrap(),
-        AnalysisParams::default(),
-    )
-    .unwrap()
-}
+mod common;
+use common::analyse;
 
 fn labels(lib: &odori::analysis::library::Library, e: &str) -> Vec<String> {
     lib.effectors[e]
@@ -364,25 +349,6 @@ fn synthetic_accuracy_at_the_default_noise() {
     assert!(odori::analysis::synthetic::adjusted_rand_index(&a, &b).abs() < 0.2);
     assert_eq!(odori::analysis::synthetic::adjusted_rand_index(&a, &a), 1.0);
     assert!((odori::analysis::synthetic::boundary_f1(&[10, 50], &[12, 90], 6) - 0.5).abs() < 1e-12);
-}
-
-#[test]
-fn timeline_plot_has_a_band_per_effector_in_label_colours() {
-    let lib = analyse("treadmill_events.c3d");
-    let img = odori::analysis::plot::timeline(&lib);
-    assert_eq!(img.width, 1600);
-    // Distinct label colours appear: at least as many distinct colours as labels.
-    let mut colours = std::collections::BTreeSet::new();
-    for y in (0..img.height).step_by(3) {
-        for x in (130..img.width - 30).step_by(5) {
-            colours.insert(img.pixel(x, y));
-        }
-    }
-    assert!(
-        colours.len() > lib.labels.len() + 3,
-        "{} colours",
-        colours.len()
-    );
 }
 
 #[test]

@@ -1,77 +1,47 @@
 //! The paper's Fig. 5 for a capture: one band per end effector over time, each minimum
 //! segment coloured by its label, the registered label sequences bracketed under their
-//! band, the primitives on rows of their own, a time axis and a legend. Drawn by odori
-//! itself into an image (8×8 bitmap text), so it needs no plotting stack.
+//! band, the primitives on rows of their own, a time axis and a legend. Drawn as a
+//! [`Picture`], so it can be written as SVG for a paper or as a PNG, with the capture's
+//! name in whatever script it was given.
 
 use super::library::Library;
-use crate::output::RgbaImage;
-use font8x8::UnicodeFonts;
+use crate::picture::{self, Anchor, Picture, Rgb};
 
 const W: u32 = 1600;
-/// Height of a pattern's row under its band: the 8-pixel font and a blank line (at 7 the
+/// Height of a pattern's row under its band: its 9-pixel name and a gap (closer, the
 /// margin's names ran into each other).
-const PATTERN_ROW: u32 = 10;
+const PATTERN_ROW: u32 = 11;
+/// Text sizes in pixels: the title, and everything else.
+const TITLE: f32 = 18.0;
+const SMALL: f32 = 10.0;
+/// The pattern names in the margin.
+const MARGIN: f32 = 9.0;
 /// Primitive rows drawn before the rest are summed up in one line.
 const MAX_PRIMITIVE_ROWS: usize = 40;
 const LEFT: u32 = 130;
 const RIGHT: u32 = 24;
 const BAND: u32 = 34;
-const BG: [u8; 3] = [250, 250, 247];
-pub(crate) const INK: [u8; 3] = [30, 30, 34];
-pub(crate) const GRID: [u8; 3] = [215, 215, 210];
+pub(crate) const BG: Rgb = [250, 250, 247];
+pub(crate) const INK: Rgb = [30, 30, 34];
+pub(crate) const GRID: Rgb = [215, 215, 210];
 
-pub(crate) struct Canvas {
-    pub(crate) img: RgbaImage,
-}
+/// A [`Picture`] in whole pixels with one text size: the plots' grid is integral.
+pub(crate) struct Sheet(pub(crate) Picture);
 
-impl Canvas {
-    pub(crate) fn new(w: u32, h: u32) -> Canvas {
-        let mut pixels = Vec::with_capacity((w * h * 4) as usize);
-        for _ in 0..w * h {
-            pixels.extend_from_slice(&[BG[0], BG[1], BG[2], 255]);
-        }
-        Canvas {
-            img: RgbaImage {
-                width: w,
-                height: h,
-                pixels,
-            },
-        }
+impl Sheet {
+    pub(crate) fn rect(&mut self, x0: u32, y0: u32, x1: u32, y1: u32, c: Rgb) {
+        self.0.rect(x0 as f32, y0 as f32, x1 as f32, y1 as f32, c);
     }
 
-    pub(crate) fn rect(&mut self, x0: u32, y0: u32, x1: u32, y1: u32, c: [u8; 3]) {
-        for y in y0.min(self.img.height)..y1.min(self.img.height) {
-            for x in x0.min(self.img.width)..x1.min(self.img.width) {
-                let i = 4 * (y * self.img.width + x) as usize;
-                self.img.pixels[i..i + 3].copy_from_slice(&c);
-            }
-        }
-    }
-
-    /// Text at (x, y), `scale` × 8 px high.
-    pub(crate) fn text(&mut self, x: u32, y: u32, s: &str, c: [u8; 3], scale: u32) -> u32 {
-        let mut cx = x;
-        for ch in s.chars() {
-            let glyph = font8x8::BASIC_FONTS
-                .get(ch)
-                .or_else(|| font8x8::BASIC_FONTS.get('?'))
-                .unwrap_or([0; 8]);
-            for (row, bits) in glyph.iter().enumerate() {
-                for col in 0..8 {
-                    if bits & (1 << col) != 0 {
-                        let (px, py) = (cx + col * scale, y + row as u32 * scale);
-                        self.rect(px, py, px + scale, py + scale, c);
-                    }
-                }
-            }
-            cx += 8 * scale;
-        }
-        cx
+    /// Small text whose line box is centred where an 8-pixel line at `y` would be.
+    pub(crate) fn text(&mut self, x: u32, y: u32, s: &str, c: Rgb) {
+        let top = y as f32 + 4.0 - SMALL / 2.0;
+        self.0.text(x as f32, top, s, c, SMALL, Anchor::Start);
     }
 }
 
 /// A distinct colour per label: hue by golden-ratio steps; hands bright, feet darker.
-fn colour(label: &str) -> [u8; 3] {
+fn colour(label: &str) -> Rgb {
     let k: usize = label[1..].parse().unwrap_or(0);
     let h = (k as f64 * 0.618_033_988_75).fract();
     let (s, v) = if label.starts_with('H') {
@@ -82,7 +52,7 @@ fn colour(label: &str) -> [u8; 3] {
     hsv(h, s, v)
 }
 
-fn hsv(h: f64, s: f64, v: f64) -> [u8; 3] {
+pub(crate) fn hsv(h: f64, s: f64, v: f64) -> Rgb {
     let i = (h * 6.0).floor();
     let f = h * 6.0 - i;
     let (p, q, t) = (v * (1.0 - s), v * (1.0 - f * s), v * (1.0 - (1.0 - f) * s));
@@ -98,7 +68,7 @@ fn hsv(h: f64, s: f64, v: f64) -> [u8; 3] {
 }
 
 /// Renders the timeline of a library.
-pub fn timeline(lib: &Library) -> RgbaImage {
+pub fn timeline(lib: &Library) -> Picture {
     let duration = lib.source.frames as f64 / lib.source.frame_rate;
     let effectors = ["left_hand", "right_hand", "left_foot", "right_foot"];
     let pattern_rows = 3u32;
@@ -110,13 +80,13 @@ pub fn timeline(lib: &Library) -> RgbaImage {
     let prims = (shown + usize::from(more > 0)) as u32;
     let legend_rows = (lib.labels.len() as u32).div_ceil(12).max(1);
     let h = 60 + 4 * band_block + 24 + prims * 18 + 50 + legend_rows * 22 + 20;
-    let mut c = Canvas::new(W, h);
+    let mut c = Sheet(Picture::new(W, h, Some(BG)));
     let x_of =
         |t: f64| LEFT + ((t / duration.max(1e-9)) * (W - LEFT - RIGHT) as f64).round() as u32;
     let segs: usize = lib.effectors.values().map(|e| e.segments.len()).sum();
-    c.text(
-        16,
-        14,
+    c.0.text(
+        16.0,
+        12.0,
         &format!(
             "{}  {:.1} s  {} segments  {} labels  {} primitives",
             lib.source.file,
@@ -126,7 +96,8 @@ pub fn timeline(lib: &Library) -> RgbaImage {
             lib.primitives.len()
         ),
         INK,
-        2,
+        TITLE,
+        Anchor::Start,
     );
     // Time grid.
     let step = [0.5, 1.0, 2.0, 5.0, 10.0, 20.0, 30.0, 60.0]
@@ -139,18 +110,25 @@ pub fn timeline(lib: &Library) -> RgbaImage {
     while t <= duration + 1e-9 {
         let x = x_of(t);
         c.rect(x, top, x + 1, bottom, GRID);
-        c.text(x.saturating_sub(12), bottom + 6, &format!("{t}s"), INK, 1);
+        c.0.text(
+            x as f32,
+            (bottom + 6) as f32,
+            &format!("{t}s"),
+            INK,
+            SMALL,
+            Anchor::Middle,
+        );
         t += step;
     }
     for (k, name) in effectors.iter().enumerate() {
         let y = top + k as u32 * band_block;
-        c.text(12, y + BAND / 2 - 4, &name.replace('_', " "), INK, 1);
+        c.text(12, y + BAND / 2 - 4, &name.replace('_', " "), INK);
         let Some(e) = lib.effectors.get(*name) else {
             continue;
         };
         if !e.recorded {
             c.rect(LEFT, y, x_of(duration), y + BAND, GRID);
-            c.text(LEFT + 6, y + BAND / 2 - 4, "not recorded", INK, 1);
+            c.text(LEFT + 6, y + BAND / 2 - 4, "not recorded", INK);
             continue;
         }
         for s in &e.segments {
@@ -160,8 +138,8 @@ pub fn timeline(lib: &Library) -> RgbaImage {
             );
             c.rect(x0, y, x1, y + BAND, colour(&s.label));
             c.rect(x0, y, x0 + 1, y + BAND, INK);
-            if x1 - x0 >= 8 * s.label.len() as u32 + 4 {
-                c.text(x0 + 3, y + BAND / 2 - 4, &s.label, INK, 1);
+            if (x1 - x0) as f32 >= picture::text_width(&s.label, SMALL) + 4.0 {
+                c.text(x0 + 3, y + BAND / 2 - 4, &s.label, INK);
             }
         }
         // The most prominent registered sequences, bracketed under the band.
@@ -184,10 +162,10 @@ pub fn timeline(lib: &Library) -> RgbaImage {
             }
             // Its name in the margin, shortened to fit.
             let mut label = format!("{} x{}", s.labels.join(" "), s.support);
-            if label.len() > 15 {
+            if picture::text_width(&label, MARGIN) > (LEFT - 8) as f32 {
                 label = format!("{}… x{}", &s.labels[..2].join(" "), s.support);
             }
-            c.text(4, yy - 2, &label, col, 1);
+            c.0.text(4.0, (yy - 3) as f32, &label, col, MARGIN, Anchor::Start);
         }
     }
     // Primitives.
@@ -195,12 +173,12 @@ pub fn timeline(lib: &Library) -> RgbaImage {
     if more > 0 {
         let y = py + shown as u32 * 18;
         let note = format!("+{more} more primitives: odori analyze --explain lists them all");
-        c.text(12, y + 2, &note, INK, 1);
+        c.text(12, y + 2, &note, INK);
     }
     for (i, p) in lib.primitives.iter().take(shown).enumerate() {
         let y = py + i as u32 * 18;
         let col = hsv((i as f64 * 0.618_033_988_75 + 0.3).fract(), 0.7, 0.6);
-        c.text(12, y + 2, &p.name, col, 1);
+        c.text(12, y + 2, &p.name, col);
         for o in &p.occurrences {
             // Inset so back-to-back occurrences stay apart.
             let (x0, x1) = (x_of(o.start_s) + 1, x_of(o.end_s).saturating_sub(1));
@@ -218,19 +196,19 @@ pub fn timeline(lib: &Library) -> RgbaImage {
             })
             .collect();
         // After the name, however long it is (P10 and up would run into it at a fixed x).
-        let x = 12 + 8 * (p.name.chars().count() as u32 + 1);
-        c.text(x, y + 2, &who.join(" "), col, 1);
+        let x = 12.0 + picture::text_width(&p.name, SMALL) + 6.0;
+        c.text(x as u32, y + 2, &who.join(" "), col);
     }
     // Legend.
     let ly = bottom + 24;
-    c.text(12, ly, "labels:", INK, 1);
+    c.text(12, ly, "labels:", INK);
     for (i, l) in lib.labels.iter().enumerate() {
         let (col, row) = (i as u32 % 12, i as u32 / 12);
         let (x, y) = (LEFT + col * 118, ly + row * 22);
         c.rect(x, y, x + 18, y + 12, colour(&l.name));
-        c.text(x + 24, y + 2, &format!("{} x{}", l.name, l.count), INK, 1);
+        c.text(x + 24, y + 2, &format!("{} x{}", l.name, l.count), INK);
     }
-    c.img
+    c.0
 }
 
 #[cfg(test)]
@@ -256,7 +234,7 @@ mod tests {
         };
         // The last of 21 primitives is drawn in its own row: its first occurrence's bar.
         with(21, &mut lib);
-        let img = timeline(&lib);
+        let img = timeline(&lib).raster().unwrap();
         let band_block = BAND + 8 + 3 * PATTERN_ROW + 14;
         let py = 50 + 4 * band_block + 8;
         let duration = lib.source.frames as f64 / lib.source.frame_rate;
@@ -273,7 +251,7 @@ mod tests {
         let tall = timeline(&lib);
         with(40, &mut lib);
         let page = timeline(&lib);
-        assert_eq!(tall.height, page.height + 18);
+        assert_eq!(tall.height(), page.height() + 18);
     }
 
     #[test]
@@ -282,7 +260,7 @@ mod tests {
         let s = crate::analysis::synthetic_body::generate(&model, 30, 120.0, 0.01, 11).unwrap();
         let lib = crate::analysis::analyze(&model, &s.motion, "synthetic", b"", Default::default())
             .unwrap();
-        let img = timeline(&lib);
+        let img = timeline(&lib).raster().unwrap();
         let band_block = BAND + 8 + 3 * PATTERN_ROW + 14;
         let names = ["left_hand", "right_hand", "left_foot", "right_foot"];
         let mut checked = 0;

@@ -10,7 +10,7 @@ pub struct AnalyzeArgs {
     /// Where to write the primitive library (JSON).
     #[arg(long)]
     pub out: Option<PathBuf>,
-    /// Draw the timeline (the paper's Fig. 5) as a PNG.
+    /// Draw the timeline (the paper's Fig. 5): SVG when the name ends in .svg, else PNG.
     #[arg(long)]
     pub plot: Option<PathBuf>,
     /// Print a short human summary.
@@ -120,7 +120,7 @@ pub fn run(a: AnalyzeArgs) -> anyhow::Result<()> {
         eprintln!("odori: wrote the library to {}", out.display());
     }
     if let Some(path) = &a.plot {
-        odori::output::write_png(path, &analysis::plot::timeline(&lib))?;
+        analysis::plot::timeline(&lib).save(path)?;
         eprintln!("odori: wrote the timeline to {}", path.display());
     }
     if a.explain || (a.out.is_none() && a.plot.is_none()) {

@@ -207,10 +207,7 @@ pub fn run(a: SearchArgs) -> anyhow::Result<()> {
         100.0 * stats.pruned_fraction()
     );
     if let Some(path) = &a.plot {
-        odori::output::write_png(
-            path,
-            &odori::archive::plot::matches_timeline(&label, &matches, &captures),
-        )?;
+        odori::archive::plot::matches_timeline(&label, &matches, &captures).save(path)?;
         eprintln!(
             "odori: wrote the timeline of the matches to {}",
             path.display()

@@ -243,3 +243,22 @@ impl Drop for Xvfb {
         let _ = self.0.wait();
     }
 }
+
+/// The library `analyze` makes of `tests/data/NAME` on the humanoid, at the defaults.
+pub fn analyse(name: &str) -> odori::analysis::library::Library {
+    let model = odori::humanoid::Model::builtin().unwrap();
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/data")
+        .join(name);
+    let m = odori::pipeline::load_motion(&model, &path, None)
+        .unwrap()
+        .motion;
+    odori::analysis::analyze(
+        &model,
+        &m,
+        name,
+        &std::fs::read(&path).unwrap(),
+        odori::analysis::params::AnalysisParams::default(),
+    )
+    .unwrap()
+}

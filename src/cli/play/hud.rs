@@ -1,7 +1,8 @@
-//! The heads-up line and the key list, drawn with the 8×8 bitmap font into small images the
-//! window copies over the picture.
+//! The heads-up line and the key list, drawn into small images the window copies over the
+//! picture.
 
 use odori::output::RgbaImage;
+use odori::picture::{self, Anchor, Picture};
 
 /// Every key the player takes, as `?` and the README list them.
 pub const KEYS: [(&str, &str); 16] = [
@@ -23,63 +24,40 @@ pub const KEYS: [(&str, &str); 16] = [
     ("Esc / Q", "quit"),
 ];
 
-/// Lines of text on a dark band, `scale` × 8 px high each.
+/// Lines of text on a dark band, `16 × scale` px high each (a half-width character is
+/// `8 × scale` px wide), drawn through [`Picture`] like every other text.
 pub fn text_image(lines: &[String], max_width: u32, scale: u32) -> RgbaImage {
-    let chars = lines.iter().map(|l| l.chars().count()).max().unwrap_or(0) as u32;
-    let w = (chars * 8 * scale + 12).clamp(1, max_width.max(1));
-    let h = lines.len() as u32 * (8 * scale + 4) + 8;
-    let mut pixels = Vec::with_capacity((w * h * 4) as usize);
-    for _ in 0..w * h {
-        pixels.extend_from_slice(&[10, 10, 14, 255]);
+    let size = 16.0 * scale as f32;
+    let cols = lines.iter().map(|l| picture::columns(l)).max().unwrap_or(0) as u32;
+    let w = (cols * 8 * scale + 12).clamp(1, max_width.max(1));
+    let line = 16 * scale + 4;
+    let h = lines.len() as u32 * line + 8;
+    let mut p = Picture::new(w, h, Some([10, 10, 14]));
+    for (row, text) in lines.iter().enumerate() {
+        let y = (4 + row as u32 * line) as f32;
+        p.text(6.0, y, text, [235, 235, 225], size, Anchor::Start);
     }
-    let mut img = RgbaImage {
-        width: w,
-        height: h,
-        pixels,
-    };
-    use font8x8::UnicodeFonts;
-    for (row, line) in lines.iter().enumerate() {
-        let y0 = 4 + row as u32 * (8 * scale + 4);
-        for (k, ch) in line.chars().enumerate() {
-            let glyph = font8x8::BASIC_FONTS.get(ch).unwrap_or([0; 8]);
-            for (gy, bits) in glyph.iter().enumerate() {
-                for gx in 0..8u32 {
-                    if bits & (1 << gx) == 0 {
-                        continue;
-                    }
-                    for sy in 0..scale {
-                        for sx in 0..scale {
-                            let (x, y) = (
-                                6 + (k as u32 * 8 + gx) * scale + sx,
-                                y0 + gy as u32 * scale + sy,
-                            );
-                            if x < w && y < h {
-                                let i = 4 * (y * w + x) as usize;
-                                img.pixels[i..i + 3].copy_from_slice(&[235, 235, 225]);
-                            }
-                        }
-                    }
-                }
-            }
-        }
-    }
-    img
+    p.raster().unwrap_or_else(|e| {
+        log::warn!("heads-up text not drawn: {e}");
+        square(1, false)
+    })
 }
 
-/// `text` broken at spaces into lines of at most `width` characters (a word longer than a
-/// line is cut), so the whole heads-up line fits one eye's image.
+/// `text` broken at spaces into lines of at most `width` columns (a wide character takes
+/// two; a word longer than a line is cut), so the whole heads-up line fits one eye's image.
 pub fn wrap(text: &str, width: usize) -> Vec<String> {
+    let cut = |word: &str| picture::shorten(word, width);
     let mut lines = vec![String::new()];
     for word in text.split(' ') {
         let last = lines.last_mut().expect("one line");
-        let n = last.chars().count();
-        if n > 0 && n + 1 + word.chars().count() > width {
-            lines.push(word.chars().take(width).collect());
+        let n = picture::columns(last);
+        if n > 0 && n + 1 + picture::columns(word) > width {
+            lines.push(cut(word));
         } else {
             if n > 0 {
                 last.push(' ');
             }
-            last.extend(word.chars().take(width));
+            last.push_str(&cut(word));
         }
     }
     lines
