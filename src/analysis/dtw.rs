@@ -2,8 +2,10 @@
 //! `S(k,l) = d(k,l) + min(S(k,l−1), S(k−1,l−1), S(k−1,l))`, `D = S(m,n)`, with either the
 //! paper's Euclidean local cost or the squared cost with a final square root (the form the
 //! peer library dtaidistance computes, so the two can be checked against each other).
-//! Two rolling rows, no allocation per cell; an optional `max_distance` abandons a match
-//! as soon as a whole row exceeds it, which never changes a result below the bound.
+//! One kernel ([`accumulate`]) serves every DTW in odori — segment distances, averaging
+//! paths and the archive's banded, lower-bounded subsequence search — so a fix or a speed-up
+//! reaches all of them. Two rolling rows, no allocation per cell; an optional bound abandons
+//! a match as soon as a whole row exceeds it, which never changes a result below the bound.
 
 use super::params::DtwCost;
 use glam::DVec3;
@@ -38,12 +40,31 @@ impl Dtw {
                 f64::INFINITY
             };
         }
-        match self.cost {
-            DtwCost::Euclidean => rows(a, b, self.max_distance, |x, y| x.distance(y)),
-            DtwCost::SquaredSqrt => rows(a, b, self.max_distance.map(|d| d * d), |x, y| {
-                x.distance_squared(y)
-            })
-            .sqrt(),
+        let limits = |bound: Option<f64>| Limits {
+            abandon_above: bound.unwrap_or(f64::INFINITY),
+            ..Limits::FULL
+        };
+        let mut scratch = Scratch::default();
+        let (d, _) = match self.cost {
+            DtwCost::Euclidean => accumulate(
+                a,
+                b,
+                |x, y| x.distance(y),
+                limits(self.max_distance),
+                &mut scratch,
+            ),
+            DtwCost::SquaredSqrt => accumulate(
+                a,
+                b,
+                |x, y| x.distance_squared(y),
+                limits(self.max_distance.map(|d| d * d)),
+                &mut scratch,
+            ),
+        };
+        match (d, self.cost) {
+            (None, _) => f64::INFINITY,
+            (Some(d), DtwCost::Euclidean) => d,
+            (Some(d), DtwCost::SquaredSqrt) => d.sqrt(),
         }
     }
 
@@ -64,32 +85,15 @@ impl Dtw {
             DtwCost::Euclidean => x.distance(y),
             DtwCost::SquaredSqrt => x.distance_squared(y),
         };
-        let mut s = vec![f64::INFINITY; m * n];
-        for i in 0..m {
-            for j in 0..n {
-                let best = if i == 0 && j == 0 {
-                    0.0
-                } else {
-                    let l = if j > 0 {
-                        s[i * n + j - 1]
-                    } else {
-                        f64::INFINITY
-                    };
-                    let d = if i > 0 && j > 0 {
-                        s[(i - 1) * n + j - 1]
-                    } else {
-                        f64::INFINITY
-                    };
-                    let u = if i > 0 {
-                        s[(i - 1) * n + j]
-                    } else {
-                        f64::INFINITY
-                    };
-                    l.min(d).min(u)
-                };
-                s[i * n + j] = best + local(a[i], b[j]);
-            }
+        // The whole matrix, row by row through the same step as every other DTW here.
+        let w = n + 1;
+        let mut s = vec![f64::INFINITY; (m + 1) * w];
+        s[0] = 0.0;
+        for (i, &x) in a.iter().enumerate() {
+            let (done, rest) = s.split_at_mut((i + 1) * w);
+            step(x, b, 0, n - 1, &done[i * w..], &mut rest[..w], &local);
         }
+        let at = |i: usize, j: usize| s[(i + 1) * w + j + 1];
         let (mut i, mut j) = (m - 1, n - 1);
         let mut path = vec![(i, j)];
         while i > 0 || j > 0 {
@@ -101,7 +105,7 @@ impl Dtw {
             let (ni, nj) = cand
                 .into_iter()
                 .flatten()
-                .min_by(|p, q| s[p.0 * n + p.1].total_cmp(&s[q.0 * n + q.1]))
+                .min_by(|p, q| at(p.0, p.1).total_cmp(&at(q.0, q.1)))
                 .expect("a predecessor exists");
             i = ni;
             j = nj;
@@ -112,34 +116,108 @@ impl Dtw {
     }
 }
 
-/// The DP over two rolling rows. Row buffers carry a sentinel column 0 (infinite, except
-/// the virtual row above the first, where it is 0), so the inner loop has no branches.
-#[inline]
-fn rows(a: &[DVec3], b: &[DVec3], bound: Option<f64>, local: impl Fn(DVec3, DVec3) -> f64) -> f64 {
+/// Rows reused between calls of [`accumulate`]: a search runs it over millions of windows.
+#[derive(Debug, Default, Clone)]
+pub struct Scratch {
+    prev: Vec<f64>,
+    cur: Vec<f64>,
+}
+
+/// How much of the DP matrix [`accumulate`] computes, and when it gives up.
+#[derive(Debug, Clone, Copy)]
+pub struct Limits<'a> {
+    /// Sakoe–Chiba radius: row k computes columns k−r ..= k+r only (equal lengths).
+    pub band: Option<usize>,
+    /// Give up once a row's smallest cell, plus `rest[k + 1]`, exceeds this.
+    pub abandon_above: f64,
+    /// A lower bound of what all rows after row k add, at `rest[k + 1]` (suffix sums of a
+    /// per-row bound such as LB_Keogh's); empty for none.
+    pub rest: &'a [f64],
+}
+
+impl Limits<'_> {
+    /// The whole matrix, never abandoned.
+    pub const FULL: Limits<'static> = Limits {
+        band: None,
+        abandon_above: f64::INFINITY,
+        rest: &[],
+    };
+}
+
+/// The one DTW recurrence of odori, S(k, l) = d(k, l) + min(S(k, l−1), S(k−1, l−1),
+/// S(k−1, l)), over rows of `a` and columns of `b` with two rolling rows: full or banded,
+/// abandoned early or not. Returns S(m, n) (None when abandoned or no path fits the band)
+/// and how many cells it computed. Row buffers carry a sentinel column 0 (infinite, except
+/// in the virtual row above the first, where it is 0), so the inner loop has no branches.
+pub fn accumulate(
+    a: &[DVec3],
+    b: &[DVec3],
+    local: impl Fn(DVec3, DVec3) -> f64,
+    limits: Limits<'_>,
+    scratch: &mut Scratch,
+) -> (Option<f64>, u64) {
     let n = b.len();
-    let mut prev = vec![f64::INFINITY; n + 1];
-    let mut cur = vec![f64::INFINITY; n + 1];
+    if a.is_empty() || n == 0 {
+        return (None, 0);
+    }
+    let Scratch { prev, cur } = scratch;
+    for row in [&mut *prev, &mut *cur] {
+        row.clear();
+        row.resize(n + 1, f64::INFINITY);
+    }
     prev[0] = 0.0;
-    // NaN never occurs (finite inputs), so a plain comparison is enough.
-    let min = |p: f64, q: f64| if p < q { p } else { q };
-    for &x in a {
-        cur[0] = f64::INFINITY;
-        let mut left = f64::INFINITY;
-        for ((&y, out), w) in b.iter().zip(cur[1..].iter_mut()).zip(prev.windows(2)) {
-            // S(i, j) = d + min(S(i, j−1), S(i−1, j−1), S(i−1, j)).
-            let v = local(x, y) + min(left, min(w[0], w[1]));
-            *out = v;
-            left = v;
+    let r = limits.band.unwrap_or(usize::MAX);
+    let mut cells = 0u64;
+    for (k, &x) in a.iter().enumerate() {
+        let (lo, hi) = (k.saturating_sub(r), k.saturating_add(r).min(n - 1));
+        if lo > hi {
+            return (None, cells);
         }
-        if let Some(bd) = bound {
-            if cur[1..].iter().all(|&v| v > bd) {
-                return f64::INFINITY;
+        cur[0] = f64::INFINITY;
+        step(x, b, lo, hi, prev, cur, &local);
+        cells += (hi - lo + 1) as u64;
+        if limits.abandon_above < f64::INFINITY {
+            let row_min = cur[lo + 1..=hi + 1]
+                .iter()
+                .fold(f64::INFINITY, |m, &v| m.min(v));
+            let rest = limits.rest.get(k + 1).copied().unwrap_or(0.0);
+            if row_min + rest > limits.abandon_above {
+                return (None, cells);
             }
         }
-        std::mem::swap(&mut prev, &mut cur);
-        prev[0] = f64::INFINITY;
+        // Left of the band this buffer still holds a cell from two rows up, which the next
+        // row would read as its diagonal: it is unreachable. (Right of the band nothing
+        // was ever written.)
+        if lo > 0 {
+            cur[lo] = f64::INFINITY;
+        }
+        std::mem::swap(prev, cur);
     }
-    prev[n]
+    let d = prev[n];
+    (d.is_finite().then_some(d), cells)
+}
+
+/// One row of the DP: columns `lo..=hi` of `cur` (sentinel-shifted by one) from `prev`.
+#[inline]
+fn step(
+    x: DVec3,
+    b: &[DVec3],
+    lo: usize,
+    hi: usize,
+    prev: &[f64],
+    cur: &mut [f64],
+    local: &impl Fn(DVec3, DVec3) -> f64,
+) {
+    // NaN never occurs (finite inputs), so a plain comparison is enough.
+    let min = |p: f64, q: f64| if p < q { p } else { q };
+    let mut left = f64::INFINITY;
+    let cols = b[lo..=hi].iter().zip(cur[lo + 1..=hi + 1].iter_mut());
+    for ((&y, out), w) in cols.zip(prev[lo..=hi + 1].windows(2)) {
+        // w[0] is S(k−1, l−1), w[1] is S(k−1, l).
+        let v = local(x, y) + min(left, min(w[0], w[1]));
+        *out = v;
+        left = v;
+    }
 }
 
 /// All-pairs normalised distances of `series`, in parallel; `out[i][j]`, symmetric, zero
@@ -181,4 +259,80 @@ pub fn distance_matrix_within(
         m[j][i] = v;
     }
     m
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The textbook DP over the whole matrix, cells outside the band left infinite.
+    fn reference(a: &[DVec3], b: &[DVec3], band: usize) -> f64 {
+        let (m, n) = (a.len(), b.len());
+        let mut s = vec![vec![f64::INFINITY; n + 1]; m + 1];
+        s[0][0] = 0.0;
+        for i in 1..=m {
+            for j in 1..=n {
+                if i.abs_diff(j) <= band {
+                    let best = s[i - 1][j - 1].min(s[i - 1][j]).min(s[i][j - 1]);
+                    s[i][j] = a[i - 1].distance(b[j - 1]) + best;
+                }
+            }
+        }
+        s[m][n]
+    }
+
+    fn series(seed: u64, n: usize) -> Vec<DVec3> {
+        let mut x = seed;
+        let mut next = move || {
+            x = x.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (x >> 11) as f64 / (1u64 << 53) as f64
+        };
+        (0..n).map(|_| DVec3::new(next(), next(), next())).collect()
+    }
+
+    #[test]
+    fn the_one_kernel_equals_the_textbook_dp_full_and_banded() {
+        let mut scratch = Scratch::default();
+        for seed in 1..20u64 {
+            let (a, b) = (series(seed, 23), series(seed + 100, 23));
+            for band in [0, 1, 3, 7, 30] {
+                let limits = Limits {
+                    band: Some(band),
+                    ..Limits::FULL
+                };
+                let (d, cells) = accumulate(&a, &b, |x, y| x.distance(y), limits, &mut scratch);
+                let want = reference(&a, &b, band);
+                assert!((d.unwrap() - want).abs() < 1e-12, "seed {seed} band {band}");
+                let in_band = (0..23usize)
+                    .map(|k| (k + band).min(22) - k.saturating_sub(band) + 1)
+                    .sum::<usize>();
+                assert_eq!(cells, in_band as u64);
+            }
+            let (full, _) = accumulate(&a, &b, |x, y| x.distance(y), Limits::FULL, &mut scratch);
+            assert!((full.unwrap() - reference(&a, &b, usize::MAX)).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn abandoning_never_changes_a_distance_under_the_bound() {
+        let mut scratch = Scratch::default();
+        for seed in 1..20u64 {
+            let (a, b) = (series(seed, 17), series(seed + 50, 21));
+            let (d, _) = accumulate(&a, &b, |x, y| x.distance(y), Limits::FULL, &mut scratch);
+            let d = d.unwrap();
+            let above = Limits {
+                abandon_above: d * 1.0001,
+                ..Limits::FULL
+            };
+            let (kept, _) = accumulate(&a, &b, |x, y| x.distance(y), above, &mut scratch);
+            assert_eq!(kept, Some(d));
+            let below = Limits {
+                abandon_above: d * 0.9,
+                ..Limits::FULL
+            };
+            // Over the bound it may give up or finish, but never reports less than the truth.
+            let (gone, _) = accumulate(&a, &b, |x, y| x.distance(y), below, &mut scratch);
+            assert!(gone.is_none_or(|g| g == d), "seed {seed}: {gone:?} for {d}");
+        }
+    }
 }

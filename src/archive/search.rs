@@ -18,6 +18,7 @@
 
 use super::store::Stored;
 use super::ArchiveError;
+use crate::analysis::dtw::{accumulate, Limits, Scratch};
 use crate::analysis::frames::{Effector, EFFECTORS};
 use glam::DVec3;
 use rayon::prelude::*;
@@ -143,61 +144,6 @@ fn sliding_envelope(x: &[DVec3], r: usize) -> Vec<(DVec3, DVec3)> {
     out
 }
 
-/// Banded DTW sum of window `x` against query `q` (same length), rows over the window's
-/// samples. Abandoned (None) once the row's smallest cell plus `rest[k + 1]` — the lower
-/// bound of every later row (each window sample's distance to the query's envelope) —
-/// exceeds `limit`. Also returns the cells computed.
-#[allow(clippy::needless_range_loop)] // the DP reads rows by index
-fn dtw_band(
-    q: &[DVec3],
-    x: &[DVec3],
-    r: usize,
-    limit: f64,
-    rest: &[f64],
-    prev: &mut Vec<f64>,
-    cur: &mut Vec<f64>,
-) -> (Option<f64>, u64) {
-    let m = q.len();
-    prev.clear();
-    prev.resize(m, f64::INFINITY);
-    cur.clear();
-    cur.resize(m, f64::INFINITY);
-    let mut cells = 0u64;
-    for k in 0..m {
-        let (lo, hi) = (k.saturating_sub(r), (k + r).min(m - 1));
-        let mut row_min = f64::INFINITY;
-        for i in lo..=hi {
-            let d = (x[k] - q[i]).length();
-            let best = if k == 0 && i == 0 {
-                0.0
-            } else {
-                let up = if k > 0 { prev[i] } else { f64::INFINITY };
-                let left = if i > lo { cur[i - 1] } else { f64::INFINITY };
-                let diag = if k > 0 && i > 0 {
-                    prev[i - 1]
-                } else {
-                    f64::INFINITY
-                };
-                up.min(left).min(diag)
-            };
-            let v = d + best;
-            cur[i] = v;
-            row_min = row_min.min(v);
-        }
-        cells += (hi - lo + 1) as u64;
-        if row_min + rest.get(k + 1).copied().unwrap_or(0.0) > limit {
-            return (None, cells);
-        }
-        // The cell left of this row's band holds a value from two rows up: the next row
-        // must read it as unreachable. (Right of the band nothing was ever written.)
-        if lo > 0 {
-            cur[lo - 1] = f64::INFINITY;
-        }
-        std::mem::swap(prev, cur);
-    }
-    (Some(prev[m - 1]), cells)
-}
-
 /// The local minima (exclusion ±`half`) among computed windows with distance ≤ `tau`.
 fn minima(profile: &[f64], half: usize, tau: f64) -> Vec<(usize, f64)> {
     let mut out = Vec::new();
@@ -305,7 +251,7 @@ pub fn search(
             ..Default::default()
         };
         let mut profile = vec![f64::INFINITY; to - from];
-        let (mut prev, mut cur) = (Vec::new(), Vec::new());
+        let mut scratch = Scratch::default();
         // Per window sample: its distance to the query's envelope, then suffix sums.
         let mut rest = vec![0.0f64; m + 1];
         let x_env = &envelopes[ci];
@@ -362,7 +308,14 @@ pub fn search(
             } else {
                 rest.iter_mut().for_each(|v| *v = 0.0);
             }
-            let (d, cells) = dtw_band(q, w, r, limit, &rest, &mut prev, &mut cur);
+            // Banded DTW of the window (rows) against the query, abandoned once a row's
+            // smallest cell plus the bound of every later row (`rest`) exceeds the limit.
+            let limits = Limits {
+                band: Some(r),
+                abandon_above: limit,
+                rest: &rest,
+            };
+            let (d, cells) = accumulate(w, q, |x, y| (x - y).length(), limits, &mut scratch);
             local.cells += cells;
             match d {
                 Some(d) => profile[j - from] = d / norm,
