@@ -19,6 +19,56 @@ pub enum PipelineError {
     Humanoid(#[from] HumanoidError),
 }
 
+/// A half-open frame range `A..B` (`0..2` is frames 0 and 1); `A..` runs to the end.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct FrameRange(pub usize, pub Option<usize>);
+
+impl std::str::FromStr for FrameRange {
+    type Err = String;
+    fn from_str(s: &str) -> Result<FrameRange, String> {
+        let (a, b) = s
+            .split_once("..")
+            .ok_or(format!("{s:?}: expected A..B, e.g. 0..30"))?;
+        let p = |v: &str| {
+            v.trim()
+                .parse::<usize>()
+                .map_err(|e| format!("{s:?}: {v:?}: {e}"))
+        };
+        let a = if a.is_empty() { 0 } else { p(a)? };
+        let b = if b.is_empty() { None } else { Some(p(b)?) };
+        if b.is_some_and(|b| b <= a) {
+            return Err(format!(
+                "{s:?}: the range is empty (A..B is half-open: B must exceed A)"
+            ));
+        }
+        Ok(FrameRange(a, b))
+    }
+}
+
+/// A frame range that reaches past the motion.
+#[derive(Debug, Clone, thiserror::Error)]
+#[error("frames {start}..{end} are outside the motion, which has {len} frames (0..{len})")]
+pub struct OutsideMotion {
+    pub start: usize,
+    pub end: usize,
+    pub len: usize,
+}
+
+impl FrameRange {
+    /// The concrete range over a motion of `len` frames.
+    pub fn resolve(self, len: usize) -> Result<std::ops::Range<usize>, OutsideMotion> {
+        let end = self.1.unwrap_or(len);
+        if end > len || self.0 >= len {
+            return Err(OutsideMotion {
+                start: self.0,
+                end,
+                len,
+            });
+        }
+        Ok(self.0..end)
+    }
+}
+
 /// A motion ready for the humanoid, and how it was obtained.
 #[derive(Debug, Clone)]
 pub struct Loaded {

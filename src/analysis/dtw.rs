@@ -284,7 +284,9 @@ mod tests {
     fn series(seed: u64, n: usize) -> Vec<DVec3> {
         let mut x = seed;
         let mut next = move || {
-            x = x.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            x = x
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
             (x >> 11) as f64 / (1u64 << 53) as f64
         };
         (0..n).map(|_| DVec3::new(next(), next(), next())).collect()

@@ -1,207 +1,79 @@
-//! `odori bench`: throughput measurements whose figures go into BENCHMARKS.md.
-
-mod archive;
-mod dtw;
-mod export;
-mod floor;
-mod repeats;
-mod synthesis;
+//! `odori bench render`: whether this machine's GPU keeps up with a show. The comparative
+//! benchmarks (against dtaidistance, ffmpeg alone, a minimal wgpu program) need the source
+//! tree and live in `cargo bench --bench suite`.
 
 use anyhow::bail;
 use odori::humanoid::{dance, Model};
-use odori::render::scene::{humanoid_scene, MeshLibrary};
-use odori::render::{GpuContext, Offscreen, Renderer};
-use odori::stereo::{Layout, StagePlacement, StereoRig};
-use std::time::Instant;
+use odori::output::Size;
+use odori::render::{throughput, Headless};
+use odori::stereo::{Layout, StereoRig};
 
 #[derive(clap::Args, Debug)]
 pub struct BenchArgs {
-    /// What to measure: `render` (stereo pairs per second), `parse` (capture files, MB/s)
-    /// `retarget` (frames per second onto the humanoid), `dtw`, `analysis`, `repeats` (label agreement of repeated real snippets) or `synthesis`
-    /// (composing and balancing, per minute of motion) `archive` (search against size) or `export` (video export against ffmpeg alone).
+    /// What to measure: `render` (stereo pairs per second against the refresh rate).
     pub what: String,
     /// Stereo pairs to time per size (after a warm-up of 3).
     #[arg(long, default_value_t = 60)]
     pub frames: usize,
-    /// Archive sizes (hours of capture) for `archive`.
-    #[arg(long, value_delimiter = ',', default_value = "1,10,100")]
-    pub hours: Vec<f64>,
     /// Eye image sizes to measure.
     #[arg(long, value_delimiter = ',', default_value = "960x540,1920x1080")]
-    pub sizes: Vec<super::render::Size>,
+    pub sizes: Vec<Size>,
+    /// The projector's refresh rate, Hz: frame-sequential stereo shows one eye per refresh,
+    /// so it needs half as many stereo pairs per second.
+    #[arg(long, default_value_t = 120.0)]
+    pub refresh: f64,
 }
+
+const MOVED: [&str; 8] = [
+    "parse",
+    "retarget",
+    "dtw",
+    "analysis",
+    "synthesis",
+    "repeats",
+    "archive",
+    "export",
+];
 
 pub fn run(a: BenchArgs) -> anyhow::Result<()> {
-    match a.what.as_str() {
-        "render" => render(&a),
-        "parse" => parse(),
-        "retarget" => retarget(),
-        "dtw" => dtw::run(),
-        "analysis" => dtw::analysis(),
-        "synthesis" => synthesis::run(),
-        "repeats" => repeats::run(),
-        "archive" => archive::run(&a.hours),
-        "export" => export::run(a.frames, &a.sizes),
-        other => {
-            bail!("unknown benchmark {other:?} (known: render, parse, retarget, dtw, analysis, synthesis, repeats, archive, export)")
-        }
-    }
-}
-
-/// What the render benchmarks draw: the procedural dance on the default stage, with an
-/// offscreen renderer.
-pub(super) struct Stage {
-    pub ctx: GpuContext,
-    pub model: Model,
-    pub library: MeshLibrary,
-    pub renderer: Renderer,
-    pub motion: odori::humanoid::Motion,
-    pub rig: StereoRig,
-    pub placement: StagePlacement,
-}
-
-impl Stage {
-    pub fn new() -> anyhow::Result<Stage> {
-        let model = Model::builtin()?;
-        let (ctx, library, renderer) = super::render::headless_renderer(&model)?;
-        let motion = dance::procedural_dance(&model)?;
-        let rig = StereoRig::default();
-        Ok(Stage {
-            ctx,
-            library,
-            renderer,
-            motion,
-            placement: StagePlacement::behind_screen(rig.screen_height),
-            rig,
-            model,
-        })
-    }
-
-    /// The scene of frame `i` (wrapping around the dance).
-    pub fn scene(&self, i: usize) -> anyhow::Result<odori::render::Scene> {
-        let pose = &self.motion.frames[i % self.motion.len()];
-        let links = self.model.fk(pose)?;
-        Ok(humanoid_scene(&self.model, &links, &self.placement))
-    }
-}
-
-fn render(a: &BenchArgs) -> anyhow::Result<()> {
-    let mut stage = Stage::new()?;
-    println!("adapter: {}", stage.ctx.adapter_name());
-    println!("| eye size | odori pairs/s | floor pairs/s | odori / floor | triangles per pair |");
-    println!("|---|---|---|---|---|");
-    for &super::render::Size(w, h) in &a.sizes {
-        let plan = Layout::Sbs.plan(w, h, false)?.remove(0);
-        let mut offscreen = Offscreen::default();
-        let scenes: Vec<_> = (0..a.frames + 3)
-            .map(|i| stage.scene(i))
-            .collect::<Result<_, _>>()?;
-        let mut t0 = Instant::now();
-        for (i, scene) in scenes.iter().enumerate() {
-            if i == 3 {
-                t0 = Instant::now();
-            }
-            std::hint::black_box(offscreen.render(
-                &stage.ctx,
-                &mut stage.renderer,
-                &plan,
-                scene,
-                &stage.rig,
-            )?);
-        }
-        let odori = a.frames as f64 / t0.elapsed().as_secs_f64();
-        let triangles = stage.renderer.last_triangles;
-        let floor = floor::pairs_per_second(
-            &stage.ctx,
-            &stage.library,
-            &scenes[0],
-            &stage.rig,
-            &plan,
-            a.frames,
-        )?;
-        println!(
-            "| {w}×{h} | {odori:.1} | {floor:.1} | {:.2} | {triangles} |",
-            odori / floor
+    if MOVED.contains(&a.what.as_str()) {
+        bail!(
+            "bench {}: a benchmark against peer tools and the test captures; run it from a \
+             source checkout with `cargo bench --bench suite -- {}`",
+            a.what,
+            a.what
         );
     }
-    Ok(())
-}
-
-/// The real capture files shipped for the tests.
-pub(super) fn capture_files() -> Vec<std::path::PathBuf> {
-    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data");
-    [
-        "cmu_05_02_pirouette.bvh",
-        "01_01.bvh",
-        "test_mocapbank.bvh",
-        "treadmill_events.c3d",
-    ]
-    .iter()
-    .map(|f| dir.join(f))
-    .collect()
-}
-
-/// Runs `f` repeatedly for at least a second (after one warm-up) and returns seconds per run.
-pub(super) fn time_it(mut f: impl FnMut() -> anyhow::Result<()>) -> anyhow::Result<f64> {
-    f()?;
-    let t0 = Instant::now();
-    let mut n = 0u32;
-    while t0.elapsed().as_secs_f64() < 1.0 {
-        f()?;
-        n += 1;
+    if a.what != "render" {
+        bail!("unknown benchmark {:?} (known: render)", a.what);
     }
-    Ok(t0.elapsed().as_secs_f64() / n as f64)
-}
-
-fn parse() -> anyhow::Result<()> {
-    println!("| file | size | parse MB/s | frames/s parsed |");
-    println!("|---|---|---|---|");
-    for path in capture_files() {
-        let bytes = std::fs::read(&path)?;
-        let mut frames = 0;
-        let s = time_it(|| {
-            let cap = odori::mocap::load_bytes(&bytes, &path)?;
-            frames = cap.frames();
-            std::hint::black_box(&cap);
-            Ok(())
-        })?;
-        println!(
-            "| {} | {:.2} MB | {:.1} | {:.0} |",
-            path.file_name().unwrap_or_default().to_string_lossy(),
-            bytes.len() as f64 / 1e6,
-            bytes.len() as f64 / 1e6 / s,
-            frames as f64 / s
-        );
+    if a.frames == 0 || !(a.refresh.is_finite() && a.refresh > 0.0) {
+        bail!("--frames and --refresh must be positive");
     }
-    Ok(())
-}
-
-fn retarget() -> anyhow::Result<()> {
     let model = Model::builtin()?;
-    println!("| file | input | frames | retarget frames/s (landmarks + IK) |");
+    let mut gpu = Headless::new(&model)?;
+    let motion = dance::procedural_dance(&model)?;
+    let rig = StereoRig::default();
+    let needed = a.refresh / 2.0;
+    println!("adapter: {}", gpu.ctx.adapter_name());
+    println!(
+        "| eye size | pairs/s | ms per pair | frame-sequential at {} Hz ({needed:.0} pairs/s) |",
+        a.refresh
+    );
     println!("|---|---|---|---|");
-    for path in capture_files() {
-        let cap = odori::mocap::load(&path)?;
-        let (kind, track) = match &cap {
-            odori::mocap::Capture::Skeleton(c) => (
-                "skeleton",
-                odori::mocap::mapping::skeleton_landmarks(c, None)?,
-            ),
-            odori::mocap::Capture::Markers(m) => {
-                ("markers", odori::mocap::mapping::marker_landmarks(m, None)?)
-            }
+    for &Size(w, h) in &a.sizes {
+        let plan = Layout::Sbs.plan(w, h, false)?.remove(0);
+        let scenes = throughput::scenes(&model, &motion, &rig, a.frames + 3)?;
+        let t = throughput::measure(&mut gpu, &scenes, &plan, &rig)?;
+        let verdict = if t.pairs_per_s >= needed {
+            "holds"
+        } else {
+            "too slow"
         };
-        let s = time_it(|| {
-            std::hint::black_box(odori::humanoid::retarget::retarget(
-                &model, &track, "bench",
-            )?);
-            Ok(())
-        })?;
         println!(
-            "| {} | {kind} | {} | {:.0} |",
-            path.file_name().unwrap_or_default().to_string_lossy(),
-            track.frames.len(),
-            track.frames.len() as f64 / s
+            "| {w}×{h} | {:.1} | {:.2} | {verdict} |",
+            t.pairs_per_s,
+            1000.0 / t.pairs_per_s
         );
     }
     Ok(())

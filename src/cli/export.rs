@@ -1,11 +1,12 @@
-use super::render::{headless_renderer, stage_for, FrameRange, Size};
 use anyhow::{bail, Context};
 use indicatif::{ProgressBar, ProgressStyle};
 use odori::humanoid::Model;
 use odori::output::video::{Container, Stereo, VideoWriter};
 use odori::output::RgbaImage;
+use odori::output::Size;
+use odori::pipeline::FrameRange;
 use odori::render::scene::humanoid_scene;
-use odori::render::Offscreen;
+use odori::render::{stage_for, Headless};
 use odori::stereo::{Layout, StereoRig};
 use std::path::{Path, PathBuf};
 use std::sync::mpsc::sync_channel;
@@ -40,18 +41,6 @@ pub struct ExportArgs {
     /// TOML file mapping the capture's joints or markers to body landmarks.
     #[arg(long)]
     pub mapping: Option<PathBuf>,
-}
-
-/// The stereo signalling of a layout in a video file.
-pub fn stereo_of(layout: Layout) -> Stereo {
-    match layout {
-        Layout::Sbs | Layout::SbsHalf => Stereo::SideBySide,
-        Layout::Tb | Layout::TbHalf => Stereo::TopBottom,
-        Layout::FrameSeq => Stereo::FrameAlternate,
-        Layout::Anaglyph => Stereo::Anaglyph,
-        // The gap of HDMI frame packing has no file signalling; it is for the cable.
-        Layout::Mono | Layout::FramePacking => Stereo::Mono,
-    }
 }
 
 enum Sink {
@@ -114,7 +103,7 @@ pub fn run(a: ExportArgs) -> anyhow::Result<()> {
             plans[0].width,
             plans[0].height,
             fps * per_frame as f64,
-            stereo_of(a.layout),
+            Stereo::of(a.layout),
         )?),
         None => {
             std::fs::create_dir_all(&a.out)
@@ -141,8 +130,7 @@ pub fn run(a: ExportArgs) -> anyhow::Result<()> {
             todo.len()
         );
     }
-    let (ctx, _, mut renderer) = headless_renderer(&model)?;
-    let mut offscreen = Offscreen::default();
+    let mut gpu = Headless::new(&model)?;
     let placement = stage_for(&motion, &rig);
     let bar = ProgressBar::new((todo.len() * per_frame) as u64);
     bar.set_style(
@@ -174,7 +162,7 @@ pub fn run(a: ExportArgs) -> anyhow::Result<()> {
             let links = model.fk(&motion.frames[f])?;
             let scene = humanoid_scene(&model, &links, &placement);
             for (p, plan) in plans.iter().enumerate() {
-                let img = offscreen.render(&ctx, &mut renderer, plan, &scene, &rig)?;
+                let img = gpu.render(plan, &scene, &rig)?;
                 if tx.send((k * per_frame + p, img)).is_err() {
                     return Ok(()); // the writer stopped: its error says why
                 }
@@ -199,7 +187,7 @@ pub fn run(a: ExportArgs) -> anyhow::Result<()> {
         fps * per_frame as f64,
         motion.name,
         written.as_deref().unwrap_or(Path::new(&a.out)).display(),
-        ctx.adapter_name()
+        gpu.ctx.adapter_name()
     );
     Ok(())
 }

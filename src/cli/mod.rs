@@ -53,7 +53,7 @@ pub enum Command {
     Search(search::SearchArgs),
     /// Write the humanoid's glTF model (models/humanoid31.gltf + .bin) from its design table.
     Model(model::ModelArgs),
-    /// Measure the program's speed.
+    /// Check that this machine renders fast enough for a show (`render`).
     Bench(bench::BenchArgs),
 }
 

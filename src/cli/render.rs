@@ -1,71 +1,12 @@
 use anyhow::{bail, Context};
 use indicatif::{ProgressBar, ProgressStyle};
-use odori::humanoid::{Model, Motion};
-use odori::render::scene::{balance_overlay, calibration_scene, humanoid_scene, MeshLibrary};
-use odori::render::{GpuContext, Offscreen, Renderer, Scene};
+use odori::humanoid::Model;
+use odori::output::Size;
+use odori::pipeline::FrameRange;
+use odori::render::scene::{balance_overlay, calibration_scene, humanoid_scene};
+use odori::render::{stage_for, Headless, Scene};
 use odori::stereo::{Layout, StagePlacement, StereoRig};
 use std::path::PathBuf;
-use std::str::FromStr;
-
-/// An image size `WxH` in pixels.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct Size(pub u32, pub u32);
-
-impl FromStr for Size {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Size, String> {
-        let (w, h) = s
-            .split_once(['x', 'X'])
-            .ok_or(format!("{s:?}: expected WxH, e.g. 960x540"))?;
-        let p = |v: &str| {
-            v.trim()
-                .parse::<u32>()
-                .map_err(|e| format!("{s:?}: {v:?}: {e}"))
-        };
-        Ok(Size(p(w)?, p(h)?))
-    }
-}
-
-/// A half-open frame range `A..B` (`0..2` is frames 0 and 1); `A..` runs to the end.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct FrameRange(pub usize, pub Option<usize>);
-
-impl FromStr for FrameRange {
-    type Err = String;
-    fn from_str(s: &str) -> Result<FrameRange, String> {
-        let (a, b) = s
-            .split_once("..")
-            .ok_or(format!("{s:?}: expected A..B, e.g. 0..30"))?;
-        let p = |v: &str| {
-            v.trim()
-                .parse::<usize>()
-                .map_err(|e| format!("{s:?}: {v:?}: {e}"))
-        };
-        let a = if a.is_empty() { 0 } else { p(a)? };
-        let b = if b.is_empty() { None } else { Some(p(b)?) };
-        if b.is_some_and(|b| b <= a) {
-            return Err(format!(
-                "{s:?}: the range is empty (A..B is half-open: B must exceed A)"
-            ));
-        }
-        Ok(FrameRange(a, b))
-    }
-}
-
-impl FrameRange {
-    /// The concrete range over a motion of `len` frames, or a message saying why not.
-    pub fn resolve(self, len: usize) -> anyhow::Result<std::ops::Range<usize>> {
-        let end = self.1.unwrap_or(len);
-        if end > len || self.0 >= len {
-            bail!(
-                "frames {}..{} are outside the motion, which has {len} frames (0..{len})",
-                self.0,
-                end
-            );
-        }
-        Ok(self.0..end)
-    }
-}
 
 #[derive(clap::ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
 pub enum SceneKind {
@@ -183,8 +124,7 @@ pub fn run(a: RenderArgs) -> anyhow::Result<()> {
             .with_context(|| format!("{}: cannot create the output folder", a.out.display()))?;
     }
 
-    let (ctx, library, mut renderer) = headless_renderer(&model)?;
-    let mut offscreen = Offscreen::default();
+    let mut gpu = Headless::new(&model)?;
     let placement = StagePlacement {
         depth: a.stage_depth,
         ..stage_for(&motion, &rig)
@@ -203,7 +143,7 @@ pub fn run(a: RenderArgs) -> anyhow::Result<()> {
     let mut index = 0usize;
     for f in frames {
         let scene: Scene = match a.scene {
-            SceneKind::Calibration => calibration_scene(library.sphere),
+            SceneKind::Calibration => calibration_scene(gpu.library.sphere),
             SceneKind::Motion => {
                 let links = model.fk(&motion.frames[f])?;
                 let mut scene = humanoid_scene(&model, &links, &placement);
@@ -214,7 +154,7 @@ pub fn run(a: RenderArgs) -> anyhow::Result<()> {
                         .flat_map(|p| p.vertices.iter().map(|v| v.as_vec2()))
                         .collect();
                     scene.objects.extend(balance_overlay(
-                        library.sphere,
+                        gpu.library.sphere,
                         z.com.as_vec3(),
                         z.zmp.as_vec3(),
                         &poly,
@@ -228,7 +168,7 @@ pub fn run(a: RenderArgs) -> anyhow::Result<()> {
             checked_budget = true;
         }
         for plan in &plans {
-            let image = offscreen.render(&ctx, &mut renderer, plan, &scene, &rig)?;
+            let image = gpu.render(plan, &scene, &rig)?;
             let path = if single {
                 a.out.clone()
             } else {
@@ -250,52 +190,9 @@ pub fn run(a: RenderArgs) -> anyhow::Result<()> {
         w,
         h,
         a.out.display(),
-        ctx.adapter_name()
+        gpu.ctx.adapter_name()
     );
     Ok(())
-}
-
-/// The GPU, the meshes and a renderer for offscreen images (RGBA, sRGB).
-pub fn headless_renderer(model: &Model) -> anyhow::Result<(GpuContext, MeshLibrary, Renderer)> {
-    let ctx = GpuContext::headless()?;
-    let library = MeshLibrary::for_model(model);
-    let renderer = Renderer::new(&ctx, &library.meshes, wgpu::TextureFormat::Rgba8UnormSrgb);
-    Ok((ctx, library, renderer))
-}
-
-/// The stage for a motion behind the rig's screen: centred under its mean waist position
-/// and turned so the dancer faces the audience on average.
-pub fn stage_for(m: &Motion, rig: &StereoRig) -> StagePlacement {
-    StagePlacement {
-        centre: mean_floor_point(m),
-        yaw: -mean_heading(m),
-        ..StagePlacement::behind_screen(rig.screen_height)
-    }
-}
-
-/// The floor point under the motion's mean waist position: where the stage is centred.
-fn mean_floor_point(m: &Motion) -> glam::Vec3 {
-    if m.is_empty() {
-        return glam::Vec3::ZERO;
-    }
-    let s: glam::Vec3 = m.frames.iter().map(|p| p.root_position).sum();
-    let c = s / m.len() as f32;
-    glam::Vec3::new(c.x, c.y, 0.0)
-}
-
-/// The motion's mean facing direction (radians about the vertical, 0 = +x): the stage is
-/// turned so that the dancer faces the audience on average, whatever the capture's axes.
-fn mean_heading(m: &Motion) -> f32 {
-    let f: glam::Vec3 = m
-        .frames
-        .iter()
-        .map(|p| (p.root_orientation * glam::Vec3::X).with_z(0.0))
-        .sum();
-    if f.length() < 1e-6 {
-        0.0
-    } else {
-        odori::humanoid::heading::of_direction(f)
-    }
 }
 
 fn warn_aspect(rig: &StereoRig, w: u32, h: u32) {
@@ -340,32 +237,4 @@ fn progress(n: u64) -> ProgressBar {
             .expect("valid template"),
     );
     bar
-}
-
-/// Renders `frames` of `motion` as a side-by-side stereo PNG sequence into `dir` (the
-/// default screen and stage), for short clips such as search matches. Returns the images.
-pub fn render_clip(
-    ctx: &GpuContext,
-    renderer: &mut Renderer,
-    model: &Model,
-    motion: &Motion,
-    frames: impl Iterator<Item = usize>,
-    size: Size,
-    dir: &std::path::Path,
-) -> anyhow::Result<usize> {
-    std::fs::create_dir_all(dir)
-        .with_context(|| format!("{}: cannot create the output folder", dir.display()))?;
-    let rig = StereoRig::default().check()?;
-    let plan = Layout::Sbs.plan(size.0, size.1, false)?.remove(0);
-    let placement = stage_for(motion, &rig);
-    let mut offscreen = Offscreen::default();
-    let mut n = 0;
-    for f in frames.filter(|&f| f < motion.len()) {
-        let links = model.fk(&motion.frames[f])?;
-        let scene = humanoid_scene(model, &links, &placement);
-        let image = offscreen.render(ctx, renderer, &plan, &scene, &rig)?;
-        odori::output::write_png(&dir.join(odori::output::sequence_name(n)), &image)?;
-        n += 1;
-    }
-    Ok(n)
 }

@@ -1,9 +1,10 @@
-use super::render::{FrameRange, Size};
 use anyhow::{bail, Context};
 use odori::analysis::frames::{Effector, EFFECTORS};
 use odori::archive::search::search;
 use odori::archive::{query_trajectory, Archive, Query, SearchParams};
 use odori::humanoid::Model;
+use odori::output::Size;
+use odori::pipeline::FrameRange;
 use std::path::PathBuf;
 
 #[derive(clap::Args, Debug)]
@@ -214,7 +215,7 @@ pub fn run(a: SearchArgs) -> anyhow::Result<()> {
         );
     }
     if let Some(dir) = &a.render {
-        let (ctx, _, mut renderer) = super::render::headless_renderer(&model)?;
+        let mut gpu = odori::render::Headless::new(&model)?;
         let mut loaded: std::collections::HashMap<String, odori::humanoid::Motion> =
             Default::default();
         for (i, m) in matches.iter().enumerate() {
@@ -250,15 +251,8 @@ pub fn run(a: SearchArgs) -> anyhow::Result<()> {
                 m.start_s,
                 if m.mirrored { "-mirrored" } else { "" }
             ));
-            let n = super::render::render_clip(
-                &ctx,
-                &mut renderer,
-                &model,
-                motion,
-                (f0..f1).step_by(step),
-                a.render_size,
-                &sub,
-            )?;
+            let size = (a.render_size.0, a.render_size.1);
+            let n = gpu.write_clip(&model, motion, (f0..f1).step_by(step), size, &sub)?;
             eprintln!(
                 "odori: match {}: {n} stereo images in {}",
                 i + 1,

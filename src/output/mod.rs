@@ -26,6 +26,25 @@ pub enum OutputError {
     },
 }
 
+/// An image size `WxH` in pixels, as the commands and a session file write it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Size(pub u32, pub u32);
+
+impl std::str::FromStr for Size {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Size, String> {
+        let (w, h) = s
+            .split_once(['x', 'X'])
+            .ok_or(format!("{s:?}: expected WxH, e.g. 960x540"))?;
+        let p = |v: &str| {
+            v.trim()
+                .parse::<u32>()
+                .map_err(|e| format!("{s:?}: {v:?}: {e}"))
+        };
+        Ok(Size(p(w)?, p(h)?))
+    }
+}
+
 /// A tightly packed 8-bit RGBA image (sRGB-encoded), rows top to bottom.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct RgbaImage {

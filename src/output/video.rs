@@ -25,6 +25,19 @@ pub enum Stereo {
 }
 
 impl Stereo {
+    /// The stereo signalling of a layout in a video file.
+    pub fn of(layout: crate::stereo::Layout) -> Stereo {
+        use crate::stereo::Layout;
+        match layout {
+            Layout::Sbs | Layout::SbsHalf => Stereo::SideBySide,
+            Layout::Tb | Layout::TbHalf => Stereo::TopBottom,
+            Layout::FrameSeq => Stereo::FrameAlternate,
+            Layout::Anaglyph => Stereo::Anaglyph,
+            // The gap of HDMI frame packing has no file signalling; it is for the cable.
+            Layout::Mono | Layout::FramePacking => Stereo::Mono,
+        }
+    }
+
     /// Matroska StereoMode as ffmpeg names it.
     pub fn matroska(self) -> Option<&'static str> {
         match self {

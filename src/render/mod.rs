@@ -6,13 +6,16 @@
 //! cameras are uploaded.
 
 mod context;
+pub mod headless;
 mod pipeline;
 mod renderer;
 pub mod scene;
 pub mod surface;
 mod target;
+pub mod throughput;
 
 pub use context::GpuContext;
+pub use headless::{stage_for, Headless, HeadlessError};
 pub use renderer::{Renderer, MSAA_SAMPLES};
 pub use scene::{Floor, MeshId, Scene, SceneObject};
 pub use target::{

@@ -10,9 +10,9 @@ mod start;
 
 pub use start::run;
 
-use super::render::Size;
 use anyhow::{bail, Context};
 use odori::humanoid::{Model, Motion};
+use odori::output::Size;
 use odori::render::scene::{humanoid_scene, MeshLibrary};
 use odori::render::surface::{FrameGrab, Overlay, SurfaceTarget};
 use odori::render::{GpuContext, Renderer};

@@ -2,10 +2,11 @@
 //! playlist loaded, the event loop run, and the frame-time summary printed at the end.
 
 use super::{session, App, Item, PlayArgs};
-use crate::cli::render::{stage_for, Size};
 use anyhow::{bail, Context};
 use odori::humanoid::Model;
+use odori::output::Size;
 use odori::render::scene::MeshLibrary;
+use odori::render::stage_for;
 use odori::render::GpuContext;
 use odori::stereo::{Layout, StereoRig};
 use std::io::Write;

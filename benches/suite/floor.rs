@@ -63,7 +63,7 @@ pub fn pairs_per_second(
     });
     let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
         label: Some("bench_floor.wgsl"),
-        source: wgpu::ShaderSource::Wgsl(include_str!("../../../shaders/bench_floor.wgsl").into()),
+        source: wgpu::ShaderSource::Wgsl(include_str!("../../shaders/bench_floor.wgsl").into()),
     });
     let format = wgpu::TextureFormat::Rgba8UnormSrgb;
     let bgl = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {

@@ -1,22 +1,20 @@
-//! `odori bench export`: exported images per second (render, read back, hand to ffmpeg,
+//! `export`: exported images per second (render, read back, hand to ffmpeg,
 //! encode — overlapped) against the encode-only bound, ffmpeg encoding the same number of
 //! ready images from memory, in the same run.
 
 use odori::output::video::{Stereo, VideoWriter};
-use odori::render::Offscreen;
 use odori::stereo::Layout;
 use std::time::Instant;
 
-pub fn run(frames: usize, sizes: &[super::super::render::Size]) -> anyhow::Result<()> {
+pub fn run(frames: usize, sizes: &[odori::output::Size]) -> anyhow::Result<()> {
     let mut stage = super::Stage::new()?;
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("target/bench-export");
     std::fs::create_dir_all(&dir)?;
-    println!("adapter: {}; {frames} side-by-side images per size, H.264 (x264 veryfast, crf 18) in Matroska", stage.ctx.adapter_name());
+    println!("adapter: {}; {frames} side-by-side images per size, H.264 (x264 veryfast, crf 18) in Matroska", stage.gpu.ctx.adapter_name());
     println!("| eye size | export images/s | encode-only images/s | export / encode-only |");
     println!("|---|---|---|---|");
-    for &super::super::render::Size(w, h) in sizes {
+    for &odori::output::Size(w, h) in sizes {
         let plan = Layout::Sbs.plan(w, h, false)?.remove(0);
-        let mut offscreen = Offscreen::default();
         let out = dir.join(format!("export-{w}x{h}.mkv"));
         // Export: render and encode overlapped, as `odori export` does.
         let t0 = Instant::now();
@@ -32,8 +30,7 @@ pub fn run(frames: usize, sizes: &[super::super::render::Size]) -> anyhow::Resul
         let mut kept = Vec::with_capacity(frames);
         for i in 0..frames {
             let scene = stage.scene(i)?;
-            let img =
-                offscreen.render(&stage.ctx, &mut stage.renderer, &plan, &scene, &stage.rig)?;
+            let img = stage.gpu.render(&plan, &scene, &stage.rig)?;
             kept.push(img.clone());
             if tx.send(img).is_err() {
                 break;
