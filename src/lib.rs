@@ -9,6 +9,7 @@ pub mod output;
 pub mod picture;
 pub mod pipeline;
 pub mod render;
+pub mod session;
 pub mod simulation;
 pub mod stereo;
 pub mod synthesis;

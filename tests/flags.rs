@@ -276,3 +276,71 @@ fn conflicting_flags_are_refused() {
         "--primitive",
     );
 }
+
+#[test]
+fn every_command_that_renders_takes_the_same_theatre_flags_and_session() {
+    // The same screen flags and session file reach render, export and play; a bad value
+    // is named by its flag, a bad session line by its file and line, in all three.
+    let d = scratch_dir();
+    let bad = d.join("bad-size.toml");
+    std::fs::write(
+        &bad,
+        "[screen]\nwidth = 3.0\n\n[display]\nsize = \"wide\"\n",
+    )
+    .unwrap();
+    let bad = bad.to_string_lossy().into_owned();
+    for (sub, out) in [("render", "x.png"), ("export", "x.mkv"), ("play", "")] {
+        let with = |extra: &[&str]| {
+            let mut v = vec![sub];
+            if !out.is_empty() {
+                v.extend(["--out", out]);
+            }
+            v.extend(extra);
+            v.iter().map(|s| s.to_string()).collect::<Vec<_>>()
+        };
+        let a = with(&["--screen-width", "-2"]);
+        refused(
+            &a.iter().map(String::as_str).collect::<Vec<_>>(),
+            "--screen-width",
+        );
+        let a = with(&["--screen-distance", "0"]);
+        refused(
+            &a.iter().map(String::as_str).collect::<Vec<_>>(),
+            "--screen-distance",
+        );
+        let a = with(&["--session", &bad]);
+        refused(
+            &a.iter().map(String::as_str).collect::<Vec<_>>(),
+            "bad-size.toml line 5",
+        );
+    }
+}
+
+#[test]
+fn a_render_follows_the_session_file_unless_a_flag_says_otherwise() {
+    // sessions/show.toml asks for frame-seq: two images a frame; --layout sbs wins over it.
+    let session = Path::new(env!("CARGO_MANIFEST_DIR")).join("sessions/show.toml");
+    let session = session.to_string_lossy().into_owned();
+    let d = scratch_dir();
+    for (layout, images) in [(None, 2), (Some("sbs"), 1)] {
+        let out = d.join(format!("session-{}", layout.unwrap_or("file")));
+        let mut args = vec![
+            "render".to_string(),
+            "--session".into(),
+            session.clone(),
+            "--frames".into(),
+            "0..1".into(),
+            "--size".into(),
+            "161x91".into(),
+            "--out".into(),
+            out.to_string_lossy().into_owned(),
+        ];
+        if let Some(l) = layout {
+            args.extend(["--layout".into(), l.into()]);
+        }
+        let (code, text) = run(&args);
+        assert_eq!(code, Some(0), "{text}");
+        let n = std::fs::read_dir(&out).unwrap().count();
+        assert_eq!(n, images, "layout {layout:?}: {text}");
+    }
+}

@@ -1,3 +1,4 @@
+use super::args::StereoArgs;
 use anyhow::{bail, Context};
 use indicatif::{ProgressBar, ProgressStyle};
 use odori::humanoid::Model;
@@ -7,7 +8,7 @@ use odori::output::Size;
 use odori::pipeline::FrameRange;
 use odori::render::scene::humanoid_scene;
 use odori::render::{stage_for, Headless};
-use odori::stereo::{Layout, StereoRig};
+use odori::stereo::Layout;
 use std::path::{Path, PathBuf};
 use std::sync::mpsc::sync_channel;
 
@@ -18,10 +19,6 @@ pub struct ExportArgs {
     /// `.mkv` or `.mp4` (through ffmpeg), or a folder for a PNG sequence.
     #[arg(long)]
     pub out: PathBuf,
-    /// Stereo layout: mono, sbs, sbs-half, tb, tb-half, frame-seq (two video frames per
-    /// motion frame, at twice the rate), anaglyph, frame-packing.
-    #[arg(long, default_value = "sbs")]
-    pub layout: Layout,
     /// Size of ONE eye's image, WxH pixels.
     #[arg(long, default_value = "960x540")]
     pub size: Size,
@@ -32,12 +29,10 @@ pub struct ExportArgs {
     /// Frames per second of the video (default: the motion's); frames are the nearest ones.
     #[arg(long)]
     pub fps: Option<f64>,
-    /// Separation of the two eye cameras, metres.
-    #[arg(long, default_value_t = 0.065)]
-    pub eye_sep: f32,
-    /// Show each eye the other's image.
-    #[arg(long)]
-    pub swap_eyes: bool,
+    /// The theatre (frame-seq exports two video frames per motion frame, at twice the
+    /// rate).
+    #[command(flatten)]
+    pub stereo: StereoArgs,
     /// TOML file mapping the capture's joints or markers to body landmarks.
     #[arg(long)]
     pub mapping: Option<PathBuf>,
@@ -88,14 +83,11 @@ pub fn run(a: ExportArgs) -> anyhow::Result<()> {
             )
         })
         .collect();
-    let rig = StereoRig {
-        eye_separation: a.eye_sep,
-        ..StereoRig::default()
-    }
-    .check()
-    .map_err(super::rig_error)?;
+    let session = a.stereo.session()?;
+    let rig = a.stereo.rig(session.as_ref())?;
+    let layout = a.stereo.layout(session.as_ref(), Layout::Sbs);
     let Size(w, h) = a.size;
-    let plans = a.layout.plan(w, h, a.swap_eyes)?;
+    let plans = layout.plan(w, h, a.stereo.swap(session.as_ref()))?;
     let per_frame = plans.len();
     let sink = match container {
         Some(_) => Sink::Video(VideoWriter::start(
@@ -103,7 +95,7 @@ pub fn run(a: ExportArgs) -> anyhow::Result<()> {
             plans[0].width,
             plans[0].height,
             fps * per_frame as f64,
-            Stereo::of(a.layout),
+            Stereo::of(layout),
         )?),
         None => {
             std::fs::create_dir_all(&a.out)
@@ -181,7 +173,7 @@ pub fn run(a: ExportArgs) -> anyhow::Result<()> {
     let written = written?;
     eprintln!(
         "odori: exported {sent} images ({} layout, {}x{} each, {:.2} frames/s) of {} to {} on {}",
-        a.layout,
+        layout,
         plans[0].width,
         plans[0].height,
         fps * per_frame as f64,

@@ -2,6 +2,7 @@
 
 mod analyze;
 mod archive;
+mod args;
 mod balance;
 mod bench;
 mod convert;

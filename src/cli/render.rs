@@ -1,3 +1,4 @@
+use super::args::StereoArgs;
 use anyhow::{bail, Context};
 use indicatif::{ProgressBar, ProgressStyle};
 use odori::humanoid::Model;
@@ -32,9 +33,6 @@ pub struct RenderArgs {
     /// TOML file mapping the capture's joints or markers to body landmarks (see README).
     #[arg(long)]
     pub mapping: Option<PathBuf>,
-    /// Stereo layout: mono, sbs, sbs-half, tb, tb-half, frame-seq, anaglyph.
-    #[arg(long, default_value = "sbs")]
-    pub layout: Layout,
     /// Size of ONE eye's image, WxH pixels.
     #[arg(long, default_value = "960x540")]
     pub size: Size,
@@ -44,22 +42,8 @@ pub struct RenderArgs {
     /// A .png file for a single image, otherwise a folder for 000000.png, 000001.png, …
     #[arg(long, default_value = "odori-out")]
     pub out: PathBuf,
-    /// Physical width of the projection screen, metres.
-    #[arg(long, allow_negative_numbers = true, default_value_t = 3.2)]
-    pub screen_width: f32,
-    /// Physical height of the projection screen, metres.
-    #[arg(long, allow_negative_numbers = true, default_value_t = 1.8)]
-    pub screen_height: f32,
-    /// Distance from the viewer's eyes to the screen, metres.
-    #[arg(long, allow_negative_numbers = true, default_value_t = 4.0)]
-    pub screen_distance: f32,
-    /// Separation of the two eye cameras, metres.
-    #[arg(long, allow_negative_numbers = true, default_value_t = 0.065)]
-    pub eye_sep: f32,
-    /// Show each eye the other's image (for a projector or glasses that are the wrong
-    /// way round).
-    #[arg(long)]
-    pub swap_eyes: bool,
+    #[command(flatten)]
+    pub stereo: StereoArgs,
     /// What to draw.
     #[arg(long, value_enum, default_value = "motion")]
     pub scene: SceneKind,
@@ -72,15 +56,9 @@ pub struct RenderArgs {
 }
 
 pub fn run(a: RenderArgs) -> anyhow::Result<()> {
-    let rig = StereoRig {
-        screen_width: a.screen_width,
-        screen_height: a.screen_height,
-        viewer_distance: a.screen_distance,
-        eye_separation: a.eye_sep,
-        ..StereoRig::default()
-    }
-    .check()
-    .map_err(super::rig_error)?;
+    let session = a.stereo.session()?;
+    let rig = a.stereo.rig(session.as_ref())?;
+    let layout = a.stereo.layout(session.as_ref(), Layout::Sbs);
     if !a.stage_depth.is_finite() || a.stage_depth >= rig.viewer_distance {
         bail!(
             "--stage-depth {} must be a number closer than the viewer",
@@ -88,7 +66,7 @@ pub fn run(a: RenderArgs) -> anyhow::Result<()> {
         );
     }
     let Size(w, h) = a.size;
-    let plans = a.layout.plan(w, h, a.swap_eyes)?;
+    let plans = layout.plan(w, h, a.stereo.swap(session.as_ref()))?;
     warn_aspect(&rig, w, h);
 
     let model = Model::builtin()?;
@@ -116,7 +94,7 @@ pub fn run(a: RenderArgs) -> anyhow::Result<()> {
             total,
             frames.len(),
             plans.len(),
-            a.layout
+            layout
         );
     }
     if !single {
@@ -186,7 +164,7 @@ pub fn run(a: RenderArgs) -> anyhow::Result<()> {
     };
     eprintln!(
         "odori: wrote {index} image(s) of {what} ({} layout, {}x{} per eye) to {} on {}",
-        a.layout,
+        layout,
         w,
         h,
         a.out.display(),

@@ -5,7 +5,6 @@
 
 mod hud;
 mod keys;
-pub mod session;
 mod start;
 
 pub use start::run;
@@ -33,12 +32,9 @@ use hud::KEYS;
 pub struct PlayArgs {
     /// Motions to play in order (any file odori reads); without any, the built-in dance.
     pub motions: Vec<PathBuf>,
-    /// A session file (TOML): screen, stereo, display and playlist.
-    #[arg(long)]
-    pub session: Option<PathBuf>,
-    /// mono, sbs, sbs-half, tb, tb-half, frame-seq, anaglyph, frame-packing.
-    #[arg(long)]
-    pub layout: Option<Layout>,
+    /// The theatre; the session file also holds the display, the playlist and [live].
+    #[command(flatten)]
+    pub stereo: super::args::StereoArgs,
     /// Window size (ignored fullscreen).
     #[arg(long)]
     pub size: Option<Size>,
@@ -51,10 +47,6 @@ pub struct PlayArgs {
     /// Monitor for fullscreen: its index in the system's list or part of its name.
     #[arg(long)]
     pub monitor: Option<String>,
-    #[arg(long)]
-    pub eye_sep: Option<f32>,
-    #[arg(long)]
-    pub swap_eyes: bool,
     /// A corner square, white on left-eye frames, black on right-eye ones.
     #[arg(long)]
     pub sync_mark: bool,

@@ -1,36 +1,24 @@
 //! Starting a show: the session and the command line merged into the player's state, the
 //! playlist loaded, the event loop run, and the frame-time summary printed at the end.
 
-use super::{session, App, Item, PlayArgs};
+use super::{App, Item, PlayArgs};
 use anyhow::{bail, Context};
 use odori::humanoid::Model;
 use odori::output::Size;
 use odori::render::scene::MeshLibrary;
 use odori::render::stage_for;
 use odori::render::GpuContext;
-use odori::stereo::{Layout, StereoRig};
+use odori::stereo::Layout;
 use std::io::Write;
 use std::path::PathBuf;
 use winit::event_loop::EventLoop;
 use winit::keyboard::ModifiersState;
 
 pub fn run(a: PlayArgs) -> anyhow::Result<()> {
-    let session = a.session.as_deref().map(session::read).transpose()?;
+    let session = a.stereo.session()?;
     let model = Model::builtin()?;
-    let screen = session.as_ref().map(|s| s.screen).unwrap_or_default();
-    let eye_sep = a
-        .eye_sep
-        .or(session.as_ref().and_then(|s| s.eye_separation))
-        .unwrap_or(0.065);
-    let rig = StereoRig {
-        screen_width: screen.width,
-        screen_height: screen.height,
-        viewer_distance: screen.distance,
-        eye_separation: eye_sep,
-        ..StereoRig::default()
-    }
-    .check()
-    .map_err(crate::cli::rig_error)?;
+    let rig = a.stereo.rig(session.as_ref())?;
+    let eye_sep = rig.eye_separation;
     let mut files: Vec<(PathBuf, u32)> = a.motions.iter().map(|p| (p.clone(), 1)).collect();
     if files.is_empty() {
         if let Some(s) = &session {
@@ -113,13 +101,10 @@ pub fn run(a: PlayArgs) -> anyhow::Result<()> {
             repeat: 1,
         });
     }
-    let size = match (a.size, session.as_ref().and_then(|s| s.size.clone())) {
-        (Some(s), _) => s,
-        (None, Some(s)) => s
-            .parse::<Size>()
-            .map_err(|e| anyhow::anyhow!("session [display] size: {e}"))?,
-        (None, None) => Size(1280, 720),
-    };
+    let size = a
+        .size
+        .or(session.as_ref().and_then(|s| s.size))
+        .unwrap_or(Size(1280, 720));
     let screenshot = match &a.screenshot {
         None => None,
         Some(s) => {
@@ -151,22 +136,16 @@ pub fn run(a: PlayArgs) -> anyhow::Result<()> {
         items,
         rig,
         base_eye_sep: eye_sep,
-        layout: a
-            .layout
-            .or(session.as_ref().and_then(|s| s.layout))
-            .unwrap_or(Layout::FrameSeq),
-        swap: a.swap_eyes || session.as_ref().is_some_and(|s| s.swap_eyes),
+        layout: a.stereo.layout(session.as_ref(), Layout::FrameSeq),
+        swap: a.stereo.swap(session.as_ref()),
         sync_mark: a.sync_mark || session.as_ref().is_some_and(|s| s.sync_mark),
         hud: !a.no_hud,
         help: false,
         fullscreen: a.fullscreen || session.as_ref().is_some_and(|s| s.fullscreen),
         exclusive: a.exclusive || session.as_ref().is_some_and(|s| s.exclusive),
-        monitor: a.monitor.clone().or(session.as_ref().and_then(|s| {
-            s.monitor.as_ref().map(|m| match m {
-                toml::Value::String(s) => s.clone(),
-                other => other.to_string(),
-            })
-        })),
+        monitor: a.monitor.clone().or(session
+            .as_ref()
+            .and_then(|s| s.monitor.as_ref().map(|m| m.to_string()))),
         size,
         playlist_loop: session.as_ref().is_some_and(|s| s.looping),
         pause_s: session.as_ref().map_or(0.0, |s| s.pause_s),

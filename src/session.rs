@@ -1,7 +1,9 @@
 //! A theatre session file: the screen, the stereo settings, the display and a playlist,
-//! so a show starts the same way every night. A mistake is reported with its line.
+//! so a show starts the same way every night, and a render or an export made for that
+//! theatre sees the same screen. A mistake is reported with its file and line.
 
-use odori::stereo::Layout;
+use crate::output::Size;
+use crate::stereo::Layout;
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
 use toml::Spanned;
@@ -61,7 +63,7 @@ pub struct Display {
     #[serde(default)]
     pub exclusive: bool,
     /// Window size when not fullscreen, "WxH".
-    pub size: Option<String>,
+    pub size: Option<Spanned<String>>,
 }
 
 /// `[live]`: drive the humanoid from a stream instead of the playlist.
@@ -105,6 +107,52 @@ fn one() -> u32 {
     1
 }
 
+/// What can be wrong with a session file; each names the file, and the line where the
+/// mistake has one.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum SessionError {
+    #[error("{}: cannot read: {source}", path.display())]
+    Read {
+        path: PathBuf,
+        source: std::io::Error,
+    },
+    #[error("{}{}: {message}", path.display(), line.map_or(String::new(), |l| format!(" line {l}")))]
+    Toml {
+        path: PathBuf,
+        line: Option<usize>,
+        message: String,
+    },
+    #[error("{}: [screen] width, height and distance must be positive metres", path.display())]
+    Screen { path: PathBuf },
+    #[error("{}: [playlist] pause_s must be zero or more seconds", path.display())]
+    Pause { path: PathBuf },
+    #[error("{} line {line}: {what}", path.display())]
+    Value {
+        path: PathBuf,
+        line: usize,
+        what: String,
+    },
+}
+
+/// The monitor a show goes fullscreen on.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Monitor {
+    /// Its index in the system's monitor list.
+    Index(usize),
+    /// Part of its name ("HDMI").
+    Name(String),
+}
+
+impl std::fmt::Display for Monitor {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Monitor::Index(i) => write!(f, "{i}"),
+            Monitor::Name(n) => f.write_str(n),
+        }
+    }
+}
+
 /// A session, read and checked.
 #[derive(Debug)]
 pub struct Session {
@@ -113,10 +161,10 @@ pub struct Session {
     pub layout: Option<Layout>,
     pub swap_eyes: bool,
     pub sync_mark: bool,
-    pub monitor: Option<toml::Value>,
+    pub monitor: Option<Monitor>,
     pub fullscreen: bool,
     pub exclusive: bool,
-    pub size: Option<String>,
+    pub size: Option<Size>,
     pub looping: bool,
     pub pause_s: f64,
     pub items: Vec<(PathBuf, u32)>,
@@ -130,41 +178,59 @@ fn line_of(text: &str, offset: usize) -> usize {
 }
 
 /// Reads a session file; paths in the playlist are relative to the file.
-pub fn read(path: &Path) -> anyhow::Result<Session> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| anyhow::anyhow!("{}: cannot read: {e}", path.display()))?;
-    let f: SessionFile = toml::from_str(&text).map_err(|e| {
-        let line = e.span().map(|s| line_of(&text, s.start));
-        anyhow::anyhow!(
-            "{}{}: {}",
-            path.display(),
-            line.map_or(String::new(), |l| format!(" line {l}")),
-            e.message()
-        )
+pub fn read(path: &Path) -> Result<Session, SessionError> {
+    let text = std::fs::read_to_string(path).map_err(|source| SessionError::Read {
+        path: path.to_path_buf(),
+        source,
     })?;
-    let at = |span: std::ops::Range<usize>| {
-        format!("{} line {}", path.display(), line_of(&text, span.start))
+    let f: SessionFile = toml::from_str(&text).map_err(|e| SessionError::Toml {
+        path: path.to_path_buf(),
+        line: e.span().map(|s| line_of(&text, s.start)),
+        message: e.message().to_string(),
+    })?;
+    let wrong = |span: std::ops::Range<usize>, what: String| SessionError::Value {
+        path: path.to_path_buf(),
+        line: line_of(&text, span.start),
+        what,
     };
     let layout = match &f.stereo.layout {
         Some(l) => Some(
             l.get_ref()
                 .parse::<Layout>()
-                .map_err(|e| anyhow::anyhow!("{}: {e}", at(l.span())))?,
+                .map_err(|e| wrong(l.span(), e.to_string()))?,
         ),
         None => None,
     };
+    let size = match &f.display.size {
+        Some(v) => Some(
+            v.get_ref()
+                .parse::<Size>()
+                .map_err(|e| wrong(v.span(), format!("[display] size: {e}")))?,
+        ),
+        None => None,
+    };
+    let monitor = match &f.display.monitor {
+        None => None,
+        Some(m) => Some(match m.get_ref() {
+            toml::Value::Integer(i) if *i >= 0 => Monitor::Index(*i as usize),
+            toml::Value::String(s) => Monitor::Name(s.clone()),
+            other => {
+                let what =
+                    format!("[display] monitor = {other}: an index (0, 1, …) or part of a name");
+                return Err(wrong(m.span(), what));
+            }
+        }),
+    };
     let s = f.screen;
     if !(s.width > 0.0 && s.height > 0.0 && s.distance > 0.0) {
-        anyhow::bail!(
-            "{}: [screen] width, height and distance must be positive metres",
-            path.display()
-        );
+        return Err(SessionError::Screen {
+            path: path.to_path_buf(),
+        });
     }
     if !(f.playlist.pause_s.is_finite() && f.playlist.pause_s >= 0.0) {
-        anyhow::bail!(
-            "{}: [playlist] pause_s must be zero or more seconds",
-            path.display()
-        );
+        return Err(SessionError::Pause {
+            path: path.to_path_buf(),
+        });
     }
     let dir = path.parent().unwrap_or(Path::new("."));
     let mut items = Vec::new();
@@ -175,17 +241,12 @@ pub fn read(path: &Path) -> anyhow::Result<Session> {
         };
         let p = dir.join(&file);
         if !p.is_file() {
-            anyhow::bail!(
-                "{}: playlist item {file:?}: no such file ({})",
-                at(it.span()),
-                p.display()
-            );
+            let what = format!("playlist item {file:?}: no such file ({})", p.display());
+            return Err(wrong(it.span(), what));
         }
         if repeat == 0 {
-            anyhow::bail!(
-                "{}: playlist item {file:?}: repeat must be at least 1",
-                at(it.span())
-            );
+            let what = format!("playlist item {file:?}: repeat must be at least 1");
+            return Err(wrong(it.span(), what));
         }
         items.push((p, repeat));
     }
@@ -195,10 +256,10 @@ pub fn read(path: &Path) -> anyhow::Result<Session> {
         layout,
         swap_eyes: f.stereo.swap_eyes,
         sync_mark: f.stereo.sync_mark,
-        monitor: f.display.monitor.map(|m| m.into_inner()),
+        monitor,
         fullscreen: f.display.fullscreen,
         exclusive: f.display.exclusive,
-        size: f.display.size,
+        size,
         looping: f.playlist.looping,
         pause_s: f.playlist.pause_s,
         items,

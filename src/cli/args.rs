@@ -1,0 +1,85 @@
+//! Argument groups every command that renders shares, so a PNG, a video and the theatre
+//! window are made for the same screen with the same flags and the same session file.
+
+use anyhow::Context;
+use odori::session::{self, Session};
+use odori::stereo::{Layout, StereoRig};
+use std::path::PathBuf;
+
+/// The theatre: screen geometry, eyes, layout and the session file that can hold them.
+#[derive(clap::Args, Debug, Clone, Default)]
+pub struct StereoArgs {
+    /// A theatre session file (TOML): its [screen] and [stereo] settings apply here too;
+    /// a flag given on the command line wins over the file.
+    #[arg(long)]
+    pub session: Option<PathBuf>,
+    /// Stereo layout: mono, sbs, sbs-half, tb, tb-half, frame-seq, anaglyph, frame-packing
+    /// (default: the session's, else sbs; frame-seq for play).
+    #[arg(long)]
+    pub layout: Option<Layout>,
+    /// Physical width of the projection screen, metres (default 3.2).
+    #[arg(long, allow_negative_numbers = true)]
+    pub screen_width: Option<f32>,
+    /// Physical height of the projection screen, metres (default 1.8).
+    #[arg(long, allow_negative_numbers = true)]
+    pub screen_height: Option<f32>,
+    /// Distance from the viewer's eyes to the screen, metres (default 4.0).
+    #[arg(long, allow_negative_numbers = true)]
+    pub screen_distance: Option<f32>,
+    /// Separation of the two eye cameras, metres (default 0.065).
+    #[arg(long, allow_negative_numbers = true)]
+    pub eye_sep: Option<f32>,
+    /// Show each eye the other's image (for a projector or glasses that are the wrong
+    /// way round).
+    #[arg(long)]
+    pub swap_eyes: bool,
+}
+
+impl StereoArgs {
+    /// The session file, read, when one was given.
+    pub fn session(&self) -> anyhow::Result<Option<Session>> {
+        Ok(self
+            .session
+            .as_deref()
+            .map(session::read)
+            .transpose()
+            .context("--session")?)
+    }
+
+    /// The rig: each value from its flag, else the session, else the default.
+    pub fn rig(&self, s: Option<&Session>) -> anyhow::Result<StereoRig> {
+        let d = StereoRig::default();
+        let screen = s.map(|s| s.screen);
+        StereoRig {
+            screen_width: self
+                .screen_width
+                .or(screen.map(|s| s.width))
+                .unwrap_or(d.screen_width),
+            screen_height: self
+                .screen_height
+                .or(screen.map(|s| s.height))
+                .unwrap_or(d.screen_height),
+            viewer_distance: self
+                .screen_distance
+                .or(screen.map(|s| s.distance))
+                .unwrap_or(d.viewer_distance),
+            eye_separation: self
+                .eye_sep
+                .or(s.and_then(|s| s.eye_separation))
+                .unwrap_or(d.eye_separation),
+            ..d
+        }
+        .check()
+        .map_err(super::rig_error)
+    }
+
+    /// The layout: the flag, else the session's, else `default`.
+    pub fn layout(&self, s: Option<&Session>, default: Layout) -> Layout {
+        self.layout.or(s.and_then(|s| s.layout)).unwrap_or(default)
+    }
+
+    /// Whether the eyes are swapped (by the flag or the session).
+    pub fn swap(&self, s: Option<&Session>) -> bool {
+        self.swap_eyes || s.is_some_and(|s| s.swap_eyes)
+    }
+}
