@@ -8,6 +8,7 @@ pub mod mocap;
 pub mod output;
 pub mod picture;
 pub mod pipeline;
+pub mod playback;
 pub mod render;
 pub mod session;
 pub mod simulation;

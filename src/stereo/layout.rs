@@ -114,6 +114,30 @@ impl Layout {
         }
     }
 
+    /// The plans that fill a whole `w × h` window surface: per eye the largest image that
+    /// fits the layout (frame-seq returns both eyes' plans), each plan sized to the surface.
+    pub fn plan_surface(self, w: u32, h: u32, swap: bool) -> Result<Vec<ImagePlan>, StereoError> {
+        let (ew, eh) = match self {
+            Layout::Sbs => (w / 2, h),
+            Layout::Tb => (w, h / 2),
+            Layout::FramePacking => {
+                // Largest eye height with 2·e + gap(e) ≤ h.
+                let mut e = (h as f64 * 1080.0 / 2205.0).floor() as u32;
+                while e > 1 && 2 * e + frame_packing_gap(e) > h {
+                    e -= 1;
+                }
+                (w, e.max(1))
+            }
+            _ => (w, h),
+        };
+        let mut plans = self.plan(ew.max(1), eh.max(1), swap)?;
+        for p in &mut plans {
+            p.width = w;
+            p.height = h;
+        }
+        Ok(plans)
+    }
+
     /// The output images for one motion frame, in output order. With `swap`, every left
     /// view shows the right eye and vice versa.
     pub fn plan(self, w: u32, h: u32, swap: bool) -> Result<Vec<ImagePlan>, StereoError> {

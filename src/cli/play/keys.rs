@@ -13,46 +13,43 @@ impl App {
             return format!(
                 "{}  {:5.1} fps  dropped {}  {}{}  eye sep {:.0} mm  ? keys",
                 status.line(shown.as_ref(), feed.now_s()),
-                self.fps,
-                self.dropped,
+                self.presenter.fps,
+                self.presenter.dropped,
                 self.layout,
                 if self.swap { " (swapped)" } else { "" },
                 1000.0 * self.rig.eye_separation,
             );
         }
         let m = &self.item().motion;
+        let p = &self.playback;
         format!(
             "{} [{}/{}]  {:6.2}/{:.2} s  frame {}  {:5.1} fps  dropped {}  {}{}  eye sep {:.0} mm  x{:.1}{}{}  ? keys",
             m.name,
-            self.current + 1,
-            self.items.len(),
-            self.time_s,
-            self.duration(),
-            self.frame_index(self.time_s),
-            self.fps,
-            self.dropped,
+            p.current() + 1,
+            p.len(),
+            p.time_s,
+            p.duration(),
+            p.frame(),
+            self.presenter.fps,
+            self.presenter.dropped,
             self.layout,
             if self.swap { " (swapped)" } else { "" },
             1000.0 * self.rig.eye_separation,
-            self.speed,
-            if self.looping { "  loop" } else { "" },
-            if self.playing { "" } else { "  paused" },
+            p.speed,
+            if p.looping { "  loop" } else { "" },
+            if p.playing { "" } else { "  paused" },
         )
     }
 
     pub(super) fn key(&mut self, event_loop: &ActiveEventLoop, key: &Key) {
         let shift = self.mods.shift_key();
-        let step = 1.0 / self.item().motion.frame_rate as f64;
+        let jump = if shift { 10.0 } else { 1.0 };
+        let p = &mut self.playback;
         match key {
-            Key::Named(NamedKey::Space) => self.playing = !self.playing,
-            Key::Named(NamedKey::ArrowRight) => {
-                self.time_s =
-                    (self.time_s + if shift { 10.0 } else { 1.0 }).min(self.duration() - 1e-9)
-            }
-            Key::Named(NamedKey::ArrowLeft) => {
-                self.time_s = (self.time_s - if shift { 10.0 } else { 1.0 }).max(0.0)
-            }
-            Key::Named(NamedKey::Home) => self.time_s = 0.0,
+            Key::Named(NamedKey::Space) => p.playing = !p.playing,
+            Key::Named(NamedKey::ArrowRight) => p.seek_by(jump),
+            Key::Named(NamedKey::ArrowLeft) => p.seek_by(-jump),
+            Key::Named(NamedKey::Home) => p.time_s = 0.0,
             Key::Named(NamedKey::Tab) => {
                 let i = LAYOUT_CYCLE
                     .iter()
@@ -64,33 +61,20 @@ impl App {
             Key::Named(NamedKey::Escape) => event_loop.exit(),
             Key::Character(c) => match c.as_str() {
                 "q" | "Q" => event_loop.exit(),
-                "," => {
-                    self.playing = false;
-                    self.time_s = (self.time_s - step).max(0.0);
-                }
-                "." => {
-                    self.playing = false;
-                    self.time_s = (self.time_s + step).min(self.duration() - 1e-9);
-                }
-                // In tenths, so the speed reads 1.1 and not 1.1000000000000001.
-                "[" => self.speed = ((self.speed * 10.0).round() - 1.0).max(1.0) / 10.0,
-                "]" => self.speed = ((self.speed * 10.0).round() + 1.0).min(40.0) / 10.0,
-                "l" | "L" => self.looping = !self.looping,
+                "," => p.step(-1),
+                "." => p.step(1),
+                "[" => p.slower(),
+                "]" => p.faster(),
+                "l" | "L" => p.looping = !p.looping,
                 "s" | "S" => self.swap = !self.swap,
                 "-" => self.rig.eye_separation = (self.rig.eye_separation - 0.005).max(0.0),
                 "=" | "+" => self.rig.eye_separation = (self.rig.eye_separation + 0.005).min(0.2),
                 "0" => {
-                    self.speed = 1.0;
+                    p.speed = 1.0;
                     self.rig.eye_separation = self.base_eye_sep;
                 }
-                "n" | "N" => {
-                    let i = self.current + 1;
-                    self.go_to(i);
-                }
-                "p" | "P" => {
-                    let i = self.current + self.items.len() - 1;
-                    self.go_to(i);
-                }
+                "n" | "N" => p.next(),
+                "p" | "P" => p.previous(),
                 "h" | "H" => self.hud = !self.hud,
                 "m" | "M" => self.sync_mark = !self.sync_mark,
                 "f" | "F" => {

@@ -12,10 +12,11 @@ pub use start::run;
 use anyhow::{bail, Context};
 use odori::humanoid::{Model, Motion};
 use odori::output::Size;
+use odori::playback::{Playback, Presenter};
 use odori::render::scene::{humanoid_scene, MeshLibrary};
 use odori::render::surface::{FrameGrab, Overlay, SurfaceTarget};
 use odori::render::{GpuContext, Renderer};
-use odori::stereo::{layout::frame_packing_gap, Eye, ImagePlan, Layout, StagePlacement, StereoRig};
+use odori::stereo::{Eye, Layout, StagePlacement, StereoRig};
 use std::io::Write;
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -112,25 +113,10 @@ struct App {
     exclusive: bool,
     monitor: Option<String>,
     size: Size,
-    playlist_loop: bool,
-    pause_s: f64,
-    // Playback.
-    current: usize,
-    played: u32,
-    time_s: f64,
-    playing: bool,
-    speed: f64,
-    looping: bool,
-    hold_until: Option<Instant>,
-    // Presentation.
-    last_present: Option<Instant>,
-    refresh_period: f64,
-    refresh: u64,
-    presents: u64,
-    dropped: u64,
-    fps: f64,
-    pair_time: f64,
-    intervals: Vec<f64>,
+    playback: Playback,
+    presenter: Presenter,
+    /// The clock presents are timed on.
+    started: Instant,
     mods: ModifiersState,
     quit_after: Option<u64>,
     log: Option<std::io::BufWriter<std::fs::File>>,
@@ -151,88 +137,9 @@ const LAYOUT_CYCLE: [Layout; 8] = [
     Layout::Mono,
 ];
 
-/// The image plan filling a `w × h` surface in `layout` (per eye the largest size that
-/// fits; frame-seq returns both eyes' plans).
-pub fn surface_plans(layout: Layout, w: u32, h: u32, swap: bool) -> anyhow::Result<Vec<ImagePlan>> {
-    let (ew, eh) = match layout {
-        Layout::Sbs => (w / 2, h),
-        Layout::Tb => (w, h / 2),
-        Layout::FramePacking => {
-            // Largest eye height with 2·e + gap(e) ≤ h.
-            let mut e = (h as f64 * 1080.0 / 2205.0).floor() as u32;
-            while e > 1 && 2 * e + frame_packing_gap(e) > h {
-                e -= 1;
-            }
-            (w, e.max(1))
-        }
-        _ => (w, h),
-    };
-    let mut plans = layout.plan(ew.max(1), eh.max(1), swap)?;
-    for p in &mut plans {
-        p.width = w;
-        p.height = h;
-    }
-    Ok(plans)
-}
-
 impl App {
     fn item(&self) -> &Item {
-        &self.items[self.current]
-    }
-
-    fn duration(&self) -> f64 {
-        self.item().motion.duration() as f64
-    }
-
-    fn frame_index(&self, t: f64) -> usize {
-        let m = &self.item().motion;
-        ((t * m.frame_rate as f64).floor() as usize).min(m.len().saturating_sub(1))
-    }
-
-    fn go_to(&mut self, index: usize) {
-        self.current = index % self.items.len();
-        self.time_s = 0.0;
-        self.played = 0;
-    }
-
-    /// Time passes: loops, the pause between items, the next item.
-    fn advance(&mut self, dt: f64) {
-        if let Some(until) = self.hold_until {
-            if Instant::now() < until {
-                return;
-            }
-            self.hold_until = None;
-            let next = self.current + 1;
-            if next >= self.items.len() && !self.playlist_loop {
-                self.playing = false;
-                return;
-            }
-            self.go_to(next);
-            return;
-        }
-        if !self.playing {
-            return;
-        }
-        self.time_s += dt * self.speed;
-        let d = self.duration();
-        if self.time_s >= d {
-            if self.looping {
-                self.time_s %= d.max(1e-6);
-                return;
-            }
-            self.played += 1;
-            if self.played < self.item().repeat {
-                self.time_s %= d.max(1e-6);
-                return;
-            }
-            self.time_s = d - 1e-9;
-            if self.items.len() > 1 || self.playlist_loop {
-                self.hold_until =
-                    Some(Instant::now() + std::time::Duration::from_secs_f64(self.pause_s));
-            } else {
-                self.playing = false;
-            }
-        }
+        &self.items[self.playback.current()]
     }
 
     fn open(&mut self, event_loop: &ActiveEventLoop) -> anyhow::Result<()> {
@@ -302,7 +209,7 @@ impl App {
             .current_monitor()
             .and_then(|m| m.refresh_rate_millihertz())
         {
-            self.refresh_period = 1000.0 / hz as f64;
+            self.presenter.set_refresh_hz(hz as f64 / 1000.0);
         }
         let surface = self
             .ctx
@@ -374,46 +281,23 @@ impl App {
     }
 
     fn frame(&mut self, event_loop: &ActiveEventLoop) -> anyhow::Result<()> {
-        let now = Instant::now();
-        // Which refresh this present lands on: intervals in units of the refresh period.
-        let interval = self.last_present.map(|t| (now - t).as_secs_f64());
-        if let Some(dt) = interval {
-            // The first interval includes mapping the window: not a drop.
-            let k = if self.presents <= 1 {
-                1
-            } else {
-                ((dt / self.refresh_period).round() as u64).max(1)
-            };
-            self.dropped += k - 1;
-            self.refresh += k;
-            self.fps = if self.fps == 0.0 {
-                1.0 / dt
-            } else {
-                0.9 * self.fps + 0.1 / dt.max(1e-6)
-            };
-            self.intervals.push(dt);
-        }
-        self.last_present = Some(now);
-        self.advance(interval.unwrap_or(0.0));
+        let interval = self.presenter.begin(self.started.elapsed().as_secs_f64());
+        self.playback.advance(interval.unwrap_or(0.0));
         let frame_seq = self.layout == Layout::FrameSeq;
-        let parity = (self.refresh % 2) as usize;
-        // Both eyes of a frame-sequential pair show the same instant.
-        if !frame_seq || parity == 0 {
-            self.pair_time = self.time_s;
-        }
+        let parity = self.presenter.parity();
+        let pair_time = self.presenter.pair_time(frame_seq, self.playback.time_s);
         let hud_text = self.hud.then(|| self.hud_text());
         let gpu = self.gpu.as_mut().expect("window open");
         let (w, h) = (gpu.config.width, gpu.config.height);
-        let plans = surface_plans(self.layout, w, h, self.swap)?;
+        let plans = self.layout.plan_surface(w, h, self.swap)?;
         let plan = if frame_seq { &plans[parity] } else { &plans[0] };
         let eye = if frame_seq {
             plan.views[0].eye
         } else {
             Eye::Centre
         };
-        let item = &self.items[self.current];
-        let f = ((self.pair_time * item.motion.frame_rate as f64).floor() as usize)
-            .min(item.motion.len() - 1);
+        let item = &self.items[self.playback.current()];
+        let f = self.playback.frame_at(pair_time);
         // Live: the newest pose the receiver solved, whatever arrived since the last present.
         let live = self.live.as_ref().map(|feed| {
             let (shown, status) = feed.latest();
@@ -449,7 +333,7 @@ impl App {
         if let Some(text) = &hud_text {
             let key = format!("{eye_w}|{text}");
             let stale = gpu.hud_overlay.as_ref().is_none_or(|(_, t)| *t != key);
-            if stale && gpu.marks.is_some() && self.presents.is_multiple_of(15) {
+            if stale && gpu.marks.is_some() && self.presenter.presents.is_multiple_of(15) {
                 let lines = hud::wrap(text, (eye_w.saturating_sub(12) / 8).max(8) as usize);
                 let img = hud::text_image(&lines, eye_w, 1);
                 gpu.hud_overlay = Some((Overlay::new(&self.ctx, &img, gpu.config.format), key));
@@ -458,7 +342,7 @@ impl App {
         let shoot = self
             .screenshot
             .as_ref()
-            .is_some_and(|(k, _)| *k == self.presents);
+            .is_some_and(|(k, _)| *k == self.presenter.presents);
         let mut grab = None;
         let ctx = &self.ctx;
         let (hud_on, help_on, mark_on) = (self.hud, self.help, self.sync_mark);
@@ -502,14 +386,14 @@ impl App {
         let present_s = self.live.as_ref().map(|f| f.now_s());
         if let Some(log) = &mut self.log {
             let line = serde_json::json!({
-                "present": self.presents, "refresh": self.refresh, "eye": format!("{eye:?}"),
-                "layout": self.layout.to_string(), "item": self.current, "motion_frame": f,
-                "time_s": self.time_s, "playing": self.playing, "speed": self.speed,
-                "looping": self.looping, "swap": self.swap,
+                "present": self.presenter.presents, "refresh": self.presenter.refresh, "eye": format!("{eye:?}"),
+                "layout": self.layout.to_string(), "item": self.playback.current(), "motion_frame": f,
+                "time_s": self.playback.time_s, "playing": self.playback.playing,
+                "speed": self.playback.speed, "looping": self.playback.looping, "swap": self.swap,
                 "eye_sep_mm": (self.rig.eye_separation * 1000.0).round(),
                 "hud": self.hud, "help": self.help, "sync_mark": self.sync_mark,
                 "fullscreen": self.fullscreen,
-                "interval_s": interval.unwrap_or(0.0), "dropped": self.dropped,
+                "interval_s": interval.unwrap_or(0.0), "dropped": self.presenter.dropped,
             });
             let mut line = line;
             if let Some((shown, status, now)) = &live {
@@ -529,8 +413,11 @@ impl App {
             // Whole lines as they happen, for a tool (or a test) following the log.
             log.flush()?;
         }
-        self.presents += 1;
-        if self.quit_after.is_some_and(|n| self.presents >= n) {
+        self.presenter.end();
+        if self
+            .quit_after
+            .is_some_and(|n| self.presenter.presents >= n)
+        {
             event_loop.exit();
         }
         Ok(())

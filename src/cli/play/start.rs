@@ -5,6 +5,7 @@ use super::{App, Item, PlayArgs};
 use anyhow::{bail, Context};
 use odori::humanoid::Model;
 use odori::output::Size;
+use odori::playback::{Entry, Playback, Presenter};
 use odori::render::scene::MeshLibrary;
 use odori::render::stage_for;
 use odori::render::GpuContext;
@@ -129,6 +130,18 @@ pub fn run(a: PlayArgs) -> anyhow::Result<()> {
         .transpose()?;
     let start = a.start_frame.unwrap_or(0);
     let first_rate = items[0].motion.frame_rate as f64;
+    let entries = items
+        .iter()
+        .map(|i| Entry {
+            duration_s: i.motion.duration() as f64,
+            frame_rate: i.motion.frame_rate as f64,
+            frames: i.motion.len(),
+            repeat: i.repeat,
+        })
+        .collect();
+    let mut playback = Playback::new(entries, start as f64 / first_rate, !a.paused);
+    playback.playlist_loop = session.as_ref().is_some_and(|s| s.looping);
+    playback.pause_s = session.as_ref().map_or(0.0, |s| s.pause_s);
     let mut app = App {
         ctx: GpuContext::headless()?,
         library: MeshLibrary::for_model(&model),
@@ -147,23 +160,9 @@ pub fn run(a: PlayArgs) -> anyhow::Result<()> {
             .as_ref()
             .and_then(|s| s.monitor.as_ref().map(|m| m.to_string()))),
         size,
-        playlist_loop: session.as_ref().is_some_and(|s| s.looping),
-        pause_s: session.as_ref().map_or(0.0, |s| s.pause_s),
-        current: 0,
-        played: 0,
-        time_s: start as f64 / first_rate,
-        playing: !a.paused,
-        speed: 1.0,
-        looping: false,
-        hold_until: None,
-        last_present: None,
-        refresh_period: 1.0 / 60.0,
-        refresh: 0,
-        presents: 0,
-        dropped: 0,
-        fps: 0.0,
-        pair_time: 0.0,
-        intervals: Vec::new(),
+        playback,
+        presenter: Presenter::new(60.0),
+        started: std::time::Instant::now(),
         mods: ModifiersState::empty(),
         quit_after: a.quit_after,
         log,
@@ -184,14 +183,14 @@ pub fn run(a: PlayArgs) -> anyhow::Result<()> {
     if let Some(l) = &mut app.log {
         l.flush()?;
     }
-    let mut iv = app.intervals.clone();
+    let mut iv = app.presenter.intervals.clone();
     if !iv.is_empty() {
         iv.sort_by(f64::total_cmp);
         let q = |p: f64| iv[((iv.len() - 1) as f64 * p).round() as usize] * 1000.0;
         eprintln!(
             "odori: {} frames presented, {} dropped; frame time median {:.2} ms, 99th percentile {:.2} ms",
-            app.presents,
-            app.dropped,
+            app.presenter.presents,
+            app.presenter.dropped,
             q(0.5),
             q(0.99)
         );
