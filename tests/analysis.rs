@@ -331,14 +331,7 @@ fn synthetic_accuracy_at_the_default_noise() {
             seed,
         )
         .unwrap();
-        let lib = odori::analysis::analyze(
-            &model,
-            &s.motion,
-            "synthetic",
-            b"",
-            AnalysisParams::default(),
-        )
-        .unwrap();
+        let lib = common::analyse_synthetic(&model, &s.motion);
         let (ari, f1) = odori::analysis::synthetic::score(&lib, &s.strokes);
         println!("seed {seed}: ARI {ari:.3}, boundary F1 {f1:.3}");
         assert!(ari >= 0.9 && f1 >= 0.9, "seed {seed}: ARI {ari}, F1 {f1}");
@@ -435,14 +428,7 @@ fn a_mirrored_performance_gets_the_same_label() {
     use odori::analysis::synthetic::{generate, Arm};
     let model = odori::humanoid::Model::builtin().unwrap();
     let s = generate(&model, 16, 120.0, 0.0, 3).unwrap();
-    let lib = odori::analysis::analyze(
-        &model,
-        &s.motion,
-        "synthetic",
-        b"",
-        AnalysisParams::default(),
-    )
-    .unwrap();
+    let lib = common::analyse_synthetic(&model, &s.motion);
     let label_at = |effector: &str, frame: usize| {
         lib.effectors[effector]
             .segments

@@ -4,6 +4,7 @@
 //! can never associate because they cover most of the capture.
 
 use odori::analysis::params::AnalysisParams;
+mod common;
 use std::path::Path;
 
 #[test]
@@ -52,14 +53,7 @@ fn recovery_over(
     let (mut precision, mut recall) = (0.0, 0.0);
     for seed in seeds.clone() {
         let s = generate(seed);
-        let lib = odori::analysis::analyze(
-            &model,
-            &s.motion,
-            "synthetic",
-            b"",
-            AnalysisParams::default(),
-        )
-        .unwrap();
+        let lib = common::analyse_synthetic(&model, &s.motion);
         let r = odori::analysis::synthetic_body::recovery(&lib, &s.truth);
         println!(
             "seed {seed}: {} multi-effector primitives found, precision {:.2}, recall {:.2}",

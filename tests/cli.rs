@@ -142,13 +142,7 @@ fn model_command_regenerates_identical_files() {
     }
 }
 
-fn data(name: &str) -> String {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("tests/data")
-        .join(name)
-        .to_string_lossy()
-        .into_owned()
-}
+use common::data_arg as data;
 
 #[test]
 fn info_json_has_frames_and_rate_for_every_real_file() {

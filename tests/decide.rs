@@ -10,11 +10,7 @@ use odori::analysis::params::AnalysisParams;
 use std::collections::BTreeMap;
 use std::path::Path;
 
-fn data(name: &str) -> std::path::PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("tests/data")
-        .join(name)
-}
+use common::data;
 
 fn analyse(decisions: &[(&str, u8)]) -> Result<Library, odori::analysis::AnalysisError> {
     let model = odori::humanoid::Model::builtin().unwrap();

@@ -6,13 +6,8 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-fn data(name: &str) -> String {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("tests/data")
-        .join(name)
-        .to_string_lossy()
-        .into_owned()
-}
+mod common;
+use common::data_arg as data;
 
 fn scratch() -> PathBuf {
     let d = Path::new(env!("CARGO_TARGET_TMPDIR")).join("flags");
@@ -219,8 +214,8 @@ fn values_that_make_no_sense_are_refused_before_any_work() {
     );
     refused(&["simulate", &hops, "--friction", "0"], "friction");
     refused(&["simulate", &hops, "--out", "s.xyz"], "s.xyz");
-    refused(
-        &[
+    for n in ["0", "-1"] {
+        let synth = [
             "synth",
             "--library",
             "l.json",
@@ -228,25 +223,9 @@ fn values_that_make_no_sense_are_refused_before_any_work() {
             "P0",
             "--out",
             "d.bvh",
-            "--loop",
-            "0",
-        ],
-        "loop",
-    );
-    refused(
-        &[
-            "synth",
-            "--library",
-            "l.json",
-            "--sequence",
-            "P0",
-            "--out",
-            "d.bvh",
-            "--loop",
-            "-1",
-        ],
-        "loop",
-    );
+        ];
+        refused(&[&synth[..], &["--loop", n]].concat(), "loop");
+    }
     refused(
         &[
             "search", "a.sqlite", "--query", &hops, "--frames", "0..10", "--top", "0",

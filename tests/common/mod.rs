@@ -247,9 +247,7 @@ impl Drop for Xvfb {
 /// The library `analyze` makes of `tests/data/NAME` on the humanoid, at the defaults.
 pub fn analyse(name: &str) -> odori::analysis::library::Library {
     let model = odori::humanoid::Model::builtin().unwrap();
-    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("tests/data")
-        .join(name);
+    let path = data(name);
     let m = odori::pipeline::load_motion(&model, &path, None)
         .unwrap()
         .motion;
@@ -258,6 +256,33 @@ pub fn analyse(name: &str) -> odori::analysis::library::Library {
         &m,
         name,
         &std::fs::read(&path).unwrap(),
+        odori::analysis::params::AnalysisParams::default(),
+    )
+    .unwrap()
+}
+
+/// `tests/data/NAME`.
+pub fn data(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/data")
+        .join(name)
+}
+
+/// `tests/data/NAME` as a command-line argument.
+pub fn data_arg(name: &str) -> String {
+    data(name).to_string_lossy().into_owned()
+}
+
+/// The library `analyze` makes of a synthetic capture at the default parameters.
+pub fn analyse_synthetic(
+    model: &Model,
+    motion: &odori::humanoid::Motion,
+) -> odori::analysis::library::Library {
+    odori::analysis::analyze(
+        model,
+        motion,
+        "synthetic",
+        b"",
         odori::analysis::params::AnalysisParams::default(),
     )
     .unwrap()
