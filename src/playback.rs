@@ -15,6 +15,16 @@ pub struct Entry {
 }
 
 /// Where a show is in its playlist.
+///
+/// ```
+/// use odori::playback::{Entry, Playback};
+/// let item = Entry { duration_s: 2.0, frame_rate: 30.0, frames: 60, repeat: 2 };
+/// let mut show = Playback::new(vec![item], 0.0, true);
+/// show.advance(3.0); // into the second play of the item
+/// assert_eq!(show.frame(), 30);
+/// show.advance(5.0); // past its end: one item, no loop, so the show stops on its last frame
+/// assert_eq!((show.playing, show.frame()), (false, 59));
+/// ```
 #[derive(Debug, Clone)]
 pub struct Playback {
     entries: Vec<Entry>,

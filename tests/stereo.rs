@@ -183,3 +183,28 @@ fn layouts_have_the_documented_sizes_and_eye_order() {
     assert!(Layout::Sbs.plan(0, 10, false).is_err());
     assert!(Layout::SbsHalf.plan(1, 10, false).is_err());
 }
+
+#[test]
+fn every_name_parses_back_and_agrees_with_the_json_and_the_command_line() {
+    // Names come from derives, once per enum: the CLI, a session file, the JSON and the
+    // messages must all say the same, and an unknown one must list all of them.
+    use clap::ValueEnum;
+    use odori::analysis::frames::Effector;
+    use odori::stereo::Layout;
+    for l in Layout::value_variants() {
+        let name = l.name();
+        assert_eq!(name.parse::<Layout>().unwrap(), *l);
+        assert_eq!(l.to_possible_value().unwrap().get_name(), name);
+        assert_eq!(l.to_string(), name);
+    }
+    let e = "side".parse::<Layout>().unwrap_err().to_string();
+    for l in Layout::value_variants() {
+        assert!(e.contains(l.name()), "{e}");
+    }
+    for f in Effector::value_variants() {
+        let json = serde_json::to_string(f).unwrap();
+        assert_eq!(json, format!("\"{}\"", f.name()));
+        assert_eq!(f.name().parse::<Effector>().unwrap(), *f);
+        assert_eq!(f.to_possible_value().unwrap().get_name(), f.name());
+    }
+}

@@ -6,11 +6,25 @@
 
 use glam::DVec3;
 
-/// The four end effectors, in this order everywhere.
+/// The four end effectors, in this order everywhere. One name each (`left_hand`…) for the
+/// JSON, the command line and messages, derived once from the variant.
 #[derive(
-    Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, serde::Serialize, serde::Deserialize,
+    Debug,
+    Clone,
+    Copy,
+    PartialEq,
+    Eq,
+    Hash,
+    PartialOrd,
+    Ord,
+    serde::Serialize,
+    serde::Deserialize,
+    clap::ValueEnum,
+    strum::IntoStaticStr,
 )]
 #[serde(rename_all = "snake_case")]
+#[value(rename_all = "snake_case")]
+#[strum(serialize_all = "snake_case")]
 pub enum Effector {
     LeftHand,
     RightHand,
@@ -27,12 +41,7 @@ pub const EFFECTORS: [Effector; 4] = [
 
 impl Effector {
     pub fn name(self) -> &'static str {
-        match self {
-            Effector::LeftHand => "left_hand",
-            Effector::RightHand => "right_hand",
-            Effector::LeftFoot => "left_foot",
-            Effector::RightFoot => "right_foot",
-        }
+        self.into()
     }
 
     pub fn is_left(self) -> bool {
@@ -60,13 +69,10 @@ impl std::str::FromStr for Effector {
 
     /// The JSON name (`left_hand`…); the error lists the four.
     fn from_str(s: &str) -> Result<Effector, String> {
-        EFFECTORS
-            .into_iter()
-            .find(|e| e.name() == s)
-            .ok_or_else(|| {
-                let names: Vec<&str> = EFFECTORS.iter().map(|e| e.name()).collect();
-                format!("expected one of {}", names.join(", "))
-            })
+        <Effector as clap::ValueEnum>::from_str(s, false).map_err(|_| {
+            let names: Vec<&str> = EFFECTORS.iter().map(|e| e.name()).collect();
+            format!("expected one of {}", names.join(", "))
+        })
     }
 }
 

@@ -67,6 +67,18 @@ pub fn resample(x: &[DVec3], from: f64, to: f64) -> Vec<DVec3> {
 
 /// Analyses a humanoid motion. `source` names the file and `bytes` are its contents (for
 /// the library's hash).
+///
+/// ```
+/// use odori::analysis::{analyze, params::AnalysisParams};
+/// let model = odori::humanoid::Model::builtin()?;
+/// let path = std::path::Path::new("tests/data/01_01.bvh");
+/// let motion = odori::pipeline::load_motion(&model, path, None)?.motion;
+/// let library = analyze(&model, &motion, "01_01.bvh", b"", AnalysisParams::default())?;
+/// // Two feet hopping over and over: the same labels come back, and primitives form.
+/// assert!(library.labels.iter().any(|l| l.count >= 5));
+/// assert!(!library.primitives.is_empty());
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn analyze(
     model: &Model,
     motion: &Motion,

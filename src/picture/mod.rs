@@ -42,6 +42,16 @@ pub enum Anchor {
 }
 
 /// A picture being drawn: pixel coordinates, y down, painted in the order drawn.
+///
+/// ```
+/// use odori::picture::{Anchor, Picture};
+/// let mut p = Picture::new(200, 40, Some([255, 255, 255]));
+/// p.text(4.0, 8.0, "郡上おどり", [0, 0, 0], 20.0, Anchor::Start);
+/// assert!(p.to_svg().contains(">郡上おどり</text>")); // text stays text in the SVG
+/// let png = p.raster()?; // and the same SVG rasterised
+/// assert_eq!((png.width, png.height), (200, 40));
+/// # Ok::<(), odori::picture::PictureError>(())
+/// ```
 #[derive(Debug, Clone)]
 pub struct Picture {
     width: u32,

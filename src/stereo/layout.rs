@@ -1,8 +1,10 @@
 use super::{Eye, StereoError};
 use std::str::FromStr;
 
-/// How the two eyes' images are packed into output images (`--layout`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+/// How the two eyes' images are packed into output images (`--layout`). The names are the
+/// variants' in kebab case (`sbs-half`, `frame-packing`), through [`clap::ValueEnum`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, clap::ValueEnum, strum::IntoStaticStr)]
+#[strum(serialize_all = "kebab-case")]
 pub enum Layout {
     /// One image from between the eyes.
     Mono,
@@ -28,24 +30,12 @@ pub fn frame_packing_gap(h: u32) -> u32 {
     (h as f64 * 45.0 / 1080.0).round() as u32
 }
 
-pub const ALL_LAYOUTS: [Layout; 8] = [
-    Layout::Mono,
-    Layout::Sbs,
-    Layout::SbsHalf,
-    Layout::Tb,
-    Layout::TbHalf,
-    Layout::FrameSeq,
-    Layout::Anaglyph,
-    Layout::FramePacking,
-];
-
 impl FromStr for Layout {
     type Err = StereoError;
+    /// The names `--layout` takes (`sbs`, `frame-seq`…), as in a session file.
     fn from_str(s: &str) -> Result<Layout, StereoError> {
-        ALL_LAYOUTS
-            .into_iter()
-            .find(|l| l.name() == s)
-            .ok_or_else(|| StereoError::UnknownLayout(s.to_string()))
+        <Layout as clap::ValueEnum>::from_str(s, false)
+            .map_err(|_| StereoError::UnknownLayout(s.to_string()))
     }
 }
 
@@ -83,17 +73,18 @@ pub struct ImagePlan {
 }
 
 impl Layout {
+    /// The name `--layout` and a session file take.
     pub fn name(self) -> &'static str {
-        match self {
-            Layout::Mono => "mono",
-            Layout::Sbs => "sbs",
-            Layout::SbsHalf => "sbs-half",
-            Layout::Tb => "tb",
-            Layout::TbHalf => "tb-half",
-            Layout::FrameSeq => "frame-seq",
-            Layout::Anaglyph => "anaglyph",
-            Layout::FramePacking => "frame-packing",
-        }
+        self.into()
+    }
+
+    /// Every layout's name, for messages.
+    pub fn names() -> String {
+        let all: Vec<&str> = <Layout as clap::ValueEnum>::value_variants()
+            .iter()
+            .map(|l| l.name())
+            .collect();
+        all.join(", ")
     }
 
     /// Output images per motion frame.

@@ -22,7 +22,7 @@ pub enum StereoError {
         value: f32,
         rule: &'static str,
     },
-    #[error("unknown layout {0:?} (expected one of: mono, sbs, sbs-half, tb, tb-half, frame-seq, anaglyph)")]
+    #[error("unknown layout {0:?} (expected one of: {names})", names = Layout::names())]
     UnknownLayout(String),
     #[error("image size {width}x{height}: {why}")]
     BadSize {
