@@ -103,7 +103,7 @@ fn errors_say_what_is_wrong() {
         (&["render", "--size", "64by36", "--out", o], "expected WxH"),
         (
             &["render", "--layout", "side-by-side", "--out", o],
-            "unknown layout",
+            "[possible values: mono, sbs, sbs-half, tb, tb-half, frame-seq, anaglyph, frame-packing]",
         ),
         (
             &["render", "--frames", "0..3", "--out", o],

@@ -38,12 +38,11 @@ pub struct StereoArgs {
 impl StereoArgs {
     /// The session file, read, when one was given.
     pub fn session(&self) -> anyhow::Result<Option<Session>> {
-        Ok(self
-            .session
+        self.session
             .as_deref()
             .map(session::read)
             .transpose()
-            .context("--session")?)
+            .context("--session")
     }
 
     /// The rig: each value from its flag, else the session, else the default.

@@ -6,7 +6,7 @@ use odori::output::video::{Container, Stereo, VideoWriter};
 use odori::output::RgbaImage;
 use odori::output::Size;
 use odori::pipeline::FrameRange;
-use odori::render::scene::humanoid_scene;
+use odori::render::sequence::{self, Show};
 use odori::render::{stage_for, Headless};
 use odori::stereo::Layout;
 use std::path::{Path, PathBuf};
@@ -148,28 +148,24 @@ pub fn run(a: ExportArgs) -> anyhow::Result<()> {
             }
         }
     });
-    let mut sent = 0usize;
-    let result = (|| -> anyhow::Result<()> {
-        for &(k, f) in &todo {
-            let links = model.fk(&motion.frames[f])?;
-            let scene = humanoid_scene(&model, &links, &placement);
-            for (p, plan) in plans.iter().enumerate() {
-                let img = gpu.render(plan, &scene, &rig)?;
-                if tx.send((k * per_frame + p, img)).is_err() {
-                    return Ok(()); // the writer stopped: its error says why
-                }
-                sent += 1;
-                bar.inc(1);
-            }
-        }
-        Ok(())
-    })();
+    let show = Show::Motion {
+        model: &model,
+        motion: &motion,
+        placement,
+        balance: None,
+    };
+    let result = sequence::render_frames(&mut gpu, &show, &todo, &plans, &rig, |i, img| {
+        // A closed channel means the writer stopped: its error says why.
+        let open = tx.send((i, img)).is_ok();
+        bar.inc(u64::from(open));
+        anyhow::Ok(open)
+    });
     drop(tx);
     let written = writer
         .join()
         .map_err(|_| anyhow::anyhow!("the writer thread panicked"))?;
     bar.finish_and_clear();
-    result?;
+    let sent = result?;
     let written = written?;
     eprintln!(
         "odori: exported {sent} images ({} layout, {}x{} each, {:.2} frames/s) of {} to {} on {}",

@@ -4,7 +4,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 use odori::humanoid::Model;
 use odori::output::Size;
 use odori::pipeline::FrameRange;
-use odori::render::scene::{balance_overlay, calibration_scene, humanoid_scene};
+use odori::render::sequence::{self, BalanceMarks, Show};
 use odori::render::{stage_for, Headless, Scene};
 use odori::stereo::{Layout, StagePlacement, StereoRig};
 use std::path::PathBuf;
@@ -103,60 +103,34 @@ pub fn run(a: RenderArgs) -> anyhow::Result<()> {
     }
 
     let mut gpu = Headless::new(&model)?;
-    let placement = StagePlacement {
-        depth: a.stage_depth,
-        ..stage_for(&motion, &rig)
+    let show = match a.scene {
+        SceneKind::Calibration => Show::Calibration,
+        SceneKind::Motion => Show::Motion {
+            model: &model,
+            motion: &motion,
+            placement: StagePlacement {
+                depth: a.stage_depth,
+                ..stage_for(&motion, &rig)
+            },
+            balance: match a.overlay {
+                Overlay::Balance => Some(BalanceMarks::of(&model, &motion)?),
+                Overlay::None => None,
+            },
+        },
     };
-    let balance = if a.overlay == Overlay::Balance && a.scene == SceneKind::Motion {
-        let p = odori::synthesis::balance::BalanceParams::default();
-        let track = odori::synthesis::zmp::zmp_smoothed(&model, &motion, p.zmp_smoothing_s)?;
-        let contacts = odori::synthesis::balance::filter_contacts(&model, &motion, &p)?;
-        let polygons = odori::synthesis::balance::support_polygons(&model, &motion, &contacts)?;
-        Some((track, polygons))
-    } else {
-        None
-    };
+    report_parallax(&show.scene(&gpu, frames.start)?, &rig, w);
+    let numbered: Vec<(usize, usize)> = frames.enumerate().collect();
     let bar = progress(total as u64);
-    let mut checked_budget = false;
-    let mut index = 0usize;
-    for f in frames {
-        let scene: Scene = match a.scene {
-            SceneKind::Calibration => calibration_scene(gpu.library.sphere),
-            SceneKind::Motion => {
-                let links = model.fk(&motion.frames[f])?;
-                let mut scene = humanoid_scene(&model, &links, &placement);
-                if let Some((track, polygons)) = &balance {
-                    let z = track.frames[f];
-                    let poly: Vec<glam::Vec2> = polygons[f]
-                        .iter()
-                        .flat_map(|p| p.vertices.iter().map(|v| v.as_vec2()))
-                        .collect();
-                    scene.objects.extend(balance_overlay(
-                        gpu.library.sphere,
-                        z.com.as_vec3(),
-                        z.zmp.as_vec3(),
-                        &poly,
-                    ));
-                }
-                scene
-            }
+    let index = sequence::render_frames(&mut gpu, &show, &numbered, &plans, &rig, |i, image| {
+        let path = if single {
+            a.out.clone()
+        } else {
+            a.out.join(odori::output::sequence_name(i))
         };
-        if !checked_budget {
-            report_parallax(&scene, &rig, w);
-            checked_budget = true;
-        }
-        for plan in &plans {
-            let image = gpu.render(plan, &scene, &rig)?;
-            let path = if single {
-                a.out.clone()
-            } else {
-                a.out.join(odori::output::sequence_name(index))
-            };
-            odori::output::write_png(&path, &image)?;
-            index += 1;
-            bar.inc(1);
-        }
-    }
+        odori::output::write_png(&path, &image)?;
+        bar.inc(1);
+        anyhow::Ok(true)
+    })?;
     bar.finish_and_clear();
     let what = match a.scene {
         SceneKind::Calibration => "the calibration scene",

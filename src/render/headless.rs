@@ -22,6 +22,8 @@ pub enum HeadlessError {
     Stereo(#[from] StereoError),
     #[error(transparent)]
     Output(#[from] OutputError),
+    #[error(transparent)]
+    Synthesis(#[from] crate::synthesis::SynthesisError),
     #[error("{}: cannot create the folder: {source}", path.display())]
     Folder {
         path: std::path::PathBuf,

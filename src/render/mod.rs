@@ -10,6 +10,7 @@ pub mod headless;
 mod pipeline;
 mod renderer;
 pub mod scene;
+pub mod sequence;
 pub mod surface;
 mod target;
 pub mod throughput;
