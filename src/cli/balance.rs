@@ -1,4 +1,3 @@
-use indicatif::{ProgressBar, ProgressStyle};
 use odori::humanoid::Model;
 use odori::synthesis::balance::{balance, BalanceParams, BalanceStats};
 use std::path::PathBuf;
@@ -61,11 +60,7 @@ pub fn run(a: BalanceArgs) -> anyhow::Result<()> {
         flat_feet: a.flat_feet,
         ..BalanceParams::default()
     };
-    let bar = ProgressBar::new(p.iterations as u64);
-    bar.set_style(
-        ProgressStyle::with_template("{bar:40} pass {pos}/{len}, {elapsed}")
-            .expect("valid template"),
-    );
+    let bar = super::progress(p.iterations as u64, "passes");
     let (motion, report) = balance(&model, &loaded.motion, &p, &|i, _| {
         bar.set_position(i as u64)
     })?;

@@ -1,6 +1,5 @@
 use super::args::StereoArgs;
 use anyhow::{bail, Context};
-use indicatif::{ProgressBar, ProgressStyle};
 use odori::humanoid::Model;
 use odori::output::video::{Container, Stereo, VideoWriter};
 use odori::output::RgbaImage;
@@ -124,11 +123,7 @@ pub fn run(a: ExportArgs) -> anyhow::Result<()> {
     }
     let mut gpu = Headless::new(&model)?;
     let placement = stage_for(&motion, &rig);
-    let bar = ProgressBar::new((todo.len() * per_frame) as u64);
-    bar.set_style(
-        ProgressStyle::with_template("{bar:40} {pos}/{len} images, {per_sec}, eta {eta}")
-            .expect("valid template"),
-    );
+    let bar = super::progress((todo.len() * per_frame) as u64, "images");
     // Rendering and encoding overlap: a writer thread takes finished images, with a few
     // in flight, while the next ones render.
     let (tx, rx) = sync_channel::<(usize, RgbaImage)>(4);

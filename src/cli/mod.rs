@@ -148,3 +148,17 @@ pub fn rig_error(e: odori::stereo::StereoError) -> anyhow::Error {
         None => e.into(),
     }
 }
+
+/// The one progress bar style of the commands: `len` steps of `unit` (images, passes,
+/// frames), hidden for a few steps where it would only flicker.
+pub fn progress(len: u64, unit: &str) -> indicatif::ProgressBar {
+    if len <= 3 {
+        return indicatif::ProgressBar::hidden();
+    }
+    let template = format!("{{bar:40}} {{pos}}/{{len}} {unit}, {{per_sec}}, eta {{eta}}");
+    let bar = indicatif::ProgressBar::new(len);
+    if let Ok(style) = indicatif::ProgressStyle::with_template(&template) {
+        bar.set_style(style);
+    }
+    bar
+}

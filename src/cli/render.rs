@@ -1,6 +1,5 @@
 use super::args::StereoArgs;
 use anyhow::{bail, Context};
-use indicatif::{ProgressBar, ProgressStyle};
 use odori::humanoid::Model;
 use odori::output::Size;
 use odori::pipeline::FrameRange;
@@ -120,7 +119,7 @@ pub fn run(a: RenderArgs) -> anyhow::Result<()> {
     };
     report_parallax(&show.scene(&gpu, frames.start)?, &rig, w);
     let numbered: Vec<(usize, usize)> = frames.enumerate().collect();
-    let bar = progress(total as u64);
+    let bar = super::progress(total as u64, "images");
     let index = sequence::render_frames(&mut gpu, &show, &numbered, &plans, &rig, |i, image| {
         let path = if single {
             a.out.clone()
@@ -177,16 +176,4 @@ fn report_parallax(scene: &Scene, rig: &StereoRig, w: u32) {
             1000.0 * rig.viewer_ipd
         );
     }
-}
-
-fn progress(n: u64) -> ProgressBar {
-    if n <= 3 {
-        return ProgressBar::hidden();
-    }
-    let bar = ProgressBar::new(n);
-    bar.set_style(
-        ProgressStyle::with_template("{bar:40} {pos}/{len} images, {per_sec}, eta {eta}")
-            .expect("valid template"),
-    );
-    bar
 }

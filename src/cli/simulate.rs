@@ -1,4 +1,3 @@
-use indicatif::{ProgressBar, ProgressStyle};
 use odori::humanoid::Model;
 use odori::simulation::{simulate, SimParams};
 use std::path::PathBuf;
@@ -41,11 +40,7 @@ pub fn run(a: SimulateArgs) -> anyhow::Result<()> {
         friction: a.friction,
         ..SimParams::default()
     };
-    let bar = ProgressBar::new(loaded.motion.len() as u64);
-    bar.set_style(
-        ProgressStyle::with_template("{bar:40} frame {pos}/{len}, {elapsed}")
-            .expect("valid template"),
-    );
+    let bar = super::progress(loaded.motion.len() as u64, "frames");
     let (sim, report) = simulate(&model, &loaded.motion, &p, &|i, _| {
         bar.set_position(i as u64)
     })?;

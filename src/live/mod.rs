@@ -49,8 +49,12 @@ pub enum LiveError {
         #[source]
         source: std::io::Error,
     },
-    #[error("{0}")]
-    Bad(String),
+    #[error(transparent)]
+    Mapping(#[from] crate::mocap::MocapError),
+    #[error(transparent)]
+    Humanoid(#[from] crate::humanoid::HumanoidError),
+    #[error("nothing to send: {frames} frames at {rate} frames/s")]
+    NothingToSend { frames: usize, rate: f64 },
 }
 
 /// The protocols odori speaks.

@@ -14,24 +14,23 @@ use std::time::{Duration, Instant};
 
 /// The landmark frames of a loaded motion, and their rate.
 pub fn landmark_frames(model: &Model, loaded: &Loaded) -> Result<(Vec<Landmarks>, f64), LiveError> {
-    let bad = |e: String| LiveError::Bad(e);
     match &loaded.capture {
         Some(Capture::Skeleton(c)) => {
-            let t = mapping::skeleton_landmarks(c, None).map_err(|e| bad(e.to_string()))?;
+            let t = mapping::skeleton_landmarks(c, None)?;
             Ok((t.frames, t.frame_rate))
         }
         Some(Capture::Markers(m)) => {
-            let t = mapping::marker_landmarks(m, None).map_err(|e| bad(e.to_string()))?;
+            let t = mapping::marker_landmarks(m, None)?;
             Ok((t.frames, t.frame_rate))
         }
         None => {
             let mut out = Vec::with_capacity(loaded.motion.len());
             for pose in &loaded.motion.frames {
-                let links = model.fk(pose).map_err(|e| bad(e.to_string()))?;
+                let links = model.fk(pose)?;
                 let mut lm = Landmarks::new();
                 for l in ALL_LANDMARKS {
                     let (link, p) = humanoid_point(l);
-                    let i = model.link_index(link).map_err(|e| bad(e.to_string()))?;
+                    let i = model.link_index(link)?;
                     lm.insert(l, links.point(i, p));
                 }
                 out.push(lm);
@@ -70,9 +69,10 @@ pub fn send(
     stop: &AtomicBool,
 ) -> Result<SendReport, LiveError> {
     if frames.is_empty() || !(rate.is_finite() && rate > 0.0) {
-        return Err(LiveError::Bad(
-            "nothing to send (no frames, or a rate that is not positive)".into(),
-        ));
+        return Err(LiveError::NothingToSend {
+            frames: frames.len(),
+            rate,
+        });
     }
     let bind: SocketAddr = if to.is_ipv4() { "0.0.0.0:0" } else { "[::]:0" }
         .parse()
