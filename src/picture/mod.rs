@@ -7,6 +7,8 @@
 //! fonts fill in whatever it lacks. The font is monospaced, which lets layout measure text
 //! without shaping it: half-width characters take half an em, wide ones a whole em.
 
+pub mod band;
+
 use std::fmt::Write as _;
 use std::path::Path;
 use std::sync::{Arc, OnceLock};
