@@ -365,3 +365,27 @@ fn malformed_corpus_gets_its_messages() {
     }
     assert!(n >= 20, "only {n} malformed files");
 }
+
+#[test]
+fn the_humanoids_own_skeleton_gives_every_landmark_where_the_humanoid_has_it() {
+    // One table says where each landmark sits on the humanoid; read back from the
+    // humanoid's own skeleton, every landmark must come out at that point of the posed body.
+    let model = Model::builtin().unwrap();
+    let motion = odori::humanoid::dance::procedural_dance(&model).unwrap();
+    let clip = export::to_skeleton_clip(&model, &motion);
+    let track = mapping::skeleton_landmarks(&clip, None).unwrap();
+    assert_eq!(track.preset, mapping::HUMANOID_PRESET);
+    for f in [0, motion.len() / 2] {
+        let links = model.fk(&motion.frames[f]).unwrap();
+        for lm in mapping::ALL_LANDMARKS {
+            let (link, p) = lm.on_humanoid();
+            let want = links.point(model.link_index(link).unwrap(), p);
+            let got = track.frames[f][&lm];
+            assert!(
+                got.distance(want) < 1e-3,
+                "frame {f} {}: {got} against {want}",
+                lm.name()
+            );
+        }
+    }
+}

@@ -17,30 +17,10 @@ use std::collections::BTreeMap;
 
 use Landmark as L;
 
-/// Where each landmark sits on the humanoid: link name and point in that link.
+/// Where each landmark sits on the humanoid: link name and point in that link (the one
+/// table, [`Landmark::on_humanoid`]).
 pub fn humanoid_point(lm: Landmark) -> (&'static str, Vec3) {
-    let o = Vec3::ZERO;
-    match lm {
-        L::LeftHip => ("left_hip_yaw", o),
-        L::RightHip => ("right_hip_yaw", o),
-        L::Spine => ("chest_yaw", o),
-        L::Neck => ("neck_yaw", o),
-        L::Head => ("neck_pitch", Vec3::new(0.0, 0.0, 0.1)),
-        L::LeftShoulder => ("left_shoulder_pitch", o),
-        L::RightShoulder => ("right_shoulder_pitch", o),
-        L::LeftElbow => ("left_elbow_pitch", o),
-        L::RightElbow => ("right_elbow_pitch", o),
-        L::LeftWrist => ("left_wrist_yaw", o),
-        L::RightWrist => ("right_wrist_yaw", o),
-        L::LeftHandTip => ("left_wrist_roll", Vec3::new(0.0, 0.0, -0.1)),
-        L::RightHandTip => ("right_wrist_roll", Vec3::new(0.0, 0.0, -0.1)),
-        L::LeftKnee => ("left_knee_pitch", o),
-        L::RightKnee => ("right_knee_pitch", o),
-        L::LeftAnkle => ("left_ankle_pitch", o),
-        L::RightAnkle => ("right_ankle_pitch", o),
-        L::LeftToe => ("left_ankle_roll", Vec3::new(0.14, 0.0, -0.04)),
-        L::RightToe => ("right_ankle_roll", Vec3::new(0.14, 0.0, -0.04)),
-    }
+    lm.on_humanoid()
 }
 
 /// Limb segments (parent landmark, child landmark): a child's target is its parent's

@@ -61,6 +61,34 @@ pub const ALL_LANDMARKS: [Landmark; 19] = [
 ];
 
 impl Landmark {
+    /// Where the landmark sits on odori's humanoid: the link and the point in that link.
+    /// The humanoid's own BVH puts an End Site at each point off its link's origin, which
+    /// is how a BVH odori wrote is read back ([`HUMANOID_PRESET`]): one table for both.
+    pub fn on_humanoid(self) -> (&'static str, Vec3) {
+        let o = Vec3::ZERO;
+        match self {
+            L::LeftHip => ("left_hip_yaw", o),
+            L::RightHip => ("right_hip_yaw", o),
+            L::Spine => ("chest_yaw", o),
+            L::Neck => ("neck_yaw", o),
+            L::Head => ("neck_pitch", Vec3::new(0.0, 0.0, 0.1)),
+            L::LeftShoulder => ("left_shoulder_pitch", o),
+            L::RightShoulder => ("right_shoulder_pitch", o),
+            L::LeftElbow => ("left_elbow_pitch", o),
+            L::RightElbow => ("right_elbow_pitch", o),
+            L::LeftWrist => ("left_wrist_yaw", o),
+            L::RightWrist => ("right_wrist_yaw", o),
+            L::LeftHandTip => ("left_wrist_roll", Vec3::new(0.0, 0.0, -0.1)),
+            L::RightHandTip => ("right_wrist_roll", Vec3::new(0.0, 0.0, -0.1)),
+            L::LeftKnee => ("left_knee_pitch", o),
+            L::RightKnee => ("right_knee_pitch", o),
+            L::LeftAnkle => ("left_ankle_pitch", o),
+            L::RightAnkle => ("right_ankle_pitch", o),
+            L::LeftToe => ("left_ankle_roll", Vec3::new(0.14, 0.0, -0.04)),
+            L::RightToe => ("right_ankle_roll", Vec3::new(0.14, 0.0, -0.04)),
+        }
+    }
+
     /// The landmark on the other side of the body (itself for the spine, neck and head):
     /// what a mirrored capture has here.
     pub fn mirrored(self) -> Landmark {
@@ -118,39 +146,48 @@ pub struct LandmarkTrack {
 /// Where a skeleton landmark comes from: a joint's position, or its End Site (`name:end`).
 struct SkelPreset {
     name: &'static str,
-    entries: &'static [(Landmark, &'static [&'static str])],
+    entries: Entries,
+}
+
+/// The name of the preset for odori's own humanoid skeleton.
+pub const HUMANOID_PRESET: &str = "odori humanoid";
+
+/// A preset's joint names per landmark, in order of preference.
+enum Entries {
+    Table(&'static [(Landmark, &'static [&'static str])]),
+    /// odori's humanoid, from [`Landmark::on_humanoid`]: the link's joint, or its End Site
+    /// where the point is off the link's origin.
+    Humanoid,
+}
+
+impl Entries {
+    fn names(&self) -> Vec<(Landmark, Vec<String>)> {
+        match self {
+            Entries::Table(t) => t
+                .iter()
+                .map(|(lm, names)| (*lm, names.iter().map(|n| n.to_string()).collect()))
+                .collect(),
+            Entries::Humanoid => ALL_LANDMARKS
+                .iter()
+                .map(|&lm| match lm.on_humanoid() {
+                    (link, p) if p == Vec3::ZERO => (lm, vec![link.to_string()]),
+                    (link, _) => (lm, vec![format!("{link}:end")]),
+                })
+                .collect(),
+        }
+    }
 }
 
 use Landmark as L;
 
 const SKELETON_PRESETS: [SkelPreset; 5] = [
     SkelPreset {
-        name: "odori humanoid",
-        entries: &[
-            (L::LeftHip, &["left_hip_yaw"]),
-            (L::RightHip, &["right_hip_yaw"]),
-            (L::Spine, &["chest_yaw"]),
-            (L::Neck, &["neck_yaw"]),
-            (L::LeftShoulder, &["left_shoulder_pitch"]),
-            (L::RightShoulder, &["right_shoulder_pitch"]),
-            (L::LeftElbow, &["left_elbow_pitch"]),
-            (L::RightElbow, &["right_elbow_pitch"]),
-            (L::LeftWrist, &["left_wrist_yaw"]),
-            (L::RightWrist, &["right_wrist_yaw"]),
-            (L::LeftHandTip, &["left_wrist_roll:end"]),
-            (L::RightHandTip, &["right_wrist_roll:end"]),
-            (L::Head, &["neck_pitch:end"]),
-            (L::LeftKnee, &["left_knee_pitch"]),
-            (L::RightKnee, &["right_knee_pitch"]),
-            (L::LeftAnkle, &["left_ankle_pitch"]),
-            (L::RightAnkle, &["right_ankle_pitch"]),
-            (L::LeftToe, &["left_ankle_roll:end"]),
-            (L::RightToe, &["right_ankle_roll:end"]),
-        ],
+        name: HUMANOID_PRESET,
+        entries: Entries::Humanoid,
     },
     SkelPreset {
         name: "CMU / cgspeed",
-        entries: &[
+        entries: Entries::Table(&[
             (L::LeftHip, &["LeftUpLeg"]),
             (L::RightHip, &["RightUpLeg"]),
             (L::Spine, &["Spine"]),
@@ -170,11 +207,11 @@ const SKELETON_PRESETS: [SkelPreset; 5] = [
             (L::RightAnkle, &["RightFoot"]),
             (L::LeftToe, &["LeftToeBase"]),
             (L::RightToe, &["RightToeBase"]),
-        ],
+        ]),
     },
     SkelPreset {
         name: "cgspeed Daz-style (hip, abdomen, lThigh…)",
-        entries: &[
+        entries: Entries::Table(&[
             (L::LeftHip, &["lThigh"]),
             (L::RightHip, &["rThigh"]),
             (L::Spine, &["abdomen"]),
@@ -194,11 +231,11 @@ const SKELETON_PRESETS: [SkelPreset; 5] = [
             (L::RightAnkle, &["rFoot"]),
             (L::LeftToe, &["lFoot:end", "lToe"]),
             (L::RightToe, &["rFoot:end", "rToe"]),
-        ],
+        ]),
     },
     SkelPreset {
         name: "MotionBuilder / Mixamo",
-        entries: &[
+        entries: Entries::Table(&[
             (L::LeftHip, &["LeftUpLeg"]),
             (L::RightHip, &["RightUpLeg"]),
             (L::Spine, &["Spine"]),
@@ -218,11 +255,11 @@ const SKELETON_PRESETS: [SkelPreset; 5] = [
             (L::RightAnkle, &["RightFoot"]),
             (L::LeftToe, &["LeftToeBase", "LeftToe_End"]),
             (L::RightToe, &["RightToeBase", "RightToe_End"]),
-        ],
+        ]),
     },
     SkelPreset {
         name: "generic (LeftHip, LeftKnee, LeftAnkle…)",
-        entries: &[
+        entries: Entries::Table(&[
             (L::LeftHip, &["LeftHip"]),
             (L::RightHip, &["RightHip"]),
             (L::Spine, &["Chest", "Spine"]),
@@ -242,7 +279,7 @@ const SKELETON_PRESETS: [SkelPreset; 5] = [
             (L::RightAnkle, &["RightAnkle"]),
             (L::LeftToe, &["LeftToe", "LeftAnkle:end"]),
             (L::RightToe, &["RightToe", "RightAnkle:end"]),
-        ],
+        ]),
     },
 ];
 
@@ -338,11 +375,12 @@ pub fn skeleton_landmarks(
         for p in &SKELETON_PRESETS {
             let found: Vec<_> = p
                 .entries
-                .iter()
+                .names()
+                .into_iter()
                 .filter_map(|(lm, names)| {
                     names
                         .iter()
-                        .find_map(|n| find_skel(clip, n).map(|(j, e)| (*lm, j, e, n.to_string())))
+                        .find_map(|n| find_skel(clip, n).map(|(j, e)| (lm, j, e, n.clone())))
                 })
                 .collect();
             if best.as_ref().is_none_or(|(_, b)| found.len() > b.len()) {
