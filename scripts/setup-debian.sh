@@ -3,7 +3,7 @@
 #  - lavapipe (Mesa's software Vulkan), so rendering works without a GPU;
 #  - Node.js and the Khronos glTF-Validator (npm), used by the model test;
 #  - Rust (rustup, with rustfmt and clippy) when cargo is not already there;
-#  - python3-venv, for `odori bench dtw` (it installs dtaidistance in a venv);
+#  - python3-venv, for `cargo bench --bench suite -- dtw` (it installs dtaidistance in a venv);
 #  - ffmpeg (video export and its tests), Xvfb, xauth and xdotool (the window tests run headless and press keys).
 # Safe to run again. Uses sudo for apt when not run as root.
 set -euo pipefail

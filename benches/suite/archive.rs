@@ -1,4 +1,4 @@
-//! `odori bench archive`: search by example against archive size. The archives are built
+//! `archive`: search by example against archive size. The archives are built
 //! from the real files' search trajectories, varied so the data is not trivially
 //! repetitive — each 10-minute "session" strings together copies of the four captures,
 //! each time-warped (a rate between 0.8× and 1.25× that drifts by ±10 %), half of them

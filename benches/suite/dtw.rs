@@ -1,5 +1,5 @@
-//! `odori bench dtw`: odori's DTW against dtaidistance on the same real segments, in one
-//! run — values checked to 1e-9 relative, times compared — and `odori bench analysis`: a
+//! `dtw`: odori's DTW against dtaidistance on the same real segments, in one
+//! run — values checked to 1e-9 relative, times compared — and `analysis`: a
 //! minute of capture end to end, and accuracy on synthetic captures.
 
 use anyhow::{bail, Context};

@@ -1,4 +1,4 @@
-//! `odori bench repeats`: the repeats benchmark (`odori::analysis::repeats`) on every real
+//! `repeats`: the repeats benchmark (`odori::analysis::repeats`) on every real
 //! capture of the repository — the three BVH files the defaults were looked at on, and
 //! C3D files from other labs that were kept out of it — one table row per file.
 

@@ -1,4 +1,4 @@
-//! `odori bench synthesis`: composing a dance and balancing it, timed per minute of motion,
+//! `synthesis`: composing a dance and balancing it, timed per minute of motion,
 //! with the balance figures the issue asks for, on the real files and a composed dance.
 
 use odori::humanoid::{Model, Motion};
