@@ -479,3 +479,44 @@ fn the_first_readme_command_prints_no_error_without_xdg_runtime_dir() {
     assert!(!text.to_lowercase().contains("error"), "{text}");
     assert!(out.exists());
 }
+
+#[test]
+fn a_second_motion_is_drawn_beside_the_first() {
+    // `--beside` draws another motion (the simulated robot, say) a metre to the dancer's
+    // left: on the audience's right of the stage centre, where the plain render is empty.
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("cli-beside");
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let hops = data("01_01.bvh");
+    let shot = |name: &str, extra: &[&str]| {
+        let out = dir.join(name);
+        let out_s = out.to_string_lossy().into_owned();
+        let mut args = vec![
+            "render", &hops, "--layout", "mono", "--size", "201x113", "--frames", "100..101",
+            "--out", &out_s,
+        ];
+        args.extend(extra);
+        let (ok, text) = odori(&args);
+        assert!(ok, "{text}");
+        odori::output::read_png(&out).unwrap()
+    };
+    let alone = shot("alone.png", &[]);
+    let both = shot("both.png", &["--beside", &hops]);
+    let (mut n, mut sx) = (0usize, 0u64);
+    for y in 0..alone.height {
+        for x in 0..alone.width {
+            if alone.pixel(x, y) != both.pixel(x, y) {
+                n += 1;
+                sx += x as u64;
+            }
+        }
+    }
+    assert!(n > 200, "only {n} pixels changed");
+    let cx = sx as f64 / n as f64;
+    assert!(
+        cx > alone.width as f64 / 2.0,
+        "the second body is at x = {cx:.0}"
+    );
+    let (ok, text) = odori(&["render", "--scene", "calibration", "--beside", &hops]);
+    assert!(!ok && text.contains("--beside"), "{text}");
+}

@@ -148,6 +148,7 @@ pub fn run(a: ExportArgs) -> anyhow::Result<()> {
         motion: &motion,
         placement,
         balance: None,
+        beside: None,
     };
     let result = sequence::render_frames(&mut gpu, &show, &todo, &plans, &rig, |i, img| {
         // A closed channel means the writer stopped: its error says why.

@@ -49,6 +49,11 @@ pub struct RenderArgs {
     /// Marks drawn on the floor.
     #[arg(long, value_enum, default_value = "none")]
     pub overlay: Overlay,
+    /// A second motion drawn 1 m to the dancer's left, frame for frame, in paler colours:
+    /// e.g. what `odori simulate --out SIM.bvh` made of this one, to see where the robot
+    /// parts from the input.
+    #[arg(long)]
+    pub beside: Option<PathBuf>,
     /// Depth of the stage centre relative to the screen, metres (negative: behind it).
     #[arg(long, default_value_t = -1.5, allow_negative_numbers = true)]
     pub stage_depth: f32,
@@ -101,6 +106,11 @@ pub fn run(a: RenderArgs) -> anyhow::Result<()> {
             .with_context(|| format!("{}: cannot create the output folder", a.out.display()))?;
     }
 
+    let beside = match &a.beside {
+        Some(p) if a.scene == SceneKind::Motion => Some(super::load(&model, p, None)?.motion),
+        Some(_) => bail!("--beside goes with a motion, not --scene calibration"),
+        None => None,
+    };
     let mut gpu = Headless::new(&model)?;
     let show = match a.scene {
         SceneKind::Calibration => Show::Calibration,
@@ -115,6 +125,7 @@ pub fn run(a: RenderArgs) -> anyhow::Result<()> {
                 Overlay::Balance => Some(BalanceMarks::of(&model, &motion)?),
                 Overlay::None => None,
             },
+            beside: beside.as_ref(),
         },
     };
     report_parallax(&show.scene(&gpu, frames.start)?, &rig, w);

@@ -29,33 +29,54 @@ impl BalanceMarks {
     }
 }
 
+/// How far beside the dancer a second motion is drawn, metres.
+pub const BESIDE_M: f32 = 1.0;
+
 /// What the images show.
 pub enum Show<'a> {
     /// Three unlit spheres at known screen positions, to check the stereo geometry.
     Calibration,
-    /// The humanoid performing `motion` at `placement`, with balance marks if given.
+    /// The humanoid performing `motion` at `placement`, with balance marks if given, and
+    /// `beside` (another motion, frame for frame: the simulated robot, say) one metre to
+    /// the dancer's left in paler colours.
     Motion {
         model: &'a Model,
         motion: &'a Motion,
         placement: StagePlacement,
         balance: Option<BalanceMarks>,
+        beside: Option<&'a Motion>,
     },
 }
 
 impl Show<'_> {
     /// The scene of motion frame `f`.
     pub fn scene(&self, gpu: &Headless, f: usize) -> Result<Scene, HeadlessError> {
-        let (model, motion, placement, balance) = match self {
+        let (model, motion, placement, balance, beside) = match self {
             Show::Calibration => return Ok(calibration_scene(gpu.library.sphere)),
             Show::Motion {
                 model,
                 motion,
                 placement,
                 balance,
-            } => (model, motion, placement, balance),
+                beside,
+            } => (model, motion, placement, balance, beside),
         };
         let links = model.fk(&motion.frames[f])?;
         let mut scene = humanoid_scene(model, &links, placement);
+        if let Some(other) = beside.filter(|m| !m.is_empty()) {
+            let links = model.fk(&other.frames[f.min(other.len() - 1)])?;
+            // The stage turns the dancer's mean heading toward the audience, so the
+            // dancer's left is the stage's sideways axis.
+            let heading = -placement.yaw;
+            let side = glam::Vec3::new(-heading.sin(), heading.cos(), 0.0) * BESIDE_M;
+            let shift = glam::Affine3A::from_translation(side);
+            for mut o in humanoid_scene(model, &links, placement).objects {
+                o.transform = shift * o.transform;
+                let c = o.colour;
+                o.colour = [0.5 + 0.5 * c[0], 0.5 + 0.5 * c[1], 0.5 + 0.5 * c[2], c[3]];
+                scene.objects.push(o);
+            }
+        }
         if let Some(b) = balance {
             let z = b.track.frames[f];
             let poly: Vec<glam::Vec2> = b.polygons[f]
