@@ -323,3 +323,23 @@ fn a_render_follows_the_session_file_unless_a_flag_says_otherwise() {
         assert_eq!(n, images, "layout {layout:?}: {text}");
     }
 }
+
+#[test]
+fn every_command_that_reads_a_motion_takes_the_same_mapping_flag() {
+    // One motion group: a missing mapping file is named the same way by every command.
+    let hops = data("01_01.bvh");
+    let cases: [&[&str]; 6] = [
+        &["render", &hops, "--out", "x.png"],
+        &["export", &hops, "--out", "x.mkv"],
+        &["analyze", &hops],
+        &["balance", &hops, "--out", "b.bvh"],
+        &["simulate", &hops],
+        &["stream", &hops, "--protocol", "vmc", "--to", "127.0.0.1:9"],
+    ];
+    for args in cases {
+        refused(
+            &[args, &["--mapping", "no-such-map.toml"]].concat(),
+            "no-such-map.toml",
+        );
+    }
+}

@@ -5,8 +5,8 @@ use std::path::PathBuf;
 
 #[derive(clap::Args, Debug)]
 pub struct AnalyzeArgs {
-    /// A capture (BVH, C3D, CSV) or humanoid motion.
-    pub file: PathBuf,
+    #[command(flatten)]
+    pub input: super::args::MotionIn,
     /// Where to write the primitive library (JSON).
     #[arg(long)]
     pub out: Option<PathBuf>,
@@ -16,9 +16,6 @@ pub struct AnalyzeArgs {
     /// Print a short human summary.
     #[arg(long)]
     pub explain: bool,
-    /// TOML file mapping the capture's joints or markers to body landmarks.
-    #[arg(long)]
-    pub mapping: Option<PathBuf>,
     /// Gaussian smoothing σ, seconds.
     #[arg(long, allow_negative_numbers = true)]
     pub sigma: Option<f64>,
@@ -66,9 +63,9 @@ fn decisions(arg: &str) -> anyhow::Result<std::collections::BTreeMap<String, u8>
 
 pub fn run(a: AnalyzeArgs) -> anyhow::Result<()> {
     let model = Model::builtin()?;
-    let bytes =
-        std::fs::read(&a.file).with_context(|| format!("{}: cannot read", a.file.display()))?;
-    let loaded = super::load_bytes(&model, &bytes, &a.file, a.mapping.as_deref())?;
+    let bytes = std::fs::read(&a.input.motion)
+        .with_context(|| format!("{}: cannot read", a.input.motion.display()))?;
+    let loaded = super::load_bytes(&model, &bytes, &a.input.motion, a.input.mapping.as_deref())?;
     let mut p = AnalysisParams::default();
     if let Some(s) = a.sigma {
         p = p.sigma_s(s);
@@ -79,8 +76,8 @@ pub fn run(a: AnalyzeArgs) -> anyhow::Result<()> {
     if let Some(d) = &a.decide {
         p.decisions = decisions(d)?;
     }
-    let name = a.file.file_name().map_or_else(
-        || a.file.display().to_string(),
+    let name = a.input.motion.file_name().map_or_else(
+        || a.input.motion.display().to_string(),
         |n| n.to_string_lossy().into_owned(),
     );
     let recorded = odori::pipeline::recorded_effectors(&loaded);
@@ -98,7 +95,7 @@ pub fn run(a: AnalyzeArgs) -> anyhow::Result<()> {
         BodyArg::Capture => Some(odori::pipeline::own_points(&loaded).with_context(|| {
             format!(
                 "{}: --body capture: the file has no capture points of its own (a humanoid motion, or no hip landmarks)",
-                a.file.display()
+                a.input.motion.display()
             )
         })?),
     };

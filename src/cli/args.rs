@@ -1,10 +1,49 @@
-//! Argument groups every command that renders shares, so a PNG, a video and the theatre
-//! window are made for the same screen with the same flags and the same session file.
+//! Argument groups the commands share: the motion they read (with its landmark mapping),
+//! and the theatre every command that renders is made for, so a PNG, a video and the
+//! theatre window see the same screen with the same flags and the same session file.
 
 use anyhow::Context;
 use odori::session::{self, Session};
 use odori::stereo::{Layout, StereoRig};
 use std::path::PathBuf;
+
+/// The motion a command reads.
+#[derive(clap::Args, Debug, Clone)]
+pub struct MotionIn {
+    /// A capture (BVH, C3D, marker CSV, glTF) or a humanoid motion (odori's BVH or CSV).
+    pub motion: PathBuf,
+    /// TOML file mapping the capture's joints or markers to body landmarks (see README).
+    #[arg(long)]
+    pub mapping: Option<PathBuf>,
+}
+
+impl MotionIn {
+    /// The motion read and retargeted.
+    pub fn load(&self, model: &odori::humanoid::Model) -> anyhow::Result<odori::pipeline::Loaded> {
+        super::load(model, &self.motion, self.mapping.as_deref())
+    }
+}
+
+/// A motion to show, or the built-in dance.
+#[derive(clap::Args, Debug, Clone)]
+pub struct MotionOrDance {
+    /// A capture (BVH, C3D, marker CSV, glTF) or a humanoid motion; without one, the
+    /// built-in dance (CMU 05_02, a pirouette).
+    pub motion: Option<PathBuf>,
+    /// TOML file mapping the capture's joints or markers to body landmarks (see README).
+    #[arg(long)]
+    pub mapping: Option<PathBuf>,
+}
+
+impl MotionOrDance {
+    /// The motion read and retargeted, or the built-in dance.
+    pub fn load(&self, model: &odori::humanoid::Model) -> anyhow::Result<odori::humanoid::Motion> {
+        Ok(match &self.motion {
+            Some(p) => super::load(model, p, self.mapping.as_deref())?.motion,
+            None => odori::pipeline::default_dance(model)?,
+        })
+    }
+}
 
 /// The theatre: screen geometry, eyes, layout and the session file that can hold them.
 #[derive(clap::Args, Debug, Clone, Default)]

@@ -4,8 +4,8 @@ use std::path::PathBuf;
 
 #[derive(clap::Args, Debug)]
 pub struct BalanceArgs {
-    /// A capture or humanoid motion (odori BVH, motion CSV).
-    pub input: PathBuf,
+    #[command(flatten)]
+    pub input: super::args::MotionIn,
     /// Output: .bvh, .csv, .seq (Choreonoid, with the ZMP) or .glb (glTF animation).
     #[arg(long)]
     pub out: PathBuf,
@@ -23,9 +23,6 @@ pub struct BalanceArgs {
     /// flat-footed robot must stand; the support polygon is then the flat sole's.
     #[arg(long)]
     pub flat_feet: bool,
-    /// TOML file mapping the capture's joints or markers to body landmarks.
-    #[arg(long)]
-    pub mapping: Option<PathBuf>,
 }
 
 fn show(what: &str, s: &BalanceStats) {
@@ -47,7 +44,7 @@ pub fn run(a: BalanceArgs) -> anyhow::Result<()> {
     }
     odori::pipeline::check_motion_output(&a.out)?;
     let model = Model::builtin()?;
-    let loaded = super::load(&model, &a.input, a.mapping.as_deref())?;
+    let loaded = a.input.load(&model)?;
     if !(a.contact_speed.is_finite() && a.contact_speed > 0.0) {
         anyhow::bail!(
             "--contact-speed {}: must be a positive speed in m/s",

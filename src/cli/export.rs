@@ -1,4 +1,4 @@
-use super::args::StereoArgs;
+use super::args::{MotionOrDance, StereoArgs};
 use anyhow::{bail, Context};
 use odori::humanoid::Model;
 use odori::output::video::{Container, Stereo, VideoWriter};
@@ -13,8 +13,8 @@ use std::sync::mpsc::sync_channel;
 
 #[derive(clap::Args, Debug)]
 pub struct ExportArgs {
-    /// Motion to export (any file odori reads); without one, the built-in dance.
-    pub motion: Option<PathBuf>,
+    #[command(flatten)]
+    pub input: MotionOrDance,
     /// `.mkv` or `.mp4` (through ffmpeg), or a folder for a PNG sequence.
     #[arg(long)]
     pub out: PathBuf,
@@ -32,9 +32,6 @@ pub struct ExportArgs {
     /// rate).
     #[command(flatten)]
     pub stereo: StereoArgs,
-    /// TOML file mapping the capture's joints or markers to body landmarks.
-    #[arg(long)]
-    pub mapping: Option<PathBuf>,
 }
 
 enum Sink {
@@ -51,10 +48,7 @@ pub fn run(a: ExportArgs) -> anyhow::Result<()> {
         );
     }
     let model = Model::builtin()?;
-    let motion = match &a.motion {
-        Some(p) => super::load(&model, p, a.mapping.as_deref())?.motion,
-        None => odori::pipeline::default_dance(&model)?,
-    };
+    let motion = a.input.load(&model)?;
     let range = a
         .frames
         .unwrap_or(FrameRange(0, None))

@@ -1,4 +1,4 @@
-use super::args::StereoArgs;
+use super::args::{MotionOrDance, StereoArgs};
 use anyhow::{bail, Context};
 use odori::humanoid::Model;
 use odori::output::Size;
@@ -26,12 +26,8 @@ pub enum Overlay {
 
 #[derive(clap::Args, Debug)]
 pub struct RenderArgs {
-    /// Motion to play (BVH, C3D, marker or motion CSV); without one, the built-in dance
-    /// (CMU 05_02).
-    pub motion: Option<PathBuf>,
-    /// TOML file mapping the capture's joints or markers to body landmarks (see README).
-    #[arg(long)]
-    pub mapping: Option<PathBuf>,
+    #[command(flatten)]
+    pub input: MotionOrDance,
     /// Size of ONE eye's image, WxH pixels.
     #[arg(long, default_value = "960x540")]
     pub size: Size,
@@ -74,11 +70,10 @@ pub fn run(a: RenderArgs) -> anyhow::Result<()> {
     warn_aspect(&rig, w, h);
 
     let model = Model::builtin()?;
-    let motion = match (&a.motion, a.scene) {
-        (Some(_), SceneKind::Calibration) => bail!("--scene calibration takes no motion"),
-        (Some(p), _) => super::load(&model, p, a.mapping.as_deref())?.motion,
-        (None, _) => odori::pipeline::default_dance(&model)?,
-    };
+    if a.input.motion.is_some() && a.scene == SceneKind::Calibration {
+        bail!("--scene calibration takes no motion");
+    }
+    let motion = a.input.load(&model)?;
     let single = a
         .out
         .extension()

@@ -4,8 +4,8 @@ use std::path::PathBuf;
 
 #[derive(clap::Args, Debug)]
 pub struct SimulateArgs {
-    /// A capture or humanoid motion (BVH, C3D, CSV, odori's own outputs).
-    pub motion: PathBuf,
+    #[command(flatten)]
+    pub input: super::args::MotionIn,
     /// Write the findings (JSON) here.
     #[arg(long)]
     pub report: Option<PathBuf>,
@@ -18,9 +18,6 @@ pub struct SimulateArgs {
     /// Friction coefficient of the feet on the floor.
     #[arg(long, allow_negative_numbers = true, default_value_t = 1.0)]
     pub friction: f32,
-    /// TOML file mapping the capture's joints or markers to body landmarks.
-    #[arg(long)]
-    pub mapping: Option<PathBuf>,
 }
 
 pub fn run(a: SimulateArgs) -> anyhow::Result<()> {
@@ -34,7 +31,7 @@ pub fn run(a: SimulateArgs) -> anyhow::Result<()> {
         odori::pipeline::check_motion_output(out)?;
     }
     let model = Model::builtin()?;
-    let loaded = super::load(&model, &a.motion, a.mapping.as_deref())?;
+    let loaded = a.input.load(&model)?;
     let p = SimParams {
         step_hz: a.step_hz,
         friction: a.friction,

@@ -1,13 +1,12 @@
 use odori::humanoid::Model;
 use odori::live::{self, Protocol};
 use std::net::ToSocketAddrs;
-use std::path::PathBuf;
 use std::sync::atomic::AtomicBool;
 
 #[derive(clap::Args, Debug)]
 pub struct StreamArgs {
-    /// A capture or humanoid motion to send (BVH, C3D, CSV, glTF, odori's own outputs).
-    pub motion: PathBuf,
+    #[command(flatten)]
+    pub input: super::args::MotionIn,
     /// The live protocol to speak.
     #[arg(long, value_enum)]
     pub protocol: Protocol,
@@ -20,9 +19,6 @@ pub struct StreamArgs {
     /// Start again at the end, until interrupted.
     #[arg(long = "loop")]
     pub looping: bool,
-    /// TOML file mapping the capture's joints or markers to body landmarks.
-    #[arg(long)]
-    pub mapping: Option<PathBuf>,
 }
 
 pub fn run(a: StreamArgs) -> anyhow::Result<()> {
@@ -46,12 +42,12 @@ pub fn run(a: StreamArgs) -> anyhow::Result<()> {
         .next()
         .ok_or_else(|| anyhow::anyhow!("--to {}: no address", a.to))?;
     let model = Model::builtin()?;
-    let loaded = super::load(&model, &a.motion, a.mapping.as_deref())?;
+    let loaded = a.input.load(&model)?;
     let (frames, source_rate) = live::send::landmark_frames(&model, &loaded)?;
     let rate = a.rate.unwrap_or(source_rate);
     eprintln!(
         "odori: streaming {} ({} frames at {source_rate} frames/s) as {} to {to} at {rate} frames/s{}",
-        a.motion.display(),
+        a.input.motion.display(),
         frames.len(),
         a.protocol.name(),
         if a.looping { ", looping" } else { "" }
