@@ -8,7 +8,7 @@
 
 use super::model::Model;
 use super::motion::{Motion, Pose};
-pub use super::retargeter::{Retargeter, Solved};
+pub use super::retargeter::{landmark_point, Retargeter, Solved};
 use super::HumanoidError;
 use crate::mocap::mapping::{Landmark, LandmarkTrack};
 use glam::Vec3;

@@ -43,7 +43,8 @@ pub struct Solved {
     pub world: Vec<f32>,
 }
 
-fn landmark_point(model: &Model, lm: Landmark) -> Result<(usize, Vec3), HumanoidError> {
+/// Where a landmark sits on `model`: the link's index, resolved once, and the point in it.
+pub fn landmark_point(model: &Model, lm: Landmark) -> Result<(usize, Vec3), HumanoidError> {
     let (link, p) = humanoid_point(lm);
     Ok((model.link_index(link)?, p))
 }

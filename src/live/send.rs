@@ -3,7 +3,7 @@
 //! offline; a humanoid motion sends its joints' landmark points.
 
 use super::{encode, Landmarks, LiveError, Protocol};
-use crate::humanoid::retarget::humanoid_point;
+use crate::humanoid::retarget::landmark_point;
 use crate::humanoid::Model;
 use crate::mocap::mapping::{self, ALL_LANDMARKS};
 use crate::mocap::Capture;
@@ -24,15 +24,17 @@ pub fn landmark_frames(model: &Model, loaded: &Loaded) -> Result<(Vec<Landmarks>
             Ok((t.frames, t.frame_rate))
         }
         None => {
+            let points: Vec<_> = ALL_LANDMARKS
+                .iter()
+                .map(|&l| Ok((l, landmark_point(model, l)?)))
+                .collect::<Result<_, LiveError>>()?;
             let mut out = Vec::with_capacity(loaded.motion.len());
             for pose in &loaded.motion.frames {
                 let links = model.fk(pose)?;
-                let mut lm = Landmarks::new();
-                for l in ALL_LANDMARKS {
-                    let (link, p) = humanoid_point(l);
-                    let i = model.link_index(link)?;
-                    lm.insert(l, links.point(i, p));
-                }
+                let lm: Landmarks = points
+                    .iter()
+                    .map(|&(l, (i, p))| (l, links.point(i, p)))
+                    .collect();
                 out.push(lm);
             }
             Ok((out, loaded.motion.frame_rate as f64))
