@@ -46,7 +46,7 @@ pub fn run(a: StreamArgs) -> anyhow::Result<()> {
     let (frames, source_rate) = live::send::landmark_frames(&model, &loaded)?;
     let rate = a.rate.unwrap_or(source_rate);
     eprintln!(
-        "odori: streaming {} ({} frames at {source_rate} frames/s) as {} to {to} at {rate} frames/s{}",
+        "odori: streaming {} ({} frames at {source_rate:.2} frames/s) as {} to {to} at {rate:.2} frames/s{}",
         a.input.motion.display(),
         frames.len(),
         a.protocol.name(),
