@@ -349,7 +349,7 @@ fn analyze_command_writes_library_plot_and_explains() {
     let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("analyze-cli");
     std::fs::create_dir_all(&dir).unwrap();
     let (lib, png) = (dir.join("gait.json"), dir.join("gait.png"));
-    let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/treadmill_events.c3d");
+    let data = common::data("treadmill_events.c3d");
     let out = std::process::Command::new(env!("CARGO_BIN_EXE_odori"))
         .arg("analyze")
         .arg(&data)
@@ -465,7 +465,7 @@ fn effectors_the_capture_lacks_are_not_recorded_and_get_no_segments() {
     // The Vicon treadmill C3D has markers for the legs only; its hands used to be
     // segmented and labelled from the rest pose retargeting left them in.
     let model = odori::humanoid::Model::builtin().unwrap();
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/treadmill_events.c3d");
+    let path = common::data("treadmill_events.c3d");
     let bytes = std::fs::read(&path).unwrap();
     let loaded = odori::pipeline::load_motion(&model, &path, None).unwrap();
     let recorded = odori::pipeline::recorded_effectors(&loaded);
@@ -502,7 +502,7 @@ fn effectors_the_capture_lacks_are_not_recorded_and_get_no_segments() {
     )
     .unwrap();
     assert!(!back.effectors["left_hand"].recorded);
-    let bvh = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/01_01.bvh");
+    let bvh = common::data("01_01.bvh");
     let all = odori::pipeline::load_motion(&model, &bvh, None).unwrap();
     assert_eq!(odori::pipeline::recorded_effectors(&all), [true; 4]);
 }

@@ -5,7 +5,6 @@
 
 use odori::analysis::params::AnalysisParams;
 mod common;
-use std::path::Path;
 
 #[test]
 fn primitives_across_the_body_are_recovered_from_synthetic_truth() {
@@ -27,7 +26,7 @@ fn primitives_across_the_body_are_recovered_from_synthetic_truth() {
 fn a_primitive_of_the_real_hops_spans_both_feet() {
     // CMU 01_01: the hops take off and land on both feet together.
     let model = odori::humanoid::Model::builtin().unwrap();
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/01_01.bvh");
+    let path = common::data("01_01.bvh");
     let bytes = std::fs::read(&path).unwrap();
     let m = odori::pipeline::load_motion(&model, &path, None)
         .unwrap()
@@ -85,7 +84,7 @@ fn the_real_treadmill_gait_has_a_primitive_of_both_feet() {
     // two are locked half a cycle apart. Labelled on the capture's own points, as
     // `odori analyze` does.
     let model = odori::humanoid::Model::builtin().unwrap();
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/treadmill_events.c3d");
+    let path = common::data("treadmill_events.c3d");
     let loaded = odori::pipeline::load_motion(&model, &path, None).unwrap();
     let own = odori::pipeline::own_points(&loaded).unwrap();
     let lib = odori::analysis::analyze_body(

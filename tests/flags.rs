@@ -268,30 +268,19 @@ fn every_command_that_renders_takes_the_same_theatre_flags_and_session() {
     )
     .unwrap();
     let bad = bad.to_string_lossy().into_owned();
-    for (sub, out) in [("render", "x.png"), ("export", "x.mkv"), ("play", "")] {
-        let with = |extra: &[&str]| {
-            let mut v = vec![sub];
-            if !out.is_empty() {
-                v.extend(["--out", out]);
-            }
-            v.extend(extra);
-            v.iter().map(|s| s.to_string()).collect::<Vec<_>>()
-        };
-        let a = with(&["--screen-width", "-2"]);
-        refused(
-            &a.iter().map(String::as_str).collect::<Vec<_>>(),
-            "--screen-width",
-        );
-        let a = with(&["--screen-distance", "0"]);
-        refused(
-            &a.iter().map(String::as_str).collect::<Vec<_>>(),
-            "--screen-distance",
-        );
-        let a = with(&["--session", &bad]);
-        refused(
-            &a.iter().map(String::as_str).collect::<Vec<_>>(),
-            "bad-size.toml line 5",
-        );
+    let cases: [&[&str]; 3] = [
+        &["render", "--out", "x.png"],
+        &["export", "--out", "x.mkv"],
+        &["play"],
+    ];
+    for command in cases {
+        for (flags, says) in [
+            (&["--screen-width", "-2"][..], "--screen-width"),
+            (&["--screen-distance", "0"][..], "--screen-distance"),
+            (&["--session", &bad][..], "bad-size.toml line 5"),
+        ] {
+            refused(&[command, flags].concat(), says);
+        }
     }
 }
 

@@ -12,10 +12,7 @@ use odori::humanoid::{Model, Motion};
 use std::path::Path;
 
 fn snippet(model: &Model, file: &str) -> (Motion, [bool; 4]) {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("tests/data")
-        .join(file);
-    let loaded = odori::pipeline::load_motion(model, &path, None).unwrap();
+    let loaded = odori::pipeline::load_motion(model, &common::data(file), None).unwrap();
     let rec = odori::pipeline::recorded_effectors(&loaded);
     let s = repeats::busiest_window(model, &loaded.motion, repeats::SNIPPET_S).unwrap();
     (s, rec)
@@ -108,10 +105,7 @@ fn on_a_retargeted_capture_the_capture_body_reads_repeats_as_repeats() {
     // capture is: the capture's own points must meet the targets (they are the default).
     let model = Model::builtin().unwrap();
     let track = |file: &str| {
-        let path = Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("tests/data")
-            .join(file);
-        let loaded = odori::pipeline::load_motion(&model, &path, None).unwrap();
+        let loaded = odori::pipeline::load_motion(&model, &common::data(file), None).unwrap();
         let r = repeats::busiest_range(&model, &loaded.motion, repeats::SNIPPET_S).unwrap();
         let t = loaded.track.unwrap();
         odori::mocap::mapping::LandmarkTrack {
@@ -146,7 +140,7 @@ fn on_a_retargeted_capture_the_capture_body_reads_repeats_as_repeats() {
 fn analyze_labels_the_capture_body_where_the_file_has_one() {
     let d = Path::new(env!("CARGO_TARGET_TMPDIR")).join("body");
     std::fs::create_dir_all(&d).unwrap();
-    let hops = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/01_01.bvh");
+    let hops = common::data("01_01.bvh");
     let hops = hops.to_str().unwrap();
     let body = |args: &[&str], out: &str| -> String {
         let out = d.join(out);

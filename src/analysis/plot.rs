@@ -52,7 +52,7 @@ fn colour(label: &str) -> Rgb {
     hsv(h, s, v)
 }
 
-pub(crate) fn hsv(h: f64, s: f64, v: f64) -> Rgb {
+fn hsv(h: f64, s: f64, v: f64) -> Rgb {
     let i = (h * 6.0).floor();
     let f = h * 6.0 - i;
     let (p, q, t) = (v * (1.0 - s), v * (1.0 - f * s), v * (1.0 - (1.0 - f) * s));

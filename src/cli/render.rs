@@ -74,6 +74,11 @@ pub fn run(a: RenderArgs) -> anyhow::Result<()> {
         bail!("--scene calibration takes no motion");
     }
     let motion = a.input.load(&model)?;
+    let beside = match &a.beside {
+        Some(p) if a.scene == SceneKind::Motion => Some(super::load(&model, p, None)?.motion),
+        Some(_) => bail!("--beside goes with a motion, not --scene calibration"),
+        None => None,
+    };
     let single = a
         .out
         .extension()
@@ -101,11 +106,6 @@ pub fn run(a: RenderArgs) -> anyhow::Result<()> {
             .with_context(|| format!("{}: cannot create the output folder", a.out.display()))?;
     }
 
-    let beside = match &a.beside {
-        Some(p) if a.scene == SceneKind::Motion => Some(super::load(&model, p, None)?.motion),
-        Some(_) => bail!("--beside goes with a motion, not --scene calibration"),
-        None => None,
-    };
     let mut gpu = Headless::new(&model)?;
     let show = match a.scene {
         SceneKind::Calibration => Show::Calibration,
