@@ -226,9 +226,11 @@ impl Xvfb {
             .stderr(std::process::Stdio::null())
             .spawn()
             .expect("Xvfb runs (scripts/setup-debian.sh installs it)");
+        // Ready when its socket takes a connection: a socket file alone may be a stale one
+        // left by an Xvfb that was killed, which the player would then fail to reach.
         let sock = format!("/tmp/.X11-unix/X{display}");
-        for _ in 0..100 {
-            if std::path::Path::new(&sock).exists() {
+        for _ in 0..200 {
+            if std::os::unix::net::UnixStream::connect(&sock).is_ok() {
                 break;
             }
             std::thread::sleep(std::time::Duration::from_millis(50));
