@@ -285,3 +285,81 @@ fn correlation(a: &[f64], b: &[f64]) -> f64 {
     let vb: f64 = b.iter().map(|y| (y - mb).powi(2)).sum();
     cov / (va * vb).sqrt()
 }
+
+#[test]
+fn every_lab_frame_gives_an_upright_performer() {
+    // NexGen's Plug-in Gait sample is recorded Y up with no X_SCREEN/Y_SCREEN, c3d.org's
+    // Dance.c3d stands along +X although its Y_SCREEN says +Z; the others are Z up. A
+    // performer lying on its back has its waist at the height of its feet.
+    let model = Model::builtin().unwrap();
+    for (file, up) in [
+        ("nexgen_pig_fullbody.c3d", "+Y up in the file"),
+        ("cmu_85_02.c3d", "Z up (C3D lab frame, kept"),
+        ("mac_walk1.c3d", "Z up (C3D lab frame, kept"),
+        ("ezc3d_rewritten_gait.c3d", "Z up (C3D lab frame, kept"),
+    ] {
+        let m = markers(file);
+        assert!(
+            m.conversions.iter().any(|c| c.contains(up)),
+            "{file}: {:?}",
+            m.conversions
+        );
+        let loaded = pipeline::load_motion(&model, &data(file), None).unwrap();
+        let mid = &loaded.motion.frames[loaded.motion.len() / 2];
+        let t = model.fk(mid).unwrap();
+        let ankle = model.link_index("left_ankle_roll").unwrap();
+        let above = mid.root_position.z - t.origin(ankle).z;
+        assert!(
+            above > 0.6,
+            "{file}: the waist is {above:.2} m above the ankle"
+        );
+    }
+    let dance = markers("dance_channels.c3d");
+    assert!(
+        dance.conversions.iter().any(|c| c.contains("+X up")),
+        "{:?}",
+        dance.conversions
+    );
+}
+
+#[test]
+fn a_performer_standing_still_stands_on_flat_feet_facing_where_the_toes_point() {
+    // NexGen's standing trial: the Plug-in Gait TOE marker lies on the forefoot 6 cm below
+    // the ANK marker, the knees are straight. Before the foot calibration the humanoid
+    // stood heel-up by 34° with its feet turned out by 44° (the toes point out by 7°).
+    let model = Model::builtin().unwrap();
+    let loaded = pipeline::load_motion(&model, &data("nexgen_pig_fullbody.c3d"), None).unwrap();
+    let m = markers("nexgen_pig_fullbody.c3d");
+    let feet = odori::synthesis::feet::Feet::new(&model).unwrap();
+    for (f, pose) in loaded.motion.frames.iter().enumerate().step_by(60) {
+        let t = model.fk(pose).unwrap();
+        // The foot's long axis from the heel and toe markers (not the ankle landmark
+        // odori makes): the two markers sit on the foot's midline within the marker
+        // placement's few degrees, so the limit is wide and still far below 44°.
+        for (side, hee, toe) in [
+            (odori::synthesis::feet::Side::Left, "LHEE", "LTOE"),
+            (odori::synthesis::feet::Side::Right, "RHEE", "RTOE"),
+        ] {
+            let foot = feet.pose(&t, side);
+            let up = foot.transform_vector3(glam::Vec3::Z);
+            let tilt = up.z.clamp(-1.0, 1.0).acos().to_degrees();
+            assert!(
+                tilt < 4.0,
+                "frame {f} {side:?}: the sole is tilted {tilt:.1}°"
+            );
+            let d = m.frames[f][m.marker(toe).unwrap()] - m.frames[f][m.marker(hee).unwrap()];
+            let fw = foot.transform_vector3(glam::Vec3::X);
+            let off = fw.truncate().angle_to(d.truncate()).to_degrees().abs();
+            assert!(
+                off < 20.0,
+                "frame {f} {side:?}: the foot points {off:.1}° off heel → toe"
+            );
+        }
+    }
+    let r = loaded.report.unwrap();
+    assert!(
+        r.toe_pitch_deg.iter().all(|p| *p > 5.0),
+        "{:?}",
+        r.toe_pitch_deg
+    );
+}

@@ -122,3 +122,33 @@ fn a_motion_with_no_frames_is_refused() {
     let e = simulate(&model, &m, &SimParams::default(), &|_, _| {}).unwrap_err();
     assert!(e.to_string().contains("no frames"), "{e}");
 }
+
+#[test]
+fn a_real_standing_trial_stands_upright_in_the_simulation() {
+    // NexGen's Plug-in Gait standing trial (tests/data/c3d, recorded Y up, the TOE marker on
+    // the forefoot): read as Z up it lay on its back and "stood" lying; upright with its
+    // feet heel-up by 34°, it rocked onto its heels and fell backwards at 0.8 s.
+    let model = Model::builtin().unwrap();
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/data/c3d/nexgen_pig_fullbody.c3d");
+    let input = odori::pipeline::load_motion(&model, &path, None)
+        .unwrap()
+        .motion;
+    let (balanced, _) = balance(&model, &input, &BalanceParams::default(), &|_, _| {}).unwrap();
+    let (out, r) = simulate(&model, &balanced, &SimParams::default(), &|_, _| {}).unwrap();
+    println!(
+        "NexGen standing: fell {:?}; tracking {:.2}° RMS; slip {:.1} mm; waist {:.1} mm from the motion's",
+        r.fall,
+        r.tracking_rms_deg,
+        1000.0 * r.foot_slip_max_m,
+        1000.0 * r.waist_drift_m
+    );
+    assert!(!r.fell, "{:?}", r.fall);
+    let lowest = out
+        .frames
+        .iter()
+        .map(|p| p.root_position.z)
+        .fold(f32::INFINITY, f32::min);
+    assert!(lowest > 0.8, "the waist came down to {lowest:.2} m");
+    assert!(r.waist_drift_m < 0.05, "{} m", r.waist_drift_m);
+}

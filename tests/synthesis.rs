@@ -674,3 +674,52 @@ fn gltf_animation_opens_and_passes_the_khronos_validator() {
     assert_eq!(report["errors"], 0, "{report:#}");
     assert_eq!(report["warnings"], 0, "{report:#}");
 }
+
+#[test]
+fn flat_feet_lays_a_nearly_level_planted_foot_level_as_well_as_a_heel_up_one() {
+    // Standing on both feet, the right one tilted 3° about its ankle (toes down, then heels
+    // down): a robot's sole standing so holds the floor on one edge and rocks. `--flat-feet`
+    // lays it level; by default the filter keeps the captured foot.
+    let m = model();
+    let feet = Feet::new(m).unwrap();
+    for tilt in [0.05f32, -0.05] {
+        // Knees a little bent, as people stand (a straight leg cannot reach a lower heel).
+        let mut pose = odori::humanoid::Pose::rest();
+        for (j, v) in [
+            ("left_hip_pitch", -0.15f32),
+            ("left_knee_pitch", 0.3),
+            ("left_ankle_pitch", -0.15),
+            ("right_hip_pitch", -0.15),
+            ("right_knee_pitch", 0.3),
+            ("right_ankle_pitch", -0.15 + tilt),
+        ] {
+            pose.angles[m.joint_index(j).unwrap()] = v;
+        }
+        pose.root_position.z -= 0.805 * (1.0 - 0.15f32.cos());
+        let input = Motion {
+            name: "tilted foot".into(),
+            frame_rate: 100.0,
+            frames: vec![pose; 150],
+        };
+        let tilt_of = |motion: &Motion, f: usize| {
+            let t = m.fk(&motion.frames[f]).unwrap();
+            let up = feet.pose(&t, Side::Right).transform_vector3(Vec3::Z);
+            up.z.clamp(-1.0, 1.0).acos().to_degrees()
+        };
+        assert!(tilt_of(&input, 75) > 2.5);
+        let flat = BalanceParams {
+            flat_feet: true,
+            ..BalanceParams::default()
+        };
+        let (out, report) = balance(m, &input, &flat, &|_, _| {}).unwrap();
+        assert!(
+            report.flat_support.frames[1] > 100,
+            "{:?}",
+            report.flat_support
+        );
+        let after = tilt_of(&out, 75);
+        assert!(after < 0.5, "ankle {tilt}: still tilted {after:.2}°");
+        let (kept, _) = balance(m, &input, &BalanceParams::default(), &|_, _| {}).unwrap();
+        assert!(tilt_of(&kept, 75) > 2.5);
+    }
+}

@@ -349,3 +349,68 @@ fn a_two_link_body_has_the_closed_form_zmp() {
     }
     assert!(checked > 200);
 }
+
+#[test]
+fn a_clip_cut_mid_stride_has_no_false_acceleration_at_its_ends() {
+    // The rigid body glides at 1.2 m/s for 0.5 s at 60 frames/s: no acceleration in any
+    // frame, so the (smoothed, as the balance filter computes it) ZMP is under the centre
+    // of mass everywhere, the first and last frames too. Smoothing that reflected the path
+    // about its ends braked it to a halt there: 2.0 m of ZMP at the first frame of this
+    // clip (2.3 m on the real Motion Analysis walk, mac_walk1.c3d).
+    let m = model();
+    let frames = (0..30)
+        .map(|f| {
+            let mut p = Pose::rest();
+            p.root_position = Vec3::new(1.2 * f as f32 / 60.0, 0.0, 0.93);
+            p
+        })
+        .collect();
+    let motion = Motion {
+        name: "glide".into(),
+        frame_rate: 60.0,
+        frames,
+    };
+    let sigma = odori::synthesis::balance::ZMP_SMOOTHING_S;
+    let t = odori::synthesis::zmp::zmp_smoothed(&m, &motion, sigma).unwrap();
+    for (f, z) in t.frames.iter().enumerate() {
+        let off = DVec2::new(z.zmp.x - z.com.x, z.zmp.y - z.com.y).length();
+        assert!(
+            off < 1e-3,
+            "frame {f}: the ZMP is {off:.3} m from under the COM"
+        );
+    }
+}
+
+#[test]
+fn a_leading_t_pose_frame_does_not_reach_into_the_take() {
+    // CMU's cgspeed BVH files start with a T-pose frame; the take itself stands still here.
+    // The cut is not motion: the take's ZMP stays under its centre of mass.
+    let m = model();
+    let mut t_pose = Pose::rest();
+    t_pose.root_position = Vec3::new(0.0, 0.0, 0.93);
+    for (j, a) in [("left_shoulder_roll", 1.5), ("right_shoulder_roll", -1.5)] {
+        t_pose.angles[m.joint_index(j).unwrap()] = a;
+    }
+    let mut still = t_pose.clone();
+    still.root_position = Vec3::new(0.4, 0.2, 0.90);
+    for (j, a) in [("left_shoulder_roll", 0.0), ("right_shoulder_roll", 0.0)] {
+        still.angles[m.joint_index(j).unwrap()] = a;
+    }
+    let mut frames = vec![t_pose];
+    frames.extend(std::iter::repeat_n(still, 60));
+    let motion = Motion {
+        name: "t-pose then still".into(),
+        frame_rate: 120.0,
+        frames,
+    };
+    assert_eq!(motion.first_continuous_frame(), 1);
+    let sigma = odori::synthesis::balance::ZMP_SMOOTHING_S;
+    let t = odori::synthesis::zmp::zmp_smoothed(&m, &motion, sigma).unwrap();
+    for (f, z) in t.frames.iter().enumerate().skip(1) {
+        let off = DVec2::new(z.zmp.x - z.com.x, z.zmp.y - z.com.y).length();
+        assert!(
+            off < 1e-3,
+            "frame {f}: the ZMP is {off:.3} m from under the COM"
+        );
+    }
+}

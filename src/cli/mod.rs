@@ -109,10 +109,12 @@ pub fn load_bytes(
     let loaded = odori::pipeline::load_motion_bytes(model, bytes, path, mapping.as_ref())?;
     if let Some(r) = &loaded.report {
         eprintln!(
-            "odori: {}: retargeted with the {} mapping, scale {:.3}",
+            "odori: {}: retargeted with the {} mapping, scale {:.3}, toe lines levelled by {:+.1}° / {:+.1}° (left / right)",
             path.display(),
             r.preset,
-            r.scale
+            r.scale,
+            r.toe_pitch_deg[0],
+            r.toe_pitch_deg[1]
         );
     }
     Ok(loaded)

@@ -44,6 +44,59 @@ pub(super) fn solve_limb(
     Ok(())
 }
 
+/// A leg whose knee is nearly straight has no bending plane to give its hip yaw: the
+/// knee's few centimetres off the hip–ankle line (a lateral knee marker moved by a guessed
+/// knee width) then turn the whole leg, and the humanoid, whose ankle cannot turn about the
+/// vertical, stands with its feet splayed (Plug-in Gait standing: 44° instead of the
+/// capture's 7°). So below the bend at which [`limb_guess`] trusts the plane, the hip yaw
+/// turns the foot to the capture's ankle → toe heading, fully up to [`STRAIGHT_KNEE`], and the ankle is
+/// solved again for the ankle and the toe. `ts` are the leg's targets: knee, ankle, toe.
+/// Up to this knee bend (radians, about 9°) the foot's heading alone gives the hip yaw;
+/// by 14° the knee's plane has taken over. A wider blend turns the hip back and forth in
+/// every step of a walk, whose knee passes through it twice a stride (the treadmill gait's
+/// right foot then got four step labels where its left has two).
+const STRAIGHT_KNEE: f32 = 0.15;
+
+pub(super) fn face_foot(
+    solver: &IkSolver,
+    model: &Model,
+    pose: &mut Pose,
+    joints: &[usize],
+    ts: &[(Landmark, IkTarget)],
+    reference: Option<&[f32]>,
+) -> Result<(), HumanoidError> {
+    let (Some(ankle), Some(toe)) = (ts.get(1), ts.get(2)) else {
+        return Ok(());
+    };
+    let (yaw, knee) = (joints[0], joints[3]);
+    let straight = 1.0 - ((pose.angles[knee].abs() - STRAIGHT_KNEE) / 0.1).clamp(0.0, 1.0);
+    let want = (toe.1.target - ankle.1.target).truncate();
+    if straight == 0.0 || want.length() < 1e-3 {
+        return Ok(());
+    }
+    // Two rounds: a bent knee or a pitched hip makes the foot turn a little less than
+    // the hip.
+    for _ in 0..2 {
+        let links = model.fk(pose)?;
+        let foot = links.0[model.joints[joints[5]].link];
+        let have = foot.transform_vector3(Vec3::X).truncate();
+        if have.length() < 1e-3 {
+            return Ok(());
+        }
+        // The hip yaw axis in the world: a turn about it turns the hanging leg's foot.
+        let axis = links.0[model.joints[yaw].link].transform_vector3(model.joints[yaw].axis);
+        let turn = have.angle_to(want) * straight * axis.z.signum();
+        let j = &model.joints[yaw];
+        pose.angles[yaw] = (pose.angles[yaw] + turn).clamp(j.lower, j.upper);
+    }
+    // The hip's roll and pitch and the knee put the ankle back (a bent knee swings it
+    // round with the yaw), then the ankle meets the toe.
+    let t: Vec<IkTarget> = ts.iter().map(|t| t.1).collect();
+    solver.solve(model, pose, &joints[1..SPLIT], &t[..2], reference)?;
+    solver.solve(model, pose, &joints[SPLIT..], &t[2..], reference)?;
+    Ok(())
+}
+
 /// A rotation whose y axis is along `left` and z axis as close to `up` as possible.
 pub(super) fn frame_from(left: Vec3, up: Vec3) -> Quat {
     let y = left.normalize_or(Vec3::Y);

@@ -25,7 +25,7 @@ mod retargeter;
 pub use error::HumanoidError;
 pub use fk::LinkTransforms;
 pub use model::{builtin_files, EndEffector, Joint, Link, Model};
-pub use motion::{retime_frames, Motion, Pose};
+pub use motion::{retime_frames, Motion, Pose, START_JUMP};
 
 /// Degrees of freedom of the humanoid on top of its free-floating root.
 pub const DOF: usize = 31;

@@ -49,9 +49,29 @@ pub struct Motion {
     pub frames: Vec<Pose>,
 }
 
+/// A joint turning further than this between two frames (radians) is a cut, not motion.
+pub const START_JUMP: f32 = 0.5;
+
 impl Motion {
     pub fn len(&self) -> usize {
         self.frames.len()
+    }
+
+    /// The first frame from which the motion goes on without a cut: leading frames (at
+    /// most ten) that jump to the next by more than [`START_JUMP`] are not motion (CMU's
+    /// cgspeed BVH files begin with a T-pose frame before the take).
+    pub fn first_continuous_frame(&self) -> usize {
+        let jump = |f: usize| {
+            self.frames[f]
+                .angles
+                .iter()
+                .zip(&self.frames[f + 1].angles)
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0f32, f32::max)
+        };
+        (0..self.len().saturating_sub(1).min(10))
+            .find(|&f| jump(f) <= START_JUMP)
+            .unwrap_or(0)
     }
 
     pub fn is_empty(&self) -> bool {

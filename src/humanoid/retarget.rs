@@ -79,6 +79,10 @@ pub struct RetargetReport {
     pub scale: f32,
     /// Vertical shift applied after scaling (metres) to put the feet on the floor.
     pub floor_shift_m: f32,
+    /// Per foot (left, right): the capture's flat-foot ankle → toe slope less the
+    /// humanoid's (degrees), taken off every frame so a foot standing flat in the capture
+    /// stands flat on the humanoid (0 where the foot never stands still for 0.5 s).
+    pub toe_pitch_deg: [f32; 2],
     pub landmarks: BTreeMap<String, String>,
     pub per_effector: BTreeMap<String, ResidualStats>,
     /// All effectors pooled.
@@ -180,7 +184,7 @@ pub fn retarget(
     name: &str,
 ) -> Result<(Motion, RetargetReport), HumanoidError> {
     let mut r = Retargeter::calibrate(model, track)?;
-    let (scale, floor_shift) = (r.scale, r.floor_shift);
+    let (scale, floor_shift, toe_pitch) = (r.scale, r.floor_shift, r.toe_pitch);
     let mut frames = Vec::with_capacity(track.frames.len());
     let mut residuals = Vec::with_capacity(track.frames.len());
     let mut world = Vec::new();
@@ -209,6 +213,7 @@ pub fn retarget(
         preset: track.preset.clone(),
         scale,
         floor_shift_m: floor_shift,
+        toe_pitch_deg: toe_pitch.map(f32::to_degrees),
         landmarks: track
             .sources
             .iter()

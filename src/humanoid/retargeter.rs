@@ -3,7 +3,7 @@
 //! [`Retargeter::frame`] solves one frame of landmarks warm-started from the last.
 
 use super::ik::{IkSolver, IkTarget};
-use super::limb::{frame_from, limb_guess, solve_limb, Limb};
+use super::limb::{face_foot, frame_from, limb_guess, solve_limb, Limb};
 use super::model::Model;
 use super::motion::Pose;
 use super::retarget::{
@@ -29,6 +29,9 @@ pub struct Retargeter<'m> {
     trunk: f32,
     hum_neck: f32,
     hip_drop: f32,
+    /// Per foot (left, right): how much further the capture's ankle → toe line points
+    /// down than the humanoid's when the foot stands flat (radians), taken off every frame.
+    pub toe_pitch: [f32; 2],
     ch: Chains,
     solver: IkSolver,
     prev: Option<Pose>,
@@ -104,6 +107,14 @@ impl<'m> Retargeter<'m> {
         let hum_neck = (rest_pos(L::Neck)? - model.links[0].offset).length();
 
         let hip_drop = model.links[model.link_index("left_hip_yaw")?].offset.z;
+        let mut toe_pitch = [0.0; 2];
+        for (s, (a, t)) in [(L::LeftAnkle, L::LeftToe), (L::RightAnkle, L::RightToe)]
+            .into_iter()
+            .enumerate()
+        {
+            let flat = slope(rest_pos(t)? - rest_pos(a)?);
+            toe_pitch[s] = flat_foot_slope(track, a, t, scale).map_or(0.0, |c| c - flat);
+        }
         Ok(Retargeter {
             model,
             scale,
@@ -112,6 +123,7 @@ impl<'m> Retargeter<'m> {
             trunk,
             hum_neck,
             hip_drop,
+            toe_pitch,
             ch: chains(model)?,
             solver: IkSolver::default(),
             prev: None,
@@ -134,6 +146,7 @@ impl<'m> Retargeter<'m> {
             self.hip_drop,
         );
         let (seg_hum, ch, solver) = (&self.seg_hum, &self.ch, &self.solver);
+        let toe_pitch = self.toe_pitch;
         let point = |lm: Landmark| landmark_point(model, lm);
         let mut world = Vec::new();
         // The capture, scaled by the legs' ratio and put on the floor.
@@ -189,7 +202,10 @@ impl<'m> Retargeter<'m> {
                     .get(&(parent, l))
                     .copied()
                     .unwrap_or(scale * (b - a).length());
-                let dir = (b - a).normalize_or_zero();
+                let mut dir = (b - a).normalize_or_zero();
+                if let Some(s) = [L::LeftToe, L::RightToe].iter().position(|&x| x == l) {
+                    dir = pitched_up(dir, toe_pitch[s]);
+                }
                 anchor += dir * len;
                 let (link, p) = point(l)?;
                 out.push((
@@ -241,7 +257,11 @@ impl<'m> Retargeter<'m> {
                 &ts,
                 guess,
                 reference.as_deref(),
-            )
+            )?;
+            if kind == Limb::Leg {
+                face_foot(solver, model, pose, joints, &ts, reference.as_deref())?;
+            }
+            Ok(())
         };
         // 2. Legs.
         limb(
@@ -370,4 +390,61 @@ impl<'m> Retargeter<'m> {
             world,
         })
     }
+}
+
+/// How far below the horizontal `d` points (radians).
+fn slope(d: Vec3) -> f32 {
+    (-d.z).atan2(d.truncate().length())
+}
+
+/// `d` with its slope below the horizontal reduced by `by` radians, its heading kept.
+fn pitched_up(d: Vec3, by: f32) -> Vec3 {
+    let h = d.truncate();
+    if by == 0.0 || h.length() < 1e-6 {
+        return d;
+    }
+    let s = slope(d) - by;
+    let h = h.normalize();
+    Vec3::new(h.x * s.cos(), h.y * s.cos(), -s.sin()) * d.length()
+}
+
+/// A foot stands still (ankle and toe both slower than this, m/s) …
+const STILL_M_S: f32 = 0.1;
+/// … for at least this long in all before its flat slope is measured (seconds).
+const STILL_MIN_S: f64 = 0.5;
+
+/// The capture's ankle → toe slope while the foot stands still on the floor: the median
+/// over the frames where ankle and toe are both still and the toe is within 3 cm of its
+/// lowest. A marker set's toe and ankle markers sit at their own heights (Plug-in Gait's
+/// TOE lies on the forefoot, its ANK on the malleolus), so the slope of a flat foot is the
+/// capture's own; the humanoid's flat foot has another. Without this the humanoid of a
+/// lab standing quietly stands in relevé. `None` without half a second of still foot.
+fn flat_foot_slope(
+    track: &LandmarkTrack,
+    ankle: Landmark,
+    toe: Landmark,
+    scale: f32,
+) -> Option<f32> {
+    let n = track.frames.len();
+    let at = |f: usize| Some((*track.frames[f].get(&ankle)?, *track.frames[f].get(&toe)?));
+    let low = track
+        .frames
+        .iter()
+        .filter_map(|f| f.get(&toe).map(|p| p.z * scale))
+        .fold(f32::INFINITY, f32::min);
+    let rate = track.frame_rate as f32;
+    let mut slopes = Vec::new();
+    for f in 1..n.saturating_sub(1) {
+        let (Some((a0, t0)), Some((a, t)), Some((a1, t1))) = (at(f - 1), at(f), at(f + 1)) else {
+            continue;
+        };
+        let speed = |p0: Vec3, p1: Vec3| (p1 - p0).length() * scale * rate / 2.0;
+        if speed(a0, a1) < STILL_M_S && speed(t0, t1) < STILL_M_S && t.z * scale < low + 0.03 {
+            slopes.push(slope(t - a));
+        }
+    }
+    if (slopes.len() as f64) < STILL_MIN_S * track.frame_rate {
+        return None;
+    }
+    median(slopes)
 }

@@ -75,7 +75,6 @@ pub fn parse(bytes: &[u8], file: &Path) -> Result<MarkerClip, MocapError> {
     );
     let conversions = vec![
         format!("units: {unit_name} (POINT:UNITS {unit:?}) → metres"),
-        "axes: Z up (C3D lab frame, kept)".into(),
         format!(
             "samples: {} {} ({})",
             if layout.float {
@@ -95,7 +94,10 @@ pub fn parse(bytes: &[u8], file: &Path) -> Result<MarkerClip, MocapError> {
         let names: Vec<&str> = never_seen.iter().map(|&m| labels[m].as_str()).collect();
         warnings.push(format!("never measured, ignored: {}", names.join(", ")));
     }
-    Ok(MarkerClip {
+    let hint = c3d
+        .strings("POINT", "Y_SCREEN")
+        .and_then(|v| v.into_iter().next());
+    let mut clip = MarkerClip {
         source: file.to_path_buf(),
         labels,
         kinds,
@@ -108,7 +110,9 @@ pub fn parse(bytes: &[u8], file: &Path) -> Result<MarkerClip, MocapError> {
         residuals,
         conversions,
         warnings,
-    })
+    };
+    super::upright::make_upright(&mut clip, hint.as_deref());
+    Ok(clip)
 }
 
 /// Points, frames and sample format. The header describes the data block's layout, so it

@@ -15,6 +15,7 @@ mod marker_map;
 pub mod marker_sets;
 pub mod markers;
 pub mod units;
+pub mod upright;
 
 pub use clip::{Axes, Channel, Gap, MarkerClip, PointKind, SkelJoint, SkeletonClip};
 pub use error::{Location, MocapError};

@@ -144,24 +144,7 @@ pub struct SimReport {
     pub seconds: f64,
 }
 
-/// A joint turning further than this between two frames (radians) is a cut, not motion.
-pub const START_JUMP: f32 = 0.5;
-
-/// The first frame from which the motion goes on without a cut.
-fn first_continuous(motion: &Motion) -> usize {
-    let jump = |f: usize| {
-        motion.frames[f]
-            .angles
-            .iter()
-            .zip(&motion.frames[f + 1].angles)
-            .map(|(a, b)| (a - b).abs())
-            .fold(0.0f32, f32::max)
-    };
-    let n = motion.len();
-    (0..n.saturating_sub(1).min(10))
-        .find(|&f| jump(f) <= START_JUMP)
-        .unwrap_or(0)
-}
+pub use crate::humanoid::START_JUMP;
 
 /// Plays `motion` on the simulated humanoid; returns what it did (as a motion at the same
 /// frame rate, frames until the simulation stopped) and the report.
@@ -184,7 +167,7 @@ pub fn simulate(
         .iter()
         .map(|x| model.fk(x))
         .collect::<Result<_, _>>()?;
-    let start = first_continuous(motion);
+    let start = motion.first_continuous_frame();
     // The floor is where the robot stands at the start, so it starts on it rather than
     // dropping onto it; a start in the air (or a foot dipping below the motion's usual
     // floor) takes the motion's floor instead.

@@ -13,8 +13,12 @@ use super::support::Contact;
 use glam::{Affine3A, Quat, Vec3};
 use serde::Serialize;
 
-/// A planted foot tilted more than this from level is laid flat (degrees).
+/// A planted foot tilted more than this from level, heel up, stands on its toes (degrees).
 pub const TILT_DEG: f32 = 8.0;
+/// A planted foot tilted less than [`TILT_DEG`] either way but more than this is a flat
+/// foot that the capture or the retargeting tilted (a marker's height, a straight knee):
+/// a robot's sole standing so holds the floor on one edge, and rocks (degrees).
+pub const LEVEL_DEG: f32 = 0.5;
 /// …and less than this: a foot tilted further is not standing on the floor but pointing
 /// (degrees).
 pub const MAX_TILT_DEG: f32 = 60.0;
@@ -45,11 +49,13 @@ fn tilt_deg(foot: &Affine3A) -> f32 {
     up.z.clamp(-1.0, 1.0).acos().to_degrees()
 }
 
-/// On the ball or the toes: tilted with the heel up (the foot's forward axis points down),
-/// not rocked back on the heel, which a robot's flat foot does as well in a step.
-fn on_toes(foot: &Affine3A) -> bool {
+/// To be laid flat: on the ball or the toes, tilted with the heel up (the foot's forward
+/// axis points down; not rocked back on the heel, which a robot's flat foot does as well
+/// in a step), or nearly level either way.
+fn to_lay_flat(foot: &Affine3A) -> bool {
     let t = tilt_deg(foot);
-    foot.transform_vector3(Vec3::X).z < 0.0 && t > TILT_DEG && t < MAX_TILT_DEG
+    let heel_up = foot.transform_vector3(Vec3::X).z < 0.0;
+    (heel_up && t > TILT_DEG && t < MAX_TILT_DEG) || (t > LEVEL_DEG && t <= TILT_DEG)
 }
 
 /// The foot `foot` laid flat about its lowest edge: level, the same heading, the edge's
@@ -73,7 +79,7 @@ fn laid_flat(feet: &Feet, side: Side, foot: &Affine3A) -> Affine3A {
     Affine3A::from_rotation_translation(level, at - level * local)
 }
 
-/// Lays flat every planted, tilted foot of `targets` (per frame, left and right foot
+/// Lays flat every planted foot of `targets` that stands heel-up or nearly level (per frame, left and right foot
 /// poses), blended over [`BLEND_S`] at `rate` frames/s; returns what it changed.
 pub fn lay_flat(
     feet: &Feet,
@@ -92,7 +98,7 @@ pub fn lay_flat(
                 .is_some_and(|c| if i == 0 { c.left } else { c.right })
         };
         let mut wanted: Vec<bool> = (0..n)
-            .map(|f| planted(f) && on_toes(&targets[f][i]))
+            .map(|f| planted(f) && to_lay_flat(&targets[f][i]))
             .collect();
         let shortest = (MIN_S * rate).round() as usize;
         let mut f = 0;

@@ -85,11 +85,14 @@ pub fn zmp_smoothed(
     // Angular velocity of link i at frame f from R(f−1), R(f+1): Ṙ Rᵀ = [ω]×, the skew
     // matrix whose (row z, column y) entry is +ω_x, (x, z) is +ω_y and (y, x) is +ω_z.
     // glam's `a_axis.b` is column a, row b.
+    // Leading frames cut off from the take (a T-pose) are held still, and the take's own
+    // paths are smoothed and differentiated without them.
+    let start = motion.first_continuous_frame();
     let omega = |f: usize, i: usize| -> DVec3 {
-        if n < 2 {
+        if f < start || n - start < 2 {
             return DVec3::ZERO;
         }
-        let (a, b) = (f.saturating_sub(1), (f + 1).min(n - 1));
+        let (a, b) = (f.saturating_sub(1).max(start), (f + 1).min(n - 1));
         let rdot = (states[b][i].rot - states[a][i].rot) * (1.0 / ((b - a) as f64 * dt));
         let w = rdot * states[f][i].rot.transpose();
         DVec3::new(
@@ -110,8 +113,17 @@ pub fn zmp_smoothed(
             })
             .collect();
         if sigma_s > 0.0 {
-            com.push(crate::analysis::smooth::gaussian(&c, sigma_s, rate));
-            mom.push(crate::analysis::smooth::gaussian(&l, sigma_s, rate));
+            let smooth = |x: &[DVec3]| {
+                let mut out = x[..start].to_vec();
+                out.extend(crate::analysis::smooth::gaussian_through_ends(
+                    &x[start..],
+                    sigma_s,
+                    rate,
+                ));
+                out
+            };
+            com.push(smooth(&c));
+            mom.push(smooth(&l));
         } else {
             com.push(c);
             mom.push(l);
@@ -119,20 +131,21 @@ pub fn zmp_smoothed(
     }
     let mut frames = Vec::with_capacity(n);
     for f in 0..n {
-        let (a, b) = (f.saturating_sub(1), (f + 1).min(n - 1));
+        let (a, b) = (f.saturating_sub(1).max(start), (f + 1).min(n - 1));
+        let still = f < start || n - start < 3;
         let (mut num_x, mut num_y, mut den) = (0.0, 0.0, 0.0);
         let mut centre = DVec3::ZERO;
         for (i, &m) in masses.iter().enumerate() {
             let c = com[i][f];
             centre += m * states[f][i].com;
-            let acc = if n < 3 {
+            let acc = if still {
                 DVec3::ZERO
             } else {
                 // Ends: the acceleration of the nearest interior frame.
-                let k = f.clamp(1, n - 2);
+                let k = f.clamp(start + 1, n - 2);
                 (com[i][k + 1] - 2.0 * com[i][k] + com[i][k - 1]) / (dt * dt)
             };
-            let ldot = if n < 3 {
+            let ldot = if still {
                 DVec3::ZERO
             } else {
                 (mom[i][b] - mom[i][a]) / ((b - a) as f64 * dt)
