@@ -520,3 +520,28 @@ fn a_second_motion_is_drawn_beside_the_first() {
     let (ok, text) = odori(&["render", "--scene", "calibration", "--beside", &hops]);
     assert!(!ok && text.contains("--beside"), "{text}");
 }
+
+#[test]
+fn balance_takes_a_treadmill_walk_off_its_belt_and_names_a_bad_belt() {
+    let out = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("belt.csv");
+    let treadmill = common::data_arg("treadmill_events.c3d");
+    let (ok, text) = common::odori(&[
+        "balance",
+        &treadmill,
+        "--belt",
+        "auto",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(ok, "{text}");
+    assert!(
+        text.contains("off the treadmill: the belt moves at"),
+        "{text}"
+    );
+    let (ok, text) = common::odori(&["simulate", &treadmill, "--belt", "fast"]);
+    assert!(!ok);
+    assert!(
+        text.contains("\"fast\": give auto, or the belt's velocity VX,VY"),
+        "{text}"
+    );
+}

@@ -723,3 +723,42 @@ fn flat_feet_lays_a_nearly_level_planted_foot_level_as_well_as_a_heel_up_one() {
         assert!(tilt_of(&kept, 75) > 2.5);
     }
 }
+
+#[test]
+fn a_treadmill_walk_comes_off_its_belt_with_its_standing_feet_still() {
+    // The Vicon treadmill gait (real): seen from the lab the standing foot slides back with
+    // the belt; carried along the belt's velocity, the walk is an overground one.
+    let m = model();
+    let motion = odori::pipeline::load_motion(m, &data("treadmill_events.c3d"), None)
+        .unwrap()
+        .motion;
+    let belt = odori::synthesis::belt::belt_velocity(m, &motion)
+        .unwrap()
+        .expect("a moving floor");
+    println!("belt {belt:?} ({:.3} m/s)", belt.length());
+    assert!((0.5..2.0).contains(&belt.length()), "{belt:?}");
+    let off = odori::synthesis::belt::off_the_belt(&motion, belt);
+    // No belt is left: the same estimate on the carried walk finds the floor still.
+    assert_eq!(
+        odori::synthesis::belt::belt_velocity(m, &off).unwrap(),
+        None
+    );
+    // A motion whose floor stands (the hops) has no belt.
+    let hops = odori::pipeline::load_motion(m, &data("01_01.bvh"), None)
+        .unwrap()
+        .motion;
+    assert_eq!(
+        odori::synthesis::belt::belt_velocity(m, &hops).unwrap(),
+        None
+    );
+    // The same walk on a belt 0.4 m/s faster along x is found so.
+    let faster =
+        odori::synthesis::belt::off_the_belt(&motion, Vec3::new(-0.4, 0.0, 0.0).truncate());
+    let b2 = odori::synthesis::belt::belt_velocity(m, &faster)
+        .unwrap()
+        .unwrap();
+    assert!(
+        (b2 - belt - glam::Vec2::new(0.4, 0.0)).length() < 0.05,
+        "{b2:?}"
+    );
+}

@@ -121,3 +121,61 @@ impl StereoArgs {
         self.swap_eyes || s.is_some_and(|s| s.swap_eyes)
     }
 }
+
+/// `--belt`: a treadmill's belt, found in the motion or given as its surface velocity.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Belt {
+    Auto,
+    Velocity(glam::Vec2),
+}
+
+impl std::str::FromStr for Belt {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Belt, String> {
+        if s.eq_ignore_ascii_case("auto") {
+            return Ok(Belt::Auto);
+        }
+        let v: Vec<f32> = s
+            .split(',')
+            .map(|x| x.trim().parse::<f32>())
+            .collect::<Result<_, _>>()
+            .map_err(|_| format!("{s:?}: give auto, or the belt's velocity VX,VY in m/s"))?;
+        match v[..] {
+            [x, y] if x.is_finite() && y.is_finite() => Ok(Belt::Velocity(glam::Vec2::new(x, y))),
+            _ => Err(format!(
+                "{s:?}: give auto, or the belt's velocity VX,VY in m/s"
+            )),
+        }
+    }
+}
+
+impl Belt {
+    /// The motion carried off the belt (printed), or as it was where no belt is found.
+    pub fn apply(
+        belt: Option<Belt>,
+        model: &odori::humanoid::Model,
+        motion: odori::humanoid::Motion,
+    ) -> anyhow::Result<odori::humanoid::Motion> {
+        use odori::synthesis::belt::{belt_velocity, off_the_belt};
+        let v = match belt {
+            None => return Ok(motion),
+            Some(Belt::Velocity(v)) => Some(v),
+            Some(Belt::Auto) => belt_velocity(model, &motion)?,
+        };
+        Ok(match v {
+            Some(v) => {
+                eprintln!(
+                    "odori: off the treadmill: the belt moves at ({:+.3}, {:+.3}) m/s ({:.3} m/s); the walk is carried along it",
+                    v.x,
+                    v.y,
+                    v.length()
+                );
+                off_the_belt(&motion, v)
+            }
+            None => {
+                eprintln!("odori: --belt auto: the standing feet do not move; no belt, the motion is unchanged");
+                motion
+            }
+        })
+    }
+}

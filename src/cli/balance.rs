@@ -23,6 +23,11 @@ pub struct BalanceArgs {
     /// flat-footed robot must stand; the support polygon is then the flat sole's.
     #[arg(long)]
     pub flat_feet: bool,
+    /// The capture was walked on a treadmill: `auto` finds the belt's velocity from the
+    /// standing feet, or give it as VX,VY (m/s); the motion is carried along it, the walk
+    /// the belt's frame sees (an inertial frame: the same physics, on a floor that stands).
+    #[arg(long, value_name = "auto|VX,VY")]
+    pub belt: Option<super::args::Belt>,
 }
 
 fn show(what: &str, s: &BalanceStats) {
@@ -44,7 +49,8 @@ pub fn run(a: BalanceArgs) -> anyhow::Result<()> {
     }
     odori::pipeline::check_motion_output(&a.out)?;
     let model = Model::builtin()?;
-    let loaded = a.input.load(&model)?;
+    let mut loaded = a.input.load(&model)?;
+    loaded.motion = super::args::Belt::apply(a.belt, &model, loaded.motion)?;
     if !(a.contact_speed.is_finite() && a.contact_speed > 0.0) {
         anyhow::bail!(
             "--contact-speed {}: must be a positive speed in m/s",

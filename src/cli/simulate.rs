@@ -18,6 +18,11 @@ pub struct SimulateArgs {
     /// Friction coefficient of the feet on the floor.
     #[arg(long, allow_negative_numbers = true, default_value_t = 1.0)]
     pub friction: f32,
+    /// The capture was walked on a treadmill: `auto` finds the belt's velocity from the
+    /// standing feet, or give it as VX,VY (m/s); the motion is carried along it, the walk
+    /// the belt's frame sees (an inertial frame: the same physics, on a floor that stands).
+    #[arg(long, value_name = "auto|VX,VY")]
+    pub belt: Option<super::args::Belt>,
 }
 
 pub fn run(a: SimulateArgs) -> anyhow::Result<()> {
@@ -31,7 +36,8 @@ pub fn run(a: SimulateArgs) -> anyhow::Result<()> {
         odori::pipeline::check_motion_output(out)?;
     }
     let model = Model::builtin()?;
-    let loaded = a.input.load(&model)?;
+    let mut loaded = a.input.load(&model)?;
+    loaded.motion = super::args::Belt::apply(a.belt, &model, loaded.motion)?;
     let p = SimParams {
         step_hz: a.step_hz,
         friction: a.friction,

@@ -4,6 +4,7 @@
 //! moves the waist so the ZMP stays inside. No GPU, no files: plain motions in and out.
 
 pub mod balance;
+pub mod belt;
 pub mod clip;
 pub mod compose;
 mod error;
