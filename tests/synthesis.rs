@@ -471,15 +471,29 @@ fn balance_filter_on_the_real_treadmill_gait() {
         contact_speed: 1.6,
         ..BalanceParams::default()
     };
-    // 98.5 %: the frames left outside are where a straight stance leg cannot let the waist
-    // move; moving them would throw others further out than the input's worst.
-    check_balanced("treadmill", &real("treadmill_events.c3d"), p, 0.98);
+    // 98.8 % aiming 1 cm inside (the frames left outside are where a straight stance leg
+    // cannot let the waist move); aiming again at 0.5 cm the filter reaches 99.25 %.
+    check_balanced("treadmill", &real("treadmill_events.c3d"), p, 0.99);
 }
 
 #[test]
 fn balance_filter_on_a_composed_dance() {
     let m = dance("P12 P17 P12 P4", ArmBlend::MinJerk).motion;
     check_balanced("P12 P17 P12 P4", &m, BalanceParams::default(), 0.99);
+}
+
+#[test]
+fn balance_filter_on_a_composed_dance_of_six_joins() {
+    // Six joins of the real library, seams included (the issue's "composed dance of ≥ 6
+    // joins"); where aiming 1 cm inside leaves frames outside the filter aims again at 2 and
+    // 0.5 cm and keeps the best answer.
+    let m = dance("P12 P17 P5 P12 P4 P17 P12", ArmBlend::MinJerk).motion;
+    check_balanced(
+        "P12 P17 P5 P12 P4 P17 P12",
+        &m,
+        BalanceParams::default(),
+        0.99,
+    );
 }
 
 #[test]

@@ -337,8 +337,45 @@ fn solve_compensation(k: &[f64], d: &[f64]) -> Vec<f64> {
     y
 }
 
-/// The balanced motion and what changed.
+/// The balanced motion and what changed. The filter aims the ZMP `p.margin` inside the
+/// polygon; where that leaves supported frames outside, it aims again at twice and at half
+/// the margin (up to [`MAX_AIM_M`]) and keeps the answer with the most frames inside, then
+/// the smallest worst excursion, then the smallest joint change (`margin_m` in the report
+/// says which aim won). The aim is a means, not the goal: how far a pass overshoots depends
+/// on the motion (the treadmill gait: 98.84 % at 1 cm, 99.25 % at 0.5 cm; the composed
+/// dance of BENCHMARKS.md: 94.2 % at 1 cm, 99.7 % at 2 cm).
 pub fn balance(
+    model: &Model,
+    input: &Motion,
+    p: &BalanceParams,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<(Motion, BalanceReport), SynthesisError> {
+    let started = std::time::Instant::now();
+    let mut best = balance_aiming(model, input, p, progress)?;
+    if best.1.after.zmp_inside_fraction < 1.0 {
+        for margin in [2.0 * p.margin, 0.5 * p.margin] {
+            if !(margin > 1e-4 && margin <= MAX_AIM_M) {
+                continue;
+            }
+            let q = BalanceParams { margin, ..*p };
+            let other = balance_aiming(model, input, &q, progress)?;
+            let (a, b) = (&other.1.after, &best.1.after);
+            let key =
+                |s: &BalanceStats| (-s.zmp_inside_fraction, s.worst_outside_m, s.rms_change_deg);
+            if key(a).partial_cmp(&key(b)) == Some(std::cmp::Ordering::Less) {
+                best = other;
+            }
+        }
+    }
+    best.1.seconds = started.elapsed().as_secs_f64();
+    Ok(best)
+}
+
+/// The largest margin the filter aims at when it tries again (metres).
+pub const MAX_AIM_M: f64 = 0.05;
+
+/// One run of the filter, aiming `p.margin` inside.
+fn balance_aiming(
     model: &Model,
     input: &Motion,
     p: &BalanceParams,
