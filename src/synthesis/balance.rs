@@ -353,16 +353,18 @@ pub fn balance(
     let started = std::time::Instant::now();
     let mut best = balance_aiming(model, input, p, progress)?;
     if best.1.after.zmp_inside_fraction < 1.0 {
-        for margin in [2.0 * p.margin, 0.5 * p.margin] {
-            if !(margin > 1e-4 && margin <= MAX_AIM_M) {
-                continue;
-            }
-            let q = BalanceParams { margin, ..*p };
-            let other = balance_aiming(model, input, &q, progress)?;
-            let (a, b) = (&other.1.after, &best.1.after);
-            let key =
-                |s: &BalanceStats| (-s.zmp_inside_fraction, s.worst_outside_m, s.rms_change_deg);
-            if key(a).partial_cmp(&key(b)) == Some(std::cmp::Ordering::Less) {
+        // The two other aims are independent: run side by side.
+        let aim = |margin: f64| {
+            (margin > 1e-4 && margin <= MAX_AIM_M)
+                .then(|| balance_aiming(model, input, &BalanceParams { margin, ..*p }, progress))
+                .transpose()
+        };
+        let (wide, narrow) = rayon::join(|| aim(2.0 * p.margin), || aim(0.5 * p.margin));
+        let key = |s: &BalanceStats| (-s.zmp_inside_fraction, s.worst_outside_m, s.rms_change_deg);
+        for other in [wide?, narrow?].into_iter().flatten() {
+            if key(&other.1.after).partial_cmp(&key(&best.1.after))
+                == Some(std::cmp::Ordering::Less)
+            {
                 best = other;
             }
         }
