@@ -776,3 +776,38 @@ fn a_treadmill_walk_comes_off_its_belt_with_its_standing_feet_still() {
         "{b2:?}"
     );
 }
+
+#[test]
+fn a_kneeling_dancer_stands_on_a_knee_as_well_as_a_foot() {
+    // test_mocapbank (real, 30 frames/s) kneels on its right knee from about 4.8 s to 11 s.
+    // A support polygon of soles alone put 46 % of its frames outside; with the knee on the
+    // floor in the polygon the input itself is mostly balanced, as a person kneeling is.
+    let m = real("test_mocapbank.bvh");
+    let (_, r) = balance(model(), &m, &BalanceParams::default(), &|_, _| {}).unwrap();
+    println!(
+        "test_mocapbank: other supports {:?}; inside {:.4} → {:.4}",
+        r.other_supports, r.before.zmp_inside_fraction, r.after.zmp_inside_fraction
+    );
+    let knee = r.other_supports.get("right knee").copied().unwrap_or(0);
+    assert!(knee > 100, "{:?}", r.other_supports);
+    assert!(
+        !r.other_supports.contains_key("left knee"),
+        "{:?}",
+        r.other_supports
+    );
+    assert!(
+        r.before.zmp_inside_fraction > 0.8,
+        "{}",
+        r.before.zmp_inside_fraction
+    );
+    assert!(r.after.worst_outside_m <= r.before.worst_outside_m);
+    // The hops never kneel.
+    let (_, hops) = balance(
+        model(),
+        &real("01_01.bvh"),
+        &BalanceParams::default(),
+        &|_, _| {},
+    )
+    .unwrap();
+    assert!(hops.other_supports.is_empty(), "{:?}", hops.other_supports);
+}

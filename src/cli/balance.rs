@@ -79,6 +79,17 @@ pub fn run(a: BalanceArgs) -> anyhow::Result<()> {
     );
     show("before", &report.before);
     show("after ", &report.after);
+    if !report.other_supports.is_empty() {
+        let parts: Vec<String> = report
+            .other_supports
+            .iter()
+            .map(|(k, n)| format!("{k} in {n} frames"))
+            .collect();
+        eprintln!(
+            "  also on the floor: {} (part of those frames' support polygons)",
+            parts.join(", ")
+        );
+    }
     if report.flat_support.any() {
         eprintln!(
             "  feet laid flat for the robot in {} (left) and {} (right) frames, up to {:.0}° of tilt taken out",

@@ -110,6 +110,9 @@ pub struct BalanceReport {
     pub after: BalanceStats,
     /// Where feet were laid flat for the robot.
     pub flat_support: FlatSupport,
+    /// Knees and hands on the floor, and in how many frames: their points are part of
+    /// those frames' support polygons (see [`super::kneel`]).
+    pub other_supports: BTreeMap<String, usize>,
     /// True when no pass kept every frame's excursion within the input's worst, so the
     /// input is returned as it was.
     pub returned_input: bool,
@@ -400,7 +403,11 @@ fn balance_aiming(
         })
         .collect::<Result<_, SynthesisError>>()?;
     // The input's own support, from the feet it already has.
-    let human = target_polygons(&feet, &input_feet, &touching);
+    let mut human = target_polygons(&feet, &input_feet, &touching);
+    // Knees and hands on the floor support too (the input's; the filter keeps them there
+    // only as nearly as the waist's shift lets it).
+    let (extra, other_supports) = super::kneel::other_supports(model, input, p.contact_speed)?;
+    super::kneel::add_supports(&mut human, &extra);
     let mut foot_targets = input_feet.clone();
     let flat = if p.flat_feet {
         lay_flat(&feet, &mut foot_targets, &touching, input.frame_rate)
@@ -408,7 +415,8 @@ fn balance_aiming(
         FlatSupport::default()
     };
     // The robot's support: its soles where the targets put them.
-    let polygons = target_polygons(&feet, &foot_targets, &touching);
+    let mut polygons = target_polygons(&feet, &foot_targets, &touching);
+    super::kneel::add_supports(&mut polygons, &extra);
     let shrunk: Vec<Option<SupportPolygon>> = polygons
         .iter()
         .map(|q| {
@@ -599,6 +607,7 @@ fn balance_aiming(
             before,
             after,
             flat_support: flat,
+            other_supports,
             returned_input,
         },
     ))

@@ -11,6 +11,7 @@ mod error;
 pub mod feet;
 pub mod flat;
 pub mod join;
+pub mod kneel;
 pub mod minjerk;
 pub mod support;
 pub mod zmp;
