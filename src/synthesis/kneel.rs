@@ -24,11 +24,14 @@ const POINTS: [(&str, &str); 4] = [
 
 /// Per frame, the floor points of the knees and hands that are on the floor; and per
 /// point, in how many frames.
+pub type OtherSupports = (Vec<Vec<DVec2>>, BTreeMap<String, usize>);
+
+/// The knees and hands on the floor of `motion` (see [`OtherSupports`]).
 pub fn other_supports(
     model: &Model,
     motion: &Motion,
     contact_speed: f32,
-) -> Result<(Vec<Vec<DVec2>>, BTreeMap<String, usize>), HumanoidError> {
+) -> Result<OtherSupports, HumanoidError> {
     let links: Vec<usize> = POINTS
         .iter()
         .map(|(_, l)| model.link_index(l))
