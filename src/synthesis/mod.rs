@@ -14,6 +14,7 @@ pub mod join;
 pub mod kneel;
 pub mod minjerk;
 pub mod support;
+mod waist;
 pub mod zmp;
 
 pub use compose::{compose, parse_sequence, Composition};
