@@ -210,6 +210,56 @@ mod tests {
         }
     }
 
+    fn clip(points: Vec<Vec3>) -> MarkerClip {
+        let n = points.len();
+        MarkerClip {
+            source: "synthetic.c3d".into(),
+            labels: (0..n).map(|i| format!("M{i}")).collect(),
+            kinds: vec![super::super::PointKind::Marker; n],
+            frame_rate: 100.0,
+            frames: vec![points; 3],
+            measured: vec![vec![true; n]; 3],
+            gaps: Vec::new(),
+            never_seen: Vec::new(),
+            fill_method: "",
+            residuals: None,
+            conversions: Vec::new(),
+            warnings: Vec::new(),
+        }
+    }
+
+    #[test]
+    fn without_named_legs_the_tallest_axis_decides_and_the_hint_signs_it() {
+        // A column of unnamed markers 1.7 m along −Y, 0.3 m wide: −Y up where the file's
+        // Y_SCREEN says so, +Y without it (a lab floor is the low side by convention).
+        let pts: Vec<Vec3> = (0..10)
+            .map(|i| Vec3::new(0.03 * i as f32, -0.17 * i as f32, 0.0))
+            .collect();
+        let c = clip(pts);
+        assert_eq!(
+            find_up(&c, Some("-Y")),
+            (
+                Up {
+                    axis: 1,
+                    positive: false
+                },
+                Evidence::Extent
+            )
+        );
+        assert_eq!(
+            find_up(&c, None).0,
+            Up {
+                axis: 1,
+                positive: true
+            }
+        );
+        // A cloud with no clearly tallest axis keeps the lab frame.
+        let cube: Vec<Vec3> = (0..8)
+            .map(|i| Vec3::new((i & 1) as f32, ((i >> 1) & 1) as f32, ((i >> 2) & 1) as f32))
+            .collect();
+        assert_eq!(find_up(&clip(cube), Some("+Y")), (Up::Z, Evidence::Kept));
+    }
+
     #[test]
     fn screen_hints_parse() {
         assert_eq!(parse_axis("+Z"), Some(Up::Z));
