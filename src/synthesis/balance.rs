@@ -276,13 +276,25 @@ pub fn balance(
     p: &BalanceParams,
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<(Motion, BalanceReport), SynthesisError> {
+    if input.is_empty() {
+        return Err(SynthesisError::EmptyMotion);
+    }
     let started = std::time::Instant::now();
-    let mut best = balance_aiming(model, input, p, progress)?;
+    let prep = Prepared::new(model, input, p)?;
+    let mut best = balance_aiming(model, input, &prep, p, progress)?;
     if best.1.after.zmp_inside_fraction < 1.0 {
         // The two other aims are independent: run side by side.
         let aim = |margin: f64| {
             (margin > 1e-4 && margin <= MAX_AIM_M)
-                .then(|| balance_aiming(model, input, &BalanceParams { margin, ..*p }, progress))
+                .then(|| {
+                    balance_aiming(
+                        model,
+                        input,
+                        &prep,
+                        &BalanceParams { margin, ..*p },
+                        progress,
+                    )
+                })
                 .transpose()
         };
         let (wide, narrow) = rayon::join(|| aim(2.0 * p.margin), || aim(0.5 * p.margin));
@@ -302,44 +314,83 @@ pub fn balance(
 /// The largest margin the filter aims at when it tries again (metres).
 pub const MAX_AIM_M: f64 = 0.05;
 
+/// What every aim of the filter shares: the input's contacts, feet and support, and the
+/// robot's (its feet laid flat where asked), computed once.
+struct Prepared {
+    touching: Vec<Contact>,
+    feet: Feet,
+    reach: Reach,
+    input_feet: Vec<[glam::Affine3A; 2]>,
+    /// The input's own support, from the feet it already has.
+    human: Vec<Option<SupportPolygon>>,
+    other_supports: BTreeMap<String, usize>,
+    foot_targets: Vec<[glam::Affine3A; 2]>,
+    flat: FlatSupport,
+    /// The robot's support: its soles where the targets put them.
+    polygons: Vec<Option<SupportPolygon>>,
+}
+
+impl Prepared {
+    fn new(model: &Model, input: &Motion, p: &BalanceParams) -> Result<Prepared, SynthesisError> {
+        // From the input, which the filter keeps the planted feet of.
+        let touching = filter_contacts(model, input, p)?;
+        let feet = Feet::new(model)?;
+        let reach = Reach::new(model, &feet)?;
+        let input_feet: Vec<[glam::Affine3A; 2]> = input
+            .frames
+            .iter()
+            .map(|pose| {
+                let t = model.fk(pose)?;
+                Ok([feet.pose(&t, Side::Left), feet.pose(&t, Side::Right)])
+            })
+            .collect::<Result<_, SynthesisError>>()?;
+        let mut human = target_polygons(&feet, &input_feet, &touching);
+        // Knees and hands on the floor support too (the input's; the filter keeps them
+        // there only as nearly as the waist's shift lets it).
+        let (extra, other_supports) = super::kneel::other_supports(model, input, p.contact_speed)?;
+        super::kneel::add_supports(&mut human, &extra);
+        let mut foot_targets = input_feet.clone();
+        let flat = if p.flat_feet {
+            lay_flat(&feet, &mut foot_targets, &touching, input.frame_rate)
+        } else {
+            FlatSupport::default()
+        };
+        let mut polygons = target_polygons(&feet, &foot_targets, &touching);
+        super::kneel::add_supports(&mut polygons, &extra);
+        Ok(Prepared {
+            touching,
+            feet,
+            reach,
+            input_feet,
+            human,
+            other_supports,
+            foot_targets,
+            flat,
+            polygons,
+        })
+    }
+}
+
 /// One run of the filter, aiming `p.margin` inside.
 fn balance_aiming(
     model: &Model,
     input: &Motion,
+    prep: &Prepared,
     p: &BalanceParams,
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<(Motion, BalanceReport), SynthesisError> {
-    if input.is_empty() {
-        return Err(SynthesisError::EmptyMotion);
-    }
     let started = std::time::Instant::now();
-    // From the input, which the filter keeps the planted feet of.
-    let touching = filter_contacts(model, input, p)?;
-    let feet = Feet::new(model)?;
-    let reach = Reach::new(model, &feet)?;
-    let input_feet: Vec<[glam::Affine3A; 2]> = input
-        .frames
-        .iter()
-        .map(|pose| {
-            let t = model.fk(pose)?;
-            Ok([feet.pose(&t, Side::Left), feet.pose(&t, Side::Right)])
-        })
-        .collect::<Result<_, SynthesisError>>()?;
-    // The input's own support, from the feet it already has.
-    let mut human = target_polygons(&feet, &input_feet, &touching);
-    // Knees and hands on the floor support too (the input's; the filter keeps them there
-    // only as nearly as the waist's shift lets it).
-    let (extra, other_supports) = super::kneel::other_supports(model, input, p.contact_speed)?;
-    super::kneel::add_supports(&mut human, &extra);
-    let mut foot_targets = input_feet.clone();
-    let flat = if p.flat_feet {
-        lay_flat(&feet, &mut foot_targets, &touching, input.frame_rate)
-    } else {
-        FlatSupport::default()
-    };
-    // The robot's support: its soles where the targets put them.
-    let mut polygons = target_polygons(&feet, &foot_targets, &touching);
-    super::kneel::add_supports(&mut polygons, &extra);
+    let Prepared {
+        touching,
+        feet,
+        reach,
+        input_feet,
+        human,
+        other_supports,
+        foot_targets,
+        flat,
+        polygons,
+    } = prep;
     let shrunk: Vec<Option<SupportPolygon>> = polygons
         .iter()
         .map(|q| {
@@ -347,7 +398,7 @@ fn balance_aiming(
                 .map(|q| q.shrink(p.margin).unwrap_or_else(|| q.clone()))
         })
         .collect();
-    let before = stats(model, input, input, &human, &touching, &input_feet, p)?;
+    let before = stats(model, input, input, human, touching, input_feet, p)?;
     let dt = 1.0 / input.frame_rate as f64;
     let mut motion = input.clone();
     let mut passes = 0;
@@ -357,7 +408,7 @@ fn balance_aiming(
     // (whose legs are solved for the flat feet) count.
     let score = |track: &super::ZmpTrack| {
         let (mut inside, mut worst) = (0usize, 0.0f64);
-        for (z, q) in track.frames.iter().zip(&polygons) {
+        for (z, q) in track.frames.iter().zip(polygons) {
             if let Some(q) = q {
                 let d = q.signed_distance(DVec2::new(z.zmp.x, z.zmp.y));
                 inside += usize::from(d <= 0.0);
@@ -515,11 +566,11 @@ fn balance_aiming(
     }
     let returned_input = best.is_none();
     let (motion, flat, polygons, targets) = match best {
-        Some(b) => (b.2, flat, polygons, foot_targets),
+        Some(b) => (b.2, flat.clone(), polygons, foot_targets),
         None => (input.clone(), FlatSupport::default(), human, input_feet),
     };
     progress(p.iterations, p.iterations);
-    let after = stats(model, input, &motion, &polygons, &touching, &targets, p)?;
+    let after = stats(model, input, &motion, polygons, touching, targets, p)?;
     Ok((
         motion,
         BalanceReport {
@@ -530,7 +581,7 @@ fn balance_aiming(
             before,
             after,
             flat_support: flat,
-            other_supports,
+            other_supports: other_supports.clone(),
             returned_input,
         },
     ))
