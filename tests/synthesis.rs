@@ -811,3 +811,24 @@ fn a_kneeling_dancer_stands_on_a_knee_as_well_as_a_foot() {
     .unwrap();
     assert!(hops.other_supports.is_empty(), "{:?}", hops.other_supports);
 }
+
+#[test]
+fn the_balance_overlay_draws_the_kneeling_knee_inside_the_support_polygon() {
+    // `render --overlay balance` draws the polygons of `support_polygons`: a kneeling frame
+    // of test_mocapbank (the right knee on the floor at 8 s) must show the knee inside it,
+    // as the filter counts it.
+    let m = real("test_mocapbank.bvh");
+    let p = BalanceParams::default();
+    let contacts = odori::synthesis::balance::filter_contacts(model(), &m, &p).unwrap();
+    let polygons = odori::synthesis::balance::support_polygons(model(), &m, &contacts, &p).unwrap();
+    let knee = model().link_index("right_knee_pitch").unwrap();
+    let f = (8.0 * m.frame_rate) as usize;
+    let at = model().fk(&m.frames[f]).unwrap().origin(knee);
+    assert!(at.z < 0.06, "frame {f}: the knee is {:.3} m up", at.z);
+    let q = polygons[f].as_ref().expect("a support polygon");
+    let d = q.signed_distance(glam::DVec2::new(at.x as f64, at.y as f64));
+    assert!(
+        d <= 1e-9,
+        "frame {f}: the knee is {d:.3} m outside the drawn polygon"
+    );
+}

@@ -24,7 +24,7 @@ impl BalanceMarks {
         let p = BalanceParams::default();
         let track = zmp::zmp_smoothed(model, motion, p.zmp_smoothing_s)?;
         let contacts = balance::filter_contacts(model, motion, &p)?;
-        let polygons = balance::support_polygons(model, motion, &contacts)?;
+        let polygons = balance::support_polygons(model, motion, &contacts, &p)?;
         Ok(BalanceMarks { track, polygons })
     }
 }

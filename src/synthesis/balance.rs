@@ -129,13 +129,15 @@ pub fn filter_contacts(
     Ok(steady_contacts(&raw, motion.frame_rate, p.contact_min_s))
 }
 
-/// Per frame: the support polygon of the feet `contacts` says touch, or none.
+/// Per frame: the support polygon of the feet `contacts` says touch and of the knees and
+/// hands on the floor (as the filter judges them with `p`), or none.
 pub fn support_polygons(
     model: &Model,
     motion: &Motion,
     contacts: &[Contact],
+    p: &BalanceParams,
 ) -> Result<Vec<Option<SupportPolygon>>, SynthesisError> {
-    motion
+    let mut polygons = motion
         .frames
         .iter()
         .zip(contacts.iter().copied())
@@ -146,7 +148,10 @@ pub fn support_polygons(
             let (l, r) = feet_corners(model, &model.fk(pose)?)?;
             Ok(Some(support_polygon(c, &l, &r)))
         })
-        .collect()
+        .collect::<Result<Vec<_>, SynthesisError>>()?;
+    let (extra, _) = super::kneel::other_supports(model, motion, p.contact_speed)?;
+    super::kneel::add_supports(&mut polygons, &extra);
+    Ok(polygons)
 }
 
 /// Per frame: the support polygon of the feet `contacts` says touch, with the feet where
