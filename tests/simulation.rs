@@ -152,3 +152,32 @@ fn a_real_standing_trial_stands_upright_in_the_simulation() {
     assert!(lowest > 0.8, "the waist came down to {lowest:.2} m");
     assert!(r.waist_drift_m < 0.05, "{} m", r.waist_drift_m);
 }
+
+#[test]
+fn the_robot_starts_from_a_pose_its_soles_fit_the_floor_in() {
+    // CMU 01_01's first frames after its T-pose have the right sole 5° off level and 1 cm
+    // lower than the left. Settled in that pose the robot stood on two sole edges, tilted,
+    // and fell at 1.5 s while the performer stands still (the hop comes at 2.6 s); from the
+    // first frame whose planted soles fit one floor it stands.
+    let model = Model::builtin().unwrap();
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/01_01.bvh");
+    let mut input = odori::pipeline::load_motion(&model, &path, None)
+        .unwrap()
+        .motion;
+    input.frames.truncate(190); // 1.58 s at 120 frames/s: before the hop's crouch
+    let p = BalanceParams {
+        flat_feet: true,
+        ..BalanceParams::default()
+    };
+    let (flat, _) = balance(&model, &input, &p, &|_, _| {}).unwrap();
+    let (_, r) = simulate(&model, &flat, &SimParams::default(), &|_, _| {}).unwrap();
+    println!(
+        "01_01 standing before its hop: started at frame {}; fell {:?}; waist {:.1} mm from the motion's",
+        r.start_frame,
+        r.fall,
+        1000.0 * r.waist_drift_m
+    );
+    assert!(!r.fell, "{:?}", r.fall);
+    assert!(r.start_frame <= 120, "started {} frames in", r.start_frame);
+    assert!(r.waist_drift_m < 0.05, "{} m", r.waist_drift_m);
+}

@@ -832,3 +832,36 @@ fn the_balance_overlay_draws_the_kneeling_knee_inside_the_support_polygon() {
         "frame {f}: the knee is {d:.3} m outside the drawn polygon"
     );
 }
+
+#[test]
+fn the_report_says_where_a_raised_heel_leaves_the_zmp_without_support() {
+    // CMU 05_02's pirouette turns on the ball of the foot: the whole sole, as the filter's
+    // polygon counts it, holds the ZMP in about a third of the supported frames, the sole
+    // corners that touch the floor in about half as many. A report on the whole soles only
+    // said a robot copying the relevé could stand where its heel is in the air.
+    let (_, r) = balance(
+        model(),
+        &real("cmu_05_02_pirouette.bvh"),
+        &BalanceParams::default(),
+        &|_, _| {},
+    )
+    .unwrap();
+    for s in [&r.before, &r.after] {
+        println!(
+            "pirouette: whole soles {:.2}%, touching corners {:.2}% (worst {:.0} → {:.0} mm)",
+            100.0 * s.zmp_inside_fraction,
+            100.0 * s.zmp_inside_touching_fraction,
+            1000.0 * s.worst_outside_m,
+            1000.0 * s.worst_outside_touching_m
+        );
+        // What touches is part of the sole: never more inside, never less far outside.
+        assert!(s.zmp_inside_touching_fraction <= s.zmp_inside_fraction);
+        assert!(s.worst_outside_touching_m >= s.worst_outside_m);
+    }
+    assert!(
+        r.before.zmp_inside_touching_fraction < r.before.zmp_inside_fraction - 0.1,
+        "{} vs {}",
+        r.before.zmp_inside_touching_fraction,
+        r.before.zmp_inside_fraction
+    );
+}

@@ -41,6 +41,11 @@ fn show(what: &str, s: &BalanceStats) {
         s.max_change_deg,
         1000.0 * s.waist_shift_max_m
     );
+    eprintln!(
+        "          on the sole corners that touch the floor (a raised heel or toe bears nothing): inside in {:.2}%, worst {:.1} mm outside",
+        100.0 * s.zmp_inside_touching_fraction,
+        1000.0 * s.worst_outside_touching_m
+    );
 }
 
 pub fn run(a: BalanceArgs) -> anyhow::Result<()> {

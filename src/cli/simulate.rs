@@ -48,6 +48,13 @@ pub fn run(a: SimulateArgs) -> anyhow::Result<()> {
         bar.set_position(i as u64)
     })?;
     bar.finish_and_clear();
+    if report.start_frame > 0 {
+        eprintln!(
+            "odori: the robot starts standing at frame {} ({:.2} s in), the first whose planted soles fit the floor",
+            report.start_frame,
+            report.start_frame as f64 / loaded.motion.frame_rate as f64
+        );
+    }
     match &report.fall {
         Some(f) => eprintln!(
             "odori: {} FELL at {:.2} s (frame {}): {}",

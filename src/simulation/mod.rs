@@ -129,7 +129,8 @@ pub struct SimReport {
     pub fall: Option<Fall>,
     /// The frame the simulation starts from: leading frames that jump to the next by more
     /// than [`START_JUMP`] in one frame are skipped (CMU's cgspeed BVH files begin with a
-    /// T-pose frame before the take).
+    /// T-pose frame before the take), and then frames until the planted soles fit the
+    /// floor (see `standing_start`, at most [`START_WINDOW_S`]).
     pub start_frame: usize,
     /// Frames simulated (fewer than `frames` after a fall).
     pub simulated_frames: usize,
@@ -145,6 +146,53 @@ pub struct SimReport {
 }
 
 pub use crate::humanoid::START_JUMP;
+
+/// How far into the motion the simulation may look for a pose to start from (seconds).
+pub const START_WINDOW_S: f64 = 1.0;
+
+/// The frame the robot starts standing in: of the first [`START_WINDOW_S`] (after the
+/// leading cut frames), the earliest whose planted soles fit one flat floor nearly as well
+/// as the best does (within 2 mm of corner height spread). A pose where one planted sole
+/// is tilted or lower than the other cannot be stood in: the robot settles on two sole
+/// edges, tilted, and the tilt stays with it for the rest of the motion (CMU 01_01's first
+/// frames after its T-pose, a right sole 5° off level and 1 cm low: the robot fell at
+/// 1.5 s standing still; from a fitting frame it stands until the first hop).
+fn standing_start(
+    feet: &Feet,
+    reference: &[crate::humanoid::LinkTransforms],
+    planted: &[crate::synthesis::support::Contact],
+    first: usize,
+    rate: f64,
+) -> usize {
+    let n = reference.len().min(planted.len());
+    let last = (first + (START_WINDOW_S * rate).round() as usize).min(n);
+    let spread = |f: usize| {
+        let (mut lo, mut hi) = (f32::INFINITY, f32::NEG_INFINITY);
+        for side in [Side::Left, Side::Right] {
+            let on = match side {
+                Side::Left => planted[f].left,
+                Side::Right => planted[f].right,
+            };
+            if on {
+                let i = side.index();
+                for &c in &feet.corners[i] {
+                    let z = reference[f].point(feet.link[i], c).z;
+                    lo = lo.min(z);
+                    hi = hi.max(z);
+                }
+            }
+        }
+        (hi - lo).is_finite().then_some(hi - lo)
+    };
+    let spreads: Vec<(usize, f32)> = (first..last)
+        .filter_map(|f| spread(f).map(|s| (f, s)))
+        .collect();
+    let best = spreads.iter().map(|x| x.1).fold(f32::INFINITY, f32::min);
+    spreads
+        .iter()
+        .find(|x| x.1 <= best + 0.002)
+        .map_or(first, |x| x.0)
+}
 
 /// Plays `motion` on the simulated humanoid; returns what it did (as a motion at the same
 /// frame rate, frames until the simulation stopped) and the report.
@@ -167,7 +215,14 @@ pub fn simulate(
         .iter()
         .map(|x| model.fk(x))
         .collect::<Result<_, _>>()?;
-    let start = motion.first_continuous_frame();
+    let planted = filter_contacts(model, motion, &BalanceParams::default())?;
+    let start = standing_start(
+        &feet,
+        &reference,
+        &planted,
+        motion.first_continuous_frame(),
+        motion.frame_rate as f64,
+    );
     // The floor is where the robot stands at the start, so it starts on it rather than
     // dropping onto it; a start in the air (or a foot dipping below the motion's usual
     // floor) takes the motion's floor instead.
@@ -182,7 +237,6 @@ pub fn simulate(
     };
     // The waist's height above the floor standing upright.
     let standing = model.links[0].offset.z;
-    let planted = filter_contacts(model, motion, &BalanceParams::default())?;
     let rate = motion.frame_rate as f64;
     let substeps = (p.step_hz / rate).round().max(1.0) as usize;
     let dt = 1.0 / (rate * substeps as f64);

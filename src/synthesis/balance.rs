@@ -13,6 +13,7 @@
 
 use super::feet::{Feet, Side};
 use super::flat::{lay_flat, FlatSupport};
+pub use super::stats::{stats, BalanceStats, JointChange};
 use super::support::{contacts, feet_corners, steady_contacts, support_polygon, Contact};
 use super::waist::{solve_compensation, Reach};
 use super::zmp::{zmp_smoothed, G};
@@ -65,36 +66,6 @@ impl Default for BalanceParams {
             flat_feet: false,
         }
     }
-}
-
-/// How balanced a motion is.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct BalanceStats {
-    pub frames: usize,
-    /// Frames with at least one foot on the floor.
-    pub supported_frames: usize,
-    /// Of the supported frames, the fraction whose ZMP is inside the support polygon.
-    pub zmp_inside_fraction: f64,
-    /// Of the supported frames, the fraction inside with the margin.
-    pub zmp_inside_margin_fraction: f64,
-    /// The largest distance of the ZMP outside the polygon (metres; 0 when always inside).
-    pub worst_outside_m: f64,
-    /// Change of each joint against the input (degrees).
-    pub joint_change: BTreeMap<String, JointChange>,
-    /// RMS and maximum change over all joints and frames (degrees).
-    pub rms_change_deg: f64,
-    pub max_change_deg: f64,
-    /// Horizontal waist shift against the input (metres).
-    pub waist_shift_rms_m: f64,
-    pub waist_shift_max_m: f64,
-    /// Largest distance of a planted foot's sole centre from where the input has it (metres).
-    pub foot_slip_max_m: f64,
-}
-
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct JointChange {
-    pub rms_deg: f64,
-    pub max_deg: f64,
 }
 
 /// What the filter did.
@@ -177,95 +148,6 @@ pub fn target_polygons(
             Some(support_polygon(c, &corners(0), &corners(1)))
         })
         .collect()
-}
-
-/// Measures `motion` against `input` (the same motion before filtering); planted feet are
-/// measured against `targets`, where the filter was to keep them.
-pub fn stats(
-    model: &Model,
-    input: &Motion,
-    motion: &Motion,
-    polygons: &[Option<SupportPolygon>],
-    touching: &[Contact],
-    targets: &[[glam::Affine3A; 2]],
-    p: &BalanceParams,
-) -> Result<BalanceStats, SynthesisError> {
-    let margin = p.margin;
-    let track = zmp_smoothed(model, motion, p.zmp_smoothing_s)?;
-    let (mut supported, mut inside, mut inside_margin, mut worst) =
-        (0usize, 0usize, 0usize, 0.0f64);
-    for (f, poly) in track.frames.iter().zip(polygons) {
-        let Some(poly) = poly else { continue };
-        supported += 1;
-        let d = poly.signed_distance(DVec2::new(f.zmp.x, f.zmp.y));
-        if d <= 0.0 {
-            inside += 1;
-        }
-        if d <= -margin {
-            inside_margin += 1;
-        }
-        worst = worst.max(d);
-    }
-    let feet = Feet::new(model)?;
-    let mut joint_change = BTreeMap::new();
-    let n = motion.len().max(1) as f64;
-    let (mut all_sq, mut all_max) = (0.0f64, 0.0f64);
-    for (j, joint) in model.joints.iter().enumerate() {
-        let (mut sq, mut mx) = (0.0f64, 0.0f64);
-        for (a, b) in input.frames.iter().zip(&motion.frames) {
-            let d = ((b.angles[j] - a.angles[j]) as f64).to_degrees().abs();
-            sq += d * d;
-            mx = mx.max(d);
-        }
-        all_sq += sq;
-        all_max = all_max.max(mx);
-        joint_change.insert(
-            joint.name.clone(),
-            JointChange {
-                rms_deg: (sq / n).sqrt(),
-                max_deg: mx,
-            },
-        );
-    }
-    let (mut shift_sq, mut shift_max, mut slip) = (0.0f64, 0.0f64, 0.0f64);
-    for (((a, b), c), t) in input
-        .frames
-        .iter()
-        .zip(&motion.frames)
-        .zip(touching)
-        .zip(targets)
-    {
-        let d = (b.root_position - a.root_position).truncate().length() as f64;
-        shift_sq += d * d;
-        shift_max = shift_max.max(d);
-        let planted: Vec<Side> = [(Side::Left, c.left), (Side::Right, c.right)]
-            .iter()
-            .filter(|x| x.1)
-            .map(|x| x.0)
-            .collect();
-        if !planted.is_empty() {
-            let tb = model.fk(b)?;
-            for side in planted {
-                let i = side.index();
-                let d = (t[i].transform_point3(feet.sole[i]) - feet.sole_centre(&tb, side)).length()
-                    as f64;
-                slip = slip.max(d);
-            }
-        }
-    }
-    Ok(BalanceStats {
-        frames: motion.len(),
-        supported_frames: supported,
-        zmp_inside_fraction: inside as f64 / supported.max(1) as f64,
-        zmp_inside_margin_fraction: inside_margin as f64 / supported.max(1) as f64,
-        worst_outside_m: worst.max(0.0),
-        joint_change,
-        rms_change_deg: (all_sq / (n * model.joints.len().max(1) as f64)).sqrt(),
-        max_change_deg: all_max,
-        waist_shift_rms_m: (shift_sq / n).sqrt(),
-        waist_shift_max_m: shift_max,
-        foot_slip_max_m: slip,
-    })
 }
 
 /// The balanced motion and what changed. The filter aims the ZMP `p.margin` inside the

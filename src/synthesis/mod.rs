@@ -13,7 +13,9 @@ pub mod flat;
 pub mod join;
 pub mod kneel;
 pub mod minjerk;
+pub mod stats;
 pub mod support;
+pub mod touch;
 mod waist;
 pub mod zmp;
 
