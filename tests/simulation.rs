@@ -181,3 +181,68 @@ fn the_robot_starts_from_a_pose_its_soles_fit_the_floor_in() {
     assert!(r.start_frame <= 120, "started {} frames in", r.start_frame);
     assert!(r.waist_drift_m < 0.05, "{} m", r.waist_drift_m);
 }
+
+#[test]
+fn the_robot_starts_on_the_floor_its_planted_soles_stand_on() {
+    // test_mocapbank's robot soles dip 12 cm below its standing feet while it kneels (a
+    // rigid sole where a human's toes bend), and the simulation took the 10th percentile of
+    // the lowest sole corners for the floor: the robot, standing at the start, was dropped
+    // 11 cm onto it (the waist 132 mm below the motion's after settling). The floor is now
+    // where the planted soles are at the start; the 26 mm left is the robot settling onto
+    // soles the motion tilts 5–7°.
+    let model = Model::builtin().unwrap();
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/test_mocapbank.bvh");
+    let input = odori::pipeline::load_motion(&model, &path, None)
+        .unwrap()
+        .motion;
+    let (out, r) = simulate(&model, &input, &SimParams::default(), &|_, _| {}).unwrap();
+    for f in r.start_frame..r.start_frame + 3 {
+        let dz = out.frames[f].root_position.z - input.frames[f].root_position.z;
+        println!(
+            "frame {f}: the simulated waist {:+.1} mm from the motion's",
+            1000.0 * dz
+        );
+        assert!(dz.abs() < 0.04, "frame {f}: {dz} m");
+    }
+}
+
+#[test]
+fn a_held_out_dance_laid_flat_for_the_robot_moves_for_seconds_before_it_falls() {
+    // test_mocapbank (held out, 30 frames/s) stands on soles its retargeting tilts 5–7°:
+    // the robot settles on two sole edges and falls at 0.6 s. `--flat-feet` lays them flat,
+    // but the filter held its worst frame to the input's worst on whole soles (56 mm, a
+    // kneeling frame) and so gave the tilted input back. Held to the input's worst on the
+    // corners that touch, its answer is kept, and the robot dances into the kneel.
+    let model = Model::builtin().unwrap();
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/test_mocapbank.bvh");
+    let input = odori::pipeline::load_motion(&model, &path, None)
+        .unwrap()
+        .motion;
+    let p = BalanceParams {
+        flat_feet: true,
+        ..BalanceParams::default()
+    };
+    let (flat, b) = balance(&model, &input, &p, &|_, _| {}).unwrap();
+    println!(
+        "test_mocapbank laid flat: returned input {}; touching {:.2}% → {:.2}%; worst {:.0} mm (the input's on what touches {:.0} mm)",
+        b.returned_input,
+        100.0 * b.before.zmp_inside_touching_fraction,
+        100.0 * b.after.zmp_inside_touching_fraction,
+        1000.0 * b.after.worst_outside_m,
+        1000.0 * b.before.worst_outside_touching_m
+    );
+    assert!(!b.returned_input);
+    assert!(b.after.zmp_inside_touching_fraction > 0.9);
+    assert!(b.after.worst_outside_m <= b.before.worst_outside_touching_m + 1e-9);
+    let (_, r) = simulate(&model, &flat, &SimParams::default(), &|_, _| {}).unwrap();
+    let (_, r0) = simulate(&model, &input, &SimParams::default(), &|_, _| {}).unwrap();
+    println!(
+        "simulated: as captured {:?}; laid flat {:?}",
+        r0.fall, r.fall
+    );
+    let t = |r: &odori::simulation::SimReport| r.fall.as_ref().map_or(f64::INFINITY, |f| f.time_s);
+    assert!(t(&r0) < 1.0, "{:?}", r0.fall);
+    assert!(t(&r) > 3.5, "{:?}", r.fall);
+}

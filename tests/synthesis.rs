@@ -865,3 +865,66 @@ fn the_report_says_where_a_raised_heel_leaves_the_zmp_without_support() {
         r.before.zmp_inside_fraction
     );
 }
+
+#[test]
+fn flat_feet_lays_a_foot_flat_after_it_lands_not_in_the_frame_it_lands() {
+    // The right foot comes down tilted 3° and stands so: laid flat in its first frame on
+    // the floor, its ankle turned 3° in one frame (a robot's ankle cannot; the ZMP of such a
+    // step is metres out). It is laid flat over the first 0.25 s on the floor instead.
+    let m = model();
+    let feet = Feet::new(m).unwrap();
+    let stand = |tilt: f32, lift: bool| {
+        let mut pose = odori::humanoid::Pose::rest();
+        for (j, v) in [
+            ("left_hip_pitch", -0.15f32),
+            ("left_knee_pitch", 0.3),
+            ("left_ankle_pitch", -0.15),
+            ("right_hip_pitch", if lift { -0.6 } else { -0.15 }),
+            ("right_knee_pitch", if lift { 1.2 } else { 0.3 }),
+            ("right_ankle_pitch", -0.15 + tilt),
+        ] {
+            pose.angles[m.joint_index(j).unwrap()] = v;
+        }
+        pose.root_position.z -= 0.805 * (1.0 - 0.15f32.cos());
+        pose
+    };
+    let mut frames = vec![stand(0.05, true); 40];
+    frames.extend(vec![stand(0.05, false); 110]);
+    let input = Motion {
+        name: "a tilted landing".into(),
+        frame_rate: 100.0,
+        frames,
+    };
+    let tilt_of = |motion: &Motion, f: usize| {
+        let t = m.fk(&motion.frames[f]).unwrap();
+        let up = feet.pose(&t, Side::Right).transform_vector3(Vec3::Z);
+        up.z.clamp(-1.0, 1.0).acos().to_degrees()
+    };
+    let flat = BalanceParams {
+        flat_feet: true,
+        ..BalanceParams::default()
+    };
+    let (out, report) = balance(m, &input, &flat, &|_, _| {}).unwrap();
+    let planted = odori::synthesis::balance::filter_contacts(m, &input, &flat).unwrap();
+    let landed = (0..input.len()).find(|&f| planted[f].right).unwrap();
+    println!(
+        "landed at frame {landed}: tilt {:.2}° (input {:.2}°), 0.3 s later {:.2}°; flat {:?}",
+        tilt_of(&out, landed),
+        tilt_of(&input, landed),
+        tilt_of(&out, landed + 30),
+        report.flat_support
+    );
+    assert!(tilt_of(&input, landed) > 2.5);
+    assert!(
+        (tilt_of(&out, landed) - tilt_of(&input, landed)).abs() < 0.5,
+        "laid flat in the frame it landed"
+    );
+    assert!(tilt_of(&out, landed + 30) < 0.5);
+    for f in landed..input.len() - 1 {
+        let step = (tilt_of(&out, f + 1) - tilt_of(&out, f)).abs();
+        assert!(
+            step < 0.5,
+            "frame {f}: the foot turned {step:.2}° in one frame"
+        );
+    }
+}

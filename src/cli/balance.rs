@@ -19,8 +19,10 @@ pub struct BalanceArgs {
     /// the belt carries the standing foot back at walking speed: raise this above it.
     #[arg(long, allow_negative_numbers = true, default_value_t = 0.6)]
     pub contact_speed: f32,
-    /// Lay planted feet that stand on the ball or the toes (relevé, pointe) flat, as a
-    /// flat-footed robot must stand; the support polygon is then the flat sole's.
+    /// Lay planted feet flat that stand on the ball or the toes (relevé, pointe) or are
+    /// tilted a few degrees, as a flat-footed robot must stand; the support polygon is then
+    /// the flat sole's, and the worst frame is held to the input's worst on the sole
+    /// corners that touch.
     #[arg(long)]
     pub flat_feet: bool,
     /// The capture was walked on a treadmill: `auto` finds the belt's velocity from the

@@ -223,18 +223,22 @@ pub fn simulate(
         motion.first_continuous_frame(),
         motion.frame_rate as f64,
     );
-    // The floor is where the robot stands at the start, so it starts on it rather than
-    // dropping onto it; a start in the air (or a foot dipping below the motion's usual
-    // floor) takes the motion's floor instead.
-    let usual = feet.floor(&reference);
-    let at_start = feet
-        .lowest(&reference[start], Side::Left)
-        .min(feet.lowest(&reference[start], Side::Right));
-    let floor = if (at_start - usual).abs() < 0.03 {
-        at_start
-    } else {
-        usual
+    // The floor is where the robot's planted soles are at the start, so it starts standing
+    // on it rather than dropping onto it or standing in it. Not the motion's usual floor
+    // (the 10th percentile of its lowest sole corners): a rigid sole's toes dip below the
+    // floor a human's bent toes stand on (kneeling, a push-off), and that floor lay 12 cm
+    // under test_mocapbank's standing feet, so the robot was dropped from 12 cm. A start
+    // with no foot planted takes the usual floor.
+    let on = |side: Side| match side {
+        Side::Left => planted[start].left,
+        Side::Right => planted[start].right,
     };
+    let floor = [Side::Left, Side::Right]
+        .into_iter()
+        .filter(|&s| on(s))
+        .map(|s| feet.lowest(&reference[start], s))
+        .reduce(f32::min)
+        .unwrap_or_else(|| feet.floor(&reference));
     // The waist's height above the floor standing upright.
     let standing = model.links[0].offset.z;
     let rate = motion.frame_rate as f64;

@@ -85,8 +85,9 @@ pub struct BalanceReport {
     /// Knees and hands on the floor, and in how many frames: their points are part of
     /// those frames' support polygons (see [`super::kneel`]).
     pub other_supports: BTreeMap<String, usize>,
-    /// True when no pass kept every frame's excursion within the input's worst, so the
-    /// input is returned as it was.
+    /// True when no pass kept every frame's excursion within the input's worst (with feet
+    /// laid flat: its worst on the sole corners that touch), so the input is returned as
+    /// it was.
     pub returned_input: bool,
 }
 
@@ -304,7 +305,16 @@ fn balance_aiming(
         }
         (inside, worst)
     };
-    let limit = before.worst_outside_m + 1e-9;
+    // The worst frame is measured against what the input asks of a robot: on the whole
+    // soles, or — with feet laid flat, where the input's own tilted soles are what the
+    // robot cannot stand on — on the sole corners of the input that touch the floor. Held
+    // to the whole soles' worst, laying test_mocapbank's 5–7° tilted feet flat could never
+    // be kept (one kneeling frame 56 mm out), and its robot fell at 0.6 s for it.
+    let limit = if flat.any() {
+        before.worst_outside_touching_m.max(before.worst_outside_m)
+    } else {
+        before.worst_outside_m
+    } + 1e-9;
     let mut best: Option<(usize, f64, Motion)> = None;
     let mut stale = 0;
     let supported = polygons.iter().filter(|q| q.is_some()).count();

@@ -6,7 +6,10 @@
 //! on leg task models for dancing robots does; the legs are then solved for the flat foot,
 //! and the support polygon is the flat sole's.
 //!
-//! The change is blended in and out over [`BLEND_S`] so the foot never jumps.
+//! The change is blended in and out over [`BLEND_S`], from where the foot lands and to
+//! where it lifts off, so the foot never jumps. With feet laid flat the filter holds its
+//! worst frame to the input's worst on the sole corners that touch (see `balance`): the
+//! input's tilted soles are what the robot cannot stand on.
 
 use super::feet::{Feet, Side};
 use super::support::Contact;
@@ -131,6 +134,16 @@ pub fn lay_flat(
                 .min();
             if let Some(d) = nearest {
                 let t = 1.0 - d as f32 / (half + 1) as f32;
+                // …and rising from 0 where the foot lands and falling to 0 where it
+                // lifts off, over the same time: laid flat at once on its first frame
+                // down, a foot's leg jumped in one frame, and the ZMP with it (24 m on
+                // CMU 131_01, whose every step lands and leaves tilted).
+                let edge = (lo..=hi)
+                    .filter(|&g| !planted(g))
+                    .map(|g| g.abs_diff(f))
+                    .min()
+                    .map_or(1.0, |e| (e as f32 / (half + 1) as f32).min(1.0));
+                let t = t.min(edge);
                 *weight = t * t * (3.0 - 2.0 * t);
             }
         }
