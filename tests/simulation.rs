@@ -5,6 +5,7 @@
 use odori::humanoid::{Model, Motion, Pose};
 use odori::simulation::{simulate, SimParams};
 use odori::synthesis::balance::{balance, BalanceParams};
+use odori::synthesis::feet::Side;
 
 /// Standing on the right leg (knee a little bent, foot flat), the left foot lifted 15 cm,
 /// held for `seconds`: the waist is where it is at rest, between the feet.
@@ -235,6 +236,29 @@ fn a_held_out_dance_laid_flat_for_the_robot_moves_for_seconds_before_it_falls() 
     );
     assert!(!b.returned_input);
     assert!(b.after.zmp_inside_touching_fraction > 0.9);
+    // Both soles laid flat on one floor: laid flat about its own lowest edge, the right sole
+    // stood 2–3.5 cm lower than the left, and the robot stood tilted on two edges (what is
+    // left is a sole level in the capture, not laid flat, or one halfway through its blend).
+    let feet = odori::synthesis::feet::Feet::new(&model).unwrap();
+    let planted = odori::synthesis::balance::filter_contacts(&model, &flat, &p).unwrap();
+    let (mut both, mut apart) = (0, 0.0f32);
+    for (pose, c) in flat.frames.iter().zip(&planted) {
+        let t = model.fk(pose).unwrap();
+        let level = |s: Side| {
+            let up = feet.pose(&t, s).transform_vector3(glam::Vec3::Z);
+            up.z > 0.5f32.to_radians().cos()
+        };
+        if c.left && c.right && level(Side::Left) && level(Side::Right) {
+            both += 1;
+            apart = apart.max((feet.lowest(&t, Side::Left) - feet.lowest(&t, Side::Right)).abs());
+        }
+    }
+    println!(
+        "{both} frames on two level soles, at most {:.1} mm apart in height",
+        1000.0 * apart
+    );
+    assert!(both > 50);
+    assert!(apart < 0.01, "{apart} m");
     assert!(b.after.worst_outside_m <= b.before.worst_outside_touching_m + 1e-9);
     let (_, r) = simulate(&model, &flat, &SimParams::default(), &|_, _| {}).unwrap();
     let (_, r0) = simulate(&model, &input, &SimParams::default(), &|_, _| {}).unwrap();

@@ -62,7 +62,7 @@ fn to_lay_flat(foot: &Affine3A) -> bool {
 }
 
 /// The foot `foot` laid flat about its lowest edge: level, the same heading, the edge's
-/// centre where it was.
+/// centre where it was across the floor and on it.
 fn laid_flat(feet: &Feet, side: Side, foot: &Affine3A) -> Affine3A {
     let corners = &feet.corners[side.index()];
     let world: Vec<Vec3> = corners.iter().map(|&c| foot.transform_point3(c)).collect();
@@ -79,6 +79,11 @@ fn laid_flat(feet: &Feet, side: Side, foot: &Affine3A) -> Affine3A {
     let level = Quat::from_rotation_z(crate::humanoid::heading::of_direction(
         foot.transform_vector3(Vec3::X),
     ));
+    // On the floor (z = 0, where contact is judged): a sole laid flat about an edge that a
+    // capture put below the floor or above it stood there, one planted sole 2–3.5 cm lower
+    // than the other (test_mocapbank), and the robot, both soles flat, stood tilted on two
+    // edges of them.
+    let at = Vec3::new(at.x, at.y, 0.0);
     Affine3A::from_rotation_translation(level, at - level * local)
 }
 
