@@ -31,6 +31,14 @@ fn one_leg(model: &Model, seconds: f32) -> Motion {
     }
 }
 
+/// A real capture in the repository, as the humanoid's motion.
+fn real(model: &Model, path: &str) -> Motion {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(path);
+    odori::pipeline::load_motion(model, &path, None)
+        .unwrap()
+        .motion
+}
+
 #[test]
 fn an_unbalanced_stand_falls_and_the_balanced_one_stands() {
     let model = Model::builtin().unwrap();
@@ -130,11 +138,7 @@ fn a_real_standing_trial_stands_upright_in_the_simulation() {
     // the forefoot): read as Z up it lay on its back and "stood" lying; upright with its
     // feet heel-up by 34°, it rocked onto its heels and fell backwards at 0.8 s.
     let model = Model::builtin().unwrap();
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("tests/data/c3d/nexgen_pig_fullbody.c3d");
-    let input = odori::pipeline::load_motion(&model, &path, None)
-        .unwrap()
-        .motion;
+    let input = real(&model, "tests/data/c3d/nexgen_pig_fullbody.c3d");
     let (balanced, _) = balance(&model, &input, &BalanceParams::default(), &|_, _| {}).unwrap();
     let (out, r) = simulate(&model, &balanced, &SimParams::default(), &|_, _| {}).unwrap();
     println!(
@@ -161,10 +165,7 @@ fn the_robot_starts_from_a_pose_its_soles_fit_the_floor_in() {
     // and fell at 1.5 s while the performer stands still (the hop comes at 2.6 s); from the
     // first frame whose planted soles fit one floor it stands.
     let model = Model::builtin().unwrap();
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/01_01.bvh");
-    let mut input = odori::pipeline::load_motion(&model, &path, None)
-        .unwrap()
-        .motion;
+    let mut input = real(&model, "tests/data/01_01.bvh");
     input.frames.truncate(190); // 1.58 s at 120 frames/s: before the hop's crouch
     let p = BalanceParams {
         flat_feet: true,
@@ -192,11 +193,7 @@ fn the_robot_starts_on_the_floor_its_planted_soles_stand_on() {
     // where the planted soles are at the start; the 26 mm left is the robot settling onto
     // soles the motion tilts 5–7°.
     let model = Model::builtin().unwrap();
-    let path =
-        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/test_mocapbank.bvh");
-    let input = odori::pipeline::load_motion(&model, &path, None)
-        .unwrap()
-        .motion;
+    let input = real(&model, "tests/data/test_mocapbank.bvh");
     let (out, r) = simulate(&model, &input, &SimParams::default(), &|_, _| {}).unwrap();
     for f in r.start_frame..r.start_frame + 3 {
         let dz = out.frames[f].root_position.z - input.frames[f].root_position.z;
@@ -216,11 +213,7 @@ fn a_held_out_dance_laid_flat_for_the_robot_moves_for_seconds_before_it_falls() 
     // kneeling frame) and so gave the tilted input back. Held to the input's worst on the
     // corners that touch, its answer is kept, and the robot dances into the kneel.
     let model = Model::builtin().unwrap();
-    let path =
-        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/test_mocapbank.bvh");
-    let input = odori::pipeline::load_motion(&model, &path, None)
-        .unwrap()
-        .motion;
+    let input = real(&model, "tests/data/test_mocapbank.bvh");
     let p = BalanceParams {
         flat_feet: true,
         ..BalanceParams::default()
