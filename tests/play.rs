@@ -250,7 +250,7 @@ fn the_keys_do_what_the_list_says() {
         ])
         .env("DISPLAY", &x.1)
         .env("XDG_RUNTIME_DIR", std::env::temp_dir())
-        .stderr(std::process::Stdio::null())
+        .stderr(std::fs::File::create(d.join("player.stderr")).unwrap())
         .spawn()
         .unwrap();
     let xdo = |args: &[&str]| {
@@ -269,12 +269,21 @@ fn the_keys_do_what_the_list_says() {
             .next()
             .unwrap_or("")
             .to_string();
-        if !window.is_empty() {
+        if !window.is_empty() || player.try_wait().ok().flatten().is_some() {
             break;
         }
         std::thread::sleep(std::time::Duration::from_millis(100));
     }
-    assert!(!window.is_empty(), "no odori window appeared");
+    // When it fails, say why: the player's exit status (it may have quit) and what it said.
+    assert!(
+        !window.is_empty(),
+        "no odori window appeared in 60 s; the player {}; its stderr: {}",
+        match player.try_wait() {
+            Ok(Some(status)) => format!("exited with {status}"),
+            _ => "is still running".to_string(),
+        },
+        std::fs::read_to_string(d.join("player.stderr")).unwrap_or_default()
+    );
     // No window manager under Xvfb: give the window the keyboard by hand.
     xdo(&["windowfocus", &window]);
     xdo(&["mousemove", "--window", &window, "50", "50"]);
