@@ -195,6 +195,8 @@ fn the_robot_starts_on_the_floor_its_planted_soles_stand_on() {
     let model = Model::builtin().unwrap();
     let input = real(&model, "tests/data/test_mocapbank.bvh");
     let (out, r) = simulate(&model, &input, &SimParams::default(), &|_, _| {}).unwrap();
+    println!("the floor at {:+.1} mm", 1000.0 * r.floor_m);
+    assert!(r.floor_m.abs() < 0.03, "{} m", r.floor_m);
     for f in r.start_frame..r.start_frame + 3 {
         let dz = out.frames[f].root_position.z - input.frames[f].root_position.z;
         println!(

@@ -55,6 +55,12 @@ pub fn run(a: SimulateArgs) -> anyhow::Result<()> {
             report.start_frame as f64 / loaded.motion.frame_rate as f64
         );
     }
+    if report.floor_m.abs() > 0.005 {
+        eprintln!(
+            "odori: the floor is at {:+.0} mm, under the planted soles at the start",
+            1000.0 * report.floor_m
+        );
+    }
     match &report.fall {
         Some(f) => eprintln!(
             "odori: {} FELL at {:.2} s (frame {}): {}",

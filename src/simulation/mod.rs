@@ -132,6 +132,9 @@ pub struct SimReport {
     /// T-pose frame before the take), and then frames until the planted soles fit the
     /// floor (see `standing_start`, at most [`START_WINDOW_S`]).
     pub start_frame: usize,
+    /// The floor's height (metres, in the motion's frame): under the planted soles at the
+    /// start frame.
+    pub floor_m: f64,
     /// Frames simulated (fewer than `frames` after a fall).
     pub simulated_frames: usize,
     /// The largest horizontal drift of a foot while the motion has it planted (metres).
@@ -372,6 +375,7 @@ pub fn simulate(
         fell: fall.is_some(),
         fall,
         start_frame: start,
+        floor_m: floor as f64,
         simulated_frames: out.len() - start,
         foot_slip_max_m: slip,
         tracking_rms_deg: (sq / count.max(1) as f64).sqrt(),
