@@ -172,11 +172,7 @@ fn standing_start(
     let spread = |f: usize| {
         let (mut lo, mut hi) = (f32::INFINITY, f32::NEG_INFINITY);
         for side in [Side::Left, Side::Right] {
-            let on = match side {
-                Side::Left => planted[f].left,
-                Side::Right => planted[f].right,
-            };
-            if on {
+            if planted[f].on(side) {
                 let i = side.index();
                 for &c in &feet.corners[i] {
                     let z = reference[f].point(feet.link[i], c).z;
@@ -232,13 +228,9 @@ pub fn simulate(
     // floor a human's bent toes stand on (kneeling, a push-off), and that floor lay 12 cm
     // under test_mocapbank's standing feet, so the robot was dropped from 12 cm. A start
     // with no foot planted takes the usual floor.
-    let on = |side: Side| match side {
-        Side::Left => planted[start].left,
-        Side::Right => planted[start].right,
-    };
     let floor = [Side::Left, Side::Right]
         .into_iter()
-        .filter(|&s| on(s))
+        .filter(|&s| planted[start].on(s))
         .map(|s| feet.lowest(&reference[start], s))
         .reduce(f32::min)
         .unwrap_or_else(|| feet.floor(&reference));
@@ -311,11 +303,7 @@ pub fn simulate(
         }
         for side in [Side::Left, Side::Right] {
             let i = side.index();
-            let on = if side == Side::Left {
-                planted[f].left
-            } else {
-                planted[f].right
-            };
+            let on = planted[f].on(side);
             let at = feet.sole_centre(&t, side).truncate();
             match (on, anchor[i]) {
                 (true, None) => anchor[i] = Some(at),

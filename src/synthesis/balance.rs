@@ -430,7 +430,7 @@ fn balance_aiming(
             let mut worst = 0.0f32;
             for side in [Side::Left, Side::Right] {
                 let c = touching[f];
-                if (side == Side::Left && c.left) || (side == Side::Right && c.right) {
+                if c.on(side) {
                     let e = feet.place(
                         model,
                         &mut pose,

@@ -100,11 +100,7 @@ pub fn lay_flat(
     let half = ((BLEND_S * rate).round() as usize).max(1);
     for side in [Side::Left, Side::Right] {
         let i = side.index();
-        let planted = |f: usize| {
-            touching
-                .get(f)
-                .is_some_and(|c| if i == 0 { c.left } else { c.right })
-        };
+        let planted = |f: usize| touching.get(f).is_some_and(|c| c.on(side));
         let mut wanted: Vec<bool> = (0..n)
             .map(|f| planted(f) && to_lay_flat(&targets[f][i]))
             .collect();

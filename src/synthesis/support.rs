@@ -2,6 +2,7 @@
 //! its sole is within `contact_height` of the floor and moving slower than `contact_speed`;
 //! the polygon is the convex hull of the sole corners of the feet in contact.
 
+use super::feet::Side;
 use crate::humanoid::{HumanoidError, LinkTransforms, Model};
 use glam::{DVec2, Vec3};
 
@@ -10,6 +11,16 @@ use glam::{DVec2, Vec3};
 pub struct Contact {
     pub left: bool,
     pub right: bool,
+}
+
+impl Contact {
+    /// Whether the foot of `side` touches.
+    pub fn on(self, side: Side) -> bool {
+        match side {
+            Side::Left => self.left,
+            Side::Right => self.right,
+        }
+    }
 }
 
 /// A convex polygon on the floor, counter-clockwise.
@@ -157,12 +168,29 @@ pub fn contacts(
 
 /// The support polygon of a frame: the hull of the sole corners of the feet in contact.
 pub fn support_polygon(contact: Contact, left: &[Vec3], right: &[Vec3]) -> SupportPolygon {
+    soles_polygon(contact, left, right, f32::INFINITY)
+}
+
+/// The hull of the sole corners of the feet in contact that are no higher than `within`
+/// above their own foot's lowest corner.
+pub fn soles_polygon(
+    contact: Contact,
+    left: &[Vec3],
+    right: &[Vec3],
+    within: f32,
+) -> SupportPolygon {
     let mut pts = Vec::new();
-    if contact.left {
-        pts.extend(left.iter().map(|p| DVec2::new(p.x as f64, p.y as f64)));
-    }
-    if contact.right {
-        pts.extend(right.iter().map(|p| DVec2::new(p.x as f64, p.y as f64)));
+    for (on, corners) in [(contact.left, left), (contact.right, right)] {
+        if !on {
+            continue;
+        }
+        let low = corners.iter().map(|p| p.z).fold(f32::INFINITY, f32::min);
+        pts.extend(
+            corners
+                .iter()
+                .filter(|p| p.z <= low + within)
+                .map(|p| DVec2::new(p.x as f64, p.y as f64)),
+        );
     }
     SupportPolygon::hull(&pts)
 }

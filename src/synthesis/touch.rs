@@ -7,7 +7,7 @@
 //! can only follow by tipping its whole body, which the simulation then shows as a fall.
 
 use super::kneel::{add_supports, other_supports};
-use super::support::{feet_corners, Contact, SupportPolygon};
+use super::support::{feet_corners, soles_polygon, Contact, SupportPolygon};
 use super::SynthesisError;
 use crate::humanoid::{Model, Motion};
 use glam::{DVec2, Vec3};
@@ -19,20 +19,7 @@ pub const SOLE_TOUCH_M: f32 = 0.01;
 /// The hull of the sole corners that touch (within [`SOLE_TOUCH_M`] of their foot's lowest
 /// corner) of the feet in contact.
 pub fn touching_polygon(contact: Contact, left: &[Vec3], right: &[Vec3]) -> SupportPolygon {
-    let mut pts = Vec::new();
-    for (on, corners) in [(contact.left, left), (contact.right, right)] {
-        if !on {
-            continue;
-        }
-        let low = corners.iter().map(|p| p.z).fold(f32::INFINITY, f32::min);
-        pts.extend(
-            corners
-                .iter()
-                .filter(|p| p.z <= low + SOLE_TOUCH_M)
-                .map(|p| DVec2::new(p.x as f64, p.y as f64)),
-        );
-    }
-    SupportPolygon::hull(&pts)
+    soles_polygon(contact, left, right, SOLE_TOUCH_M)
 }
 
 /// Of the frames `supported` marks, the fraction whose ZMP lies inside the touching soles'
