@@ -320,6 +320,21 @@ fn library_round_trips_and_refuses_other_versions() {
 }
 
 #[test]
+fn a_noisy_trackers_stillness_stays_one_segment() {
+    // 2.3° of joint noise in every frame (a jittery tracker): the hands' jitter alone
+    // crosses the rest speed, and at the fixed rest speed the stillness between phrases
+    // was cut into pieces (boundary F1 0.75 over seeds 1–5). The rest speed now rises to
+    // the capture's jitter.
+    let model = odori::humanoid::Model::builtin().unwrap();
+    for seed in [1, 7] {
+        let s = odori::analysis::synthetic::generate(&model, 16, 120.0, 0.04, seed).unwrap();
+        let lib = common::analyse_synthetic(&model, &s.motion);
+        let (ari, f1) = odori::analysis::synthetic::score(&lib, &s.strokes);
+        assert!(ari >= 0.9 && f1 >= 0.9, "seed {seed}: ARI {ari}, F1 {f1}");
+    }
+}
+
+#[test]
 fn synthetic_accuracy_at_the_default_noise() {
     let model = odori::humanoid::Model::builtin().unwrap();
     for seed in [1, 7] {

@@ -113,3 +113,47 @@ fn the_real_treadmill_gait_has_a_primitive_of_both_feet() {
         assert!((0.9..1.5).contains(&d), "a cycle of {d:.2} s");
     }
 }
+
+#[test]
+fn a_real_kata_has_a_primitive_of_both_hands_and_both_feet() {
+    // CMU 135_02 (a karate kata, kept out of every choice of parameters): a technique of
+    // steps and strikes performed twice in a row, 8.4–10.2 s and 10.8–12.5 s, is one
+    // primitive of all four effectors, labelled on the performer's own points as
+    // `odori analyze` does.
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("kata");
+    std::fs::create_dir_all(&dir).unwrap();
+    let out = dir.join("kata.json");
+    let run = std::process::Command::new(env!("CARGO_BIN_EXE_odori"))
+        .arg("analyze")
+        .arg(common::data("c3d/cmu_135_02_first20s.c3d"))
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let lib =
+        odori::analysis::library::Library::from_json(&std::fs::read_to_string(&out).unwrap(), &out)
+            .unwrap();
+    let whole_body = lib.primitives.iter().find(|p| {
+        let has = |e: &str| p.members.iter().any(|m| m.effector == e);
+        has("left_hand") && has("right_hand") && has("left_foot") && has("right_foot")
+    });
+    let p = whole_body.unwrap_or_else(|| {
+        panic!(
+            "no primitive of hands and feet: {:?}",
+            lib.primitives
+                .iter()
+                .map(|p| &p.members)
+                .collect::<Vec<_>>()
+        )
+    });
+    assert!(p.occurrences.len() >= 2);
+    // A phrase of movements on every effector, not one shared stillness.
+    for m in &p.members {
+        assert!(m.labels.len() >= 2 && m.labels[0] != m.labels[1], "{m:?}");
+    }
+}

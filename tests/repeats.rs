@@ -1,5 +1,5 @@
 //! The repeats benchmark, smaller (`odori bench repeats` has the full table): real snippets
-//! of six captures — three the defaults were looked at on, three kept out —
+//! of seven captures — three the defaults were looked at on, four kept out —
 //! repeated, mirrored, stretched ×0.8 and ×1.25 and mixed with distractors from the other
 //! files. At the default parameters a repeat must read as a repeat and a distractor must
 //! not, on every file, over enough of its frames that the figure means something.
@@ -26,6 +26,7 @@ fn repeats_read_as_repeats_and_distractors_do_not() {
         "c3d/mac_evart.c3d",
         "treadmill_events.c3d",
         "cmu_131_01_walk.bvh",
+        "c3d/cmu_135_02_first20s.c3d",
     ];
     let snips: Vec<(Motion, [bool; 4])> = tuning
         .iter()

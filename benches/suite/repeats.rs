@@ -10,7 +10,7 @@ use odori::mocap::mapping::LandmarkTrack;
 use std::path::{Path, PathBuf};
 
 /// (file under tests/data, kept out of tuning).
-pub const FILES: [(&str, bool); 9] = [
+pub const FILES: [(&str, bool); 11] = [
     ("cmu_05_02_pirouette.bvh", false),
     ("01_01.bvh", false),
     ("test_mocapbank.bvh", false),
@@ -20,6 +20,8 @@ pub const FILES: [(&str, bool); 9] = [
     ("c3d/mac_walk1.c3d", true),
     ("treadmill_events.c3d", true),
     ("cmu_131_01_walk.bvh", true),
+    ("c3d/cmu_135_02_first20s.c3d", true),
+    ("c3d/cmu_85_12_first15s.c3d", true),
 ];
 
 fn path(file: &str) -> PathBuf {

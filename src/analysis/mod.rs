@@ -50,9 +50,40 @@ pub enum AnalysisError {
     Humanoid(#[from] HumanoidError),
 }
 
+/// A segment's shape for DP matching: frames `[a, b)` of the smoothed trajectory, sampled
+/// at `dtw_rate_hz`, or finer where its path is long, so that samples lie at most
+/// `dtw_spacing_m` apart on average — finer than the capture too where it needs (points
+/// on the chords between frames), or a 30 frames/s capture's fast strokes would be matched
+/// at a coarser spacing than the same strokes captured at 120.
+pub(crate) fn segment_shape(
+    sm: &[DVec3],
+    a: usize,
+    b: usize,
+    rate: f64,
+    p: &AnalysisParams,
+) -> Vec<DVec3> {
+    let x = &sm[a..b];
+    let path: f64 = x.windows(2).map(|w| w[0].distance(w[1])).sum();
+    let seconds = x.len().saturating_sub(1).max(1) as f64 / rate;
+    let spaced = path / p.dtw_spacing_m / seconds;
+    if spaced > p.dtw_rate_hz {
+        interpolate(x, rate, spaced)
+    } else {
+        resample(x, rate, p.dtw_rate_hz)
+    }
+}
+
 /// Linear resampling of a trajectory from `from` to `to` frames/s (only ever down).
 pub fn resample(x: &[DVec3], from: f64, to: f64) -> Vec<DVec3> {
-    if to >= from || x.len() < 2 {
+    if to >= from {
+        return x.to_vec();
+    }
+    interpolate(x, from, to)
+}
+
+/// Linear resampling from `from` to `to` frames/s, up or down.
+fn interpolate(x: &[DVec3], from: f64, to: f64) -> Vec<DVec3> {
+    if x.len() < 2 {
         return x.to_vec();
     }
     let n = ((x.len() - 1) as f64 * to / from).round().max(1.0) as usize + 1;
@@ -145,7 +176,13 @@ pub fn analyze_body(
         }
         None => &body,
     };
-    let raw = steps::minimum_segments(label_body, recorded, rate, &p);
+    // The rest speed this capture's jitter allows (at least the one asked for).
+    let own_points: Vec<&[DVec3]> = (0..4)
+        .filter(|&k| recorded[k])
+        .map(|k| label_body[k].as_slice())
+        .collect();
+    let rest = segment::capture_rest_speed(&own_points, rate, &p);
+    let raw = steps::minimum_segments(label_body, recorded, rate, &p, rest);
     let dtw = dtw::Dtw::new(p.dtw_cost);
     let labelled = steps::label_segments(&raw, &dtw, &p);
     let (effectors, registered) = steps::frequent_sequences(&raw, &labelled, recorded, rate, &p)?;
@@ -220,5 +257,67 @@ mod yaw_tests {
             );
         }
         assert!((y[239] - 239.0 * step).abs() < 1e-3, "{}", y[239]);
+    }
+}
+
+#[cfg(test)]
+mod shape_tests {
+    use super::{params::AnalysisParams, resample, segment_shape};
+    use glam::DVec3;
+
+    /// A fast stroke (half a circle of 0.4 m radius, minimum jerk) lasting `seconds`, at
+    /// 120 frames/s.
+    fn stroke(seconds: f64) -> Vec<DVec3> {
+        let n = (seconds * 120.0).round() as usize + 1;
+        (0..n)
+            .map(|k| {
+                let t = k as f64 / (n - 1) as f64;
+                let s =
+                    std::f64::consts::PI * (10.0 * t.powi(3) - 15.0 * t.powi(4) + 6.0 * t.powi(5));
+                DVec3::new(0.4 * s.cos(), 0.4 * s.sin(), 0.0)
+            })
+            .collect()
+    }
+
+    #[test]
+    fn a_fast_stroke_played_slower_is_still_the_same_shape() {
+        // 1.26 m in 0.25 s (peaks near 9 m/s, a hand in CMU 85_02 reaches 8), and the same
+        // stroke ×1.25 as long. Sampled at 30 Hz alone the two samplings fall up to 16 cm
+        // apart along the path: DP matching finds them most of a label threshold apart,
+        // enough to push a pair that differs a little for real over it.
+        let p = AnalysisParams::default();
+        let dtw = super::dtw::Dtw::new(p.dtw_cost);
+        let (a, b) = (stroke(0.25), stroke(0.3125));
+        let timed = dtw.normalised(
+            &resample(&a, 120.0, p.dtw_rate_hz),
+            &resample(&b, 120.0, p.dtw_rate_hz),
+        );
+        let spaced = dtw.normalised(
+            &segment_shape(&a, 0, a.len(), 120.0, &p),
+            &segment_shape(&b, 0, b.len(), 120.0, &p),
+        );
+        assert!(
+            timed > p.label_threshold / 2.0,
+            "sampled in time only: {timed}"
+        );
+        assert!(
+            spaced < timed / 4.0,
+            "sampled by path: {spaced}, in time: {timed}"
+        );
+    }
+
+    #[test]
+    fn a_slow_capture_is_sampled_as_finely_as_a_fast_one() {
+        // The stroke captured at 30 frames/s gets as many samples as at 120, twice the 8
+        // that 30 Hz alone would give.
+        let p = AnalysisParams::default();
+        let a = stroke(0.25);
+        let low: Vec<DVec3> = a.iter().step_by(4).copied().collect();
+        let fine = segment_shape(&a, 0, a.len(), 120.0, &p).len();
+        let coarse = segment_shape(&low, 0, low.len(), 30.0, &p).len();
+        assert!(
+            fine > 2 * 8 && coarse.abs_diff(fine) <= 2,
+            "{fine} and {coarse} samples"
+        );
     }
 }

@@ -50,12 +50,21 @@ pub struct AnalysisParams {
     /// A speed minimum cuts only if it is at most (1 − this) × the lower of the speed peaks
     /// on either side (0..1).
     pub min_speed_drop: f64,
-    /// A stretch whose peak speed stays below this (m/s) is at rest and is not cut.
+    /// A stretch whose peak speed stays below this (m/s) is at rest and is not cut. A floor:
+    /// a capture whose own jitter is faster is cut at its jitter's speed
+    /// ([`super::segment::capture_rest_speed`]).
     pub rest_speed: f64,
     pub dtw_cost: DtwCost,
     /// Segment trajectories are resampled to this rate (Hz) before DP matching: the shape of
     /// a movement needs no more, and the cost falls with the square of the rate.
     pub dtw_rate_hz: f64,
+    /// …or finer where the effector moves fast: a segment gets at least one sample per this
+    /// many metres of its path (m). Two samplings of one fast stroke at different tempi
+    /// fall at different points of the path, up to half a spacing apart; that error must
+    /// stay well under `label_threshold` or a repeat played slower reads as another
+    /// movement.
+    #[serde(default = "default_dtw_spacing_m")]
+    pub dtw_spacing_m: f64,
     /// Two segments share a label when their DTW distance, divided by the sum of their
     /// lengths in frames, is below this (metres per matched sample).
     pub label_threshold: f64,
@@ -82,6 +91,13 @@ pub struct AnalysisParams {
     pub body: Body,
 }
 
+/// 6 cm: a sampling falls on average a quarter spacing (1.5 cm, half the label threshold)
+/// from another sampling of the same path. A library written before the parameter existed
+/// was sampled in time only; it reads back with this value.
+fn default_dtw_spacing_m() -> f64 {
+    0.06
+}
+
 impl Default for AnalysisParams {
     fn default() -> Self {
         AnalysisParams {
@@ -91,6 +107,7 @@ impl Default for AnalysisParams {
             rest_speed: 0.15,
             dtw_cost: DtwCost::Euclidean,
             dtw_rate_hz: 30.0,
+            dtw_spacing_m: default_dtw_spacing_m(),
             label_threshold: 0.03,
             max_duration_ratio: 2.0,
             min_support: 2,
@@ -128,6 +145,13 @@ impl AnalysisParams {
         }
         if !pos(self.dtw_rate_hz) || self.dtw_rate_hz > 1000.0 {
             return bad("dtw_rate_hz", self.dtw_rate_hz, "must be in (0, 1000] Hz");
+        }
+        if !pos(self.dtw_spacing_m) {
+            return bad(
+                "dtw_spacing_m",
+                self.dtw_spacing_m,
+                "must be a positive distance in metres",
+            );
         }
         if !pos(self.label_threshold) {
             return bad(

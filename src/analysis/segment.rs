@@ -7,6 +7,7 @@
 //! own, cut where the movement stops and where it starts again.
 
 use super::params::AnalysisParams;
+use glam::DVec3;
 
 /// Frame indices where the trajectory is cut, including 0 and the last frame.
 pub fn cut_points(speed: &[f64], rate: f64, p: &AnalysisParams) -> Vec<usize> {
@@ -98,6 +99,75 @@ pub fn cut_points(speed: &[f64], rate: f64, p: &AnalysisParams) -> Vec<usize> {
     cuts
 }
 
+/// One effector's trajectory as the cuts see it.
+pub struct Trace {
+    /// Positions smoothed with σ = `sigma_s`.
+    pub smooth: Vec<DVec3>,
+    /// Their speed, m/s.
+    pub speed: Vec<f64>,
+    /// [`cut_points`] of that speed, at the capture's rest speed ([`capture_rest_speed`]).
+    pub cuts: Vec<usize>,
+}
+
+/// Smoothing, speed and cuts of one effector's raw trajectory, at rest speed `rest`.
+pub fn trace(traj: &[DVec3], rate: f64, p: &AnalysisParams, rest: f64) -> Trace {
+    let smooth = super::smooth::gaussian(traj, p.sigma_s, rate);
+    let speed = super::smooth::speed(&smooth, rate);
+    let at_rest = AnalysisParams {
+        rest_speed: rest,
+        ..p.clone()
+    };
+    let cuts = cut_points(&speed, rate, &at_rest);
+    Trace {
+        smooth,
+        speed,
+        cuts,
+    }
+}
+
+/// The rest speed a capture is cut with: `rest_speed`, or the capture's own jitter
+/// ([`jitter_speed`], the worst of its effectors) where that is higher — a still point of
+/// a noisy tracker would otherwise cross the rest speed now and then, and its stillness be
+/// cut into pieces. A clean capture keeps `rest_speed`: odori's real files have jitter of
+/// 0.000–0.013 m/s at σ = 0.06 s (0.054 for the pirouette resampled to 30 frames/s, whose
+/// fast spin passes for some jitter there); the synthetic captures' joint noise of 0.01 rad
+/// gives 0.055, of 0.04 rad 0.22. One value for the whole capture, so a mirrored repeat's
+/// other hand is cut by the same rule.
+pub fn capture_rest_speed(trajectories: &[&[DVec3]], rate: f64, p: &AnalysisParams) -> f64 {
+    trajectories
+        .iter()
+        .map(|t| jitter_speed(t, rate, p.sigma_s))
+        .fold(p.rest_speed, f64::max)
+}
+
+/// The speed (m/s) that a still point's jitter reaches in 1 frame of 10 000 after the
+/// smoothing of σ = `sigma_s`: the floor under which no rest speed can mean rest. The
+/// jitter is estimated from the raw trajectory's sixth differences (their median): white
+/// noise is uncorrelated from frame to frame, while motion's sixth difference is its sixth
+/// derivative times dt⁶, small even at 30 frames/s (a second difference takes a
+/// pirouette's centripetal acceleration at 30 frames/s for 0.2 m/s of jitter, a fourth
+/// still for 0.1 m/s). White noise of σₙ per
+/// axis gives a smoothed speed of σₙ · rate / √(4√π σ³) per axis (σ in frames), and the
+/// 99.99th percentile of the length of three such axes is 4.93 times that.
+pub fn jitter_speed(traj: &[DVec3], rate: f64, sigma_s: f64) -> f64 {
+    if traj.len() < 7 {
+        return 0.0;
+    }
+    const C: [f64; 7] = [1.0, -6.0, 15.0, -20.0, 15.0, -6.0, 1.0];
+    let mut d6: Vec<f64> = traj
+        .windows(7)
+        .map(|w| w.iter().zip(C).map(|(x, c)| *x * c).sum::<DVec3>().length())
+        .collect();
+    let mid = d6.len() / 2;
+    let median = *d6.select_nth_unstable_by(mid, f64::total_cmp).1;
+    // A sixth difference of white noise has σₙ·√924 per axis (924 = ΣC²); the median
+    // length of three such axes is 1.538 of that.
+    let sigma_n = median / (1.538 * 924f64.sqrt());
+    let sigma_f = (sigma_s * rate).max(0.5);
+    let per_axis = sigma_n * rate / (4.0 * std::f64::consts::PI.sqrt() * sigma_f.powi(3)).sqrt();
+    4.93 * per_axis
+}
+
 /// Segments `[start, end)` in frames from the cut points (the last one includes the end).
 pub fn segments(cuts: &[usize]) -> Vec<(usize, usize)> {
     cuts.windows(2)
@@ -108,7 +178,47 @@ pub fn segments(cuts: &[usize]) -> Vec<(usize, usize)> {
 
 #[cfg(test)]
 mod tests {
-    use super::cut_points;
+    use super::{cut_points, jitter_speed};
+    use glam::DVec3;
+
+    /// A deterministic stand-in for Gaussian noise of σ = 1 (the sum of 12 uniforms − 6).
+    fn noise(state: &mut u64) -> f64 {
+        (0..12)
+            .map(|_| {
+                *state = state
+                    .wrapping_mul(6364136223846793005)
+                    .wrapping_add(1442695040888963407);
+                (*state >> 11) as f64 / (1u64 << 53) as f64
+            })
+            .sum::<f64>()
+            - 6.0
+    }
+
+    #[test]
+    fn the_jitter_is_measured_from_the_noise_not_the_motion() {
+        // A hand circling at 4 m/s (radius 0.3 m: 53 m/s² towards the centre), 3 s.
+        let circle = |rate: f64, n_mm: f64| -> Vec<DVec3> {
+            let mut st = 7;
+            (0..(3.0 * rate) as usize)
+                .map(|k| {
+                    let a = 4.0 / 0.3 * k as f64 / rate;
+                    let jitter = DVec3::new(noise(&mut st), noise(&mut st), noise(&mut st));
+                    DVec3::new(0.3 * a.cos(), 0.3 * a.sin(), 1.0) + jitter * n_mm / 1000.0
+                })
+                .collect()
+        };
+        // Clean at 30 and at 120 frames/s: the motion passes for almost no jitter.
+        assert!(jitter_speed(&circle(30.0, 0.0), 30.0, 0.06) < 0.03);
+        assert!(jitter_speed(&circle(120.0, 0.0), 120.0, 0.06) < 0.001);
+        // 5 mm of noise at 120 frames/s: σₙ · rate / √(4√π σ³) · 4.93 with σ = 7.2 frames.
+        let expected =
+            0.005 * 120.0 / (4.0 * std::f64::consts::PI.sqrt() * 7.2f64.powi(3)).sqrt() * 4.93;
+        let got = jitter_speed(&circle(120.0, 5.0), 120.0, 0.06);
+        assert!(
+            (got / expected - 1.0).abs() < 0.1,
+            "{got} m/s, expected {expected}"
+        );
+    }
     use crate::analysis::params::AnalysisParams;
 
     /// Piecewise-linear speeds through the given (frame, speed) corners.

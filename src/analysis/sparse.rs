@@ -174,18 +174,19 @@ pub fn segment_groups(
     motion: &crate::humanoid::Motion,
     p: &super::params::AnalysisParams,
 ) -> Result<[ShapeGroup; 2], super::AnalysisError> {
-    use super::{frames, segment, smooth};
+    use super::{frames, segment};
     let rate = motion.frame_rate as f64;
     let body = frames::to_body_frames(&frames::from_motion(model, motion)?);
+    let own: Vec<&[DVec3]> = body.iter().map(|t| t.as_slice()).collect();
+    let rest = segment::capture_rest_speed(&own, rate, p);
     let mut groups: [ShapeGroup; 2] = Default::default();
     for (k, traj) in body.iter().enumerate() {
-        let sm = smooth::gaussian(traj, p.sigma_s, rate);
-        let v = smooth::speed(&sm, rate);
-        for (a, b) in segment::segments(&segment::cut_points(&v, rate, p)) {
+        let t = segment::trace(traj, rate, p, rest);
+        for (a, b) in segment::segments(&t.cuts) {
             let g = &mut groups[usize::from(!frames::EFFECTORS[k].is_hand())];
             g.shapes
-                .push(super::resample(&sm[a..b], rate, p.dtw_rate_hz));
-            g.still.push(v[a..b].iter().all(|&s| s < p.rest_speed));
+                .push(super::segment_shape(&t.smooth, a, b, rate, p));
+            g.still.push(t.speed[a..b].iter().all(|&s| s < rest));
             g.starts.push(a as f64);
         }
     }

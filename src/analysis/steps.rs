@@ -7,8 +7,8 @@ use super::library::{
     self, Average, EffectorAnalysis, LabelInfo, Member, Primitive, Segment, Sequence, Span,
 };
 use super::params::{self, AnalysisParams};
-use super::{apriori, associate, average, dtw, segment, smooth, sparse};
-use super::{relative_yaws, resample, AnalysisError};
+use super::{apriori, associate, average, dtw, segment, sparse};
+use super::{relative_yaws, segment_shape, AnalysisError};
 use crate::analysis::frames::EFFECTORS;
 use crate::humanoid::Motion;
 use glam::DVec3;
@@ -43,28 +43,28 @@ pub(super) struct Registered {
 /// A group of associated registered sequences and its occurrences (frame windows).
 pub(super) type Group = (Vec<usize>, associate::Intervals);
 
-/// §2.3: smoothing, speed, and the cuts at speed minima, per recorded effector.
+/// §2.3: smoothing, speed, and the cuts at speed minima, per recorded effector, at rest
+/// speed `rest` ([`segment::capture_rest_speed`]).
 pub(super) fn minimum_segments(
     label_body: &[Vec<DVec3>; 4],
     recorded: [bool; 4],
     rate: f64,
     p: &AnalysisParams,
+    rest: f64,
 ) -> Vec<RawSegment> {
     let mut raw: Vec<RawSegment> = Vec::new();
     for (k, traj) in label_body.iter().enumerate() {
         if !recorded[k] {
             continue;
         }
-        let sm = smooth::gaussian(traj, p.sigma_s, rate);
-        let v = smooth::speed(&sm, rate);
-        let cuts = segment::cut_points(&v, rate, p);
-        for (a, b) in segment::segments(&cuts) {
-            let still = v[a..b].iter().all(|&s| s < p.rest_speed);
+        let t = segment::trace(traj, rate, p, rest);
+        for (a, b) in segment::segments(&t.cuts) {
+            let still = t.speed[a..b].iter().all(|&s| s < rest);
             raw.push(RawSegment {
                 effector: k,
                 start: a,
                 end: b,
-                shape: resample(&sm[a..b], rate, p.dtw_rate_hz),
+                shape: segment_shape(&t.smooth, a, b, rate, p),
                 still,
             });
         }
