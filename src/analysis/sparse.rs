@@ -1,12 +1,12 @@
 //! Labels for long captures (SPEC §2.5 at the scale of a performance): single linkage
 //! needs only the pairs closer than the threshold, so most pairs need no DP matching at
 //! all. Segments are ordered by length, and only those within the duration ratio are
-//! candidates (still stretches with each other always); a lower bound (LB_Kim: every
-//! warping path matches the first points and the last points) drops a pair that cannot
-//! be close, and the DP abandons a match as soon as it exceeds the threshold. No distance
-//! matrix is held: the clusters equal the all-pairs method's exactly, and so do the medoids
-//! and each segment's distance to its centre for clusters of up to `MEDOID_POOL` members
-//! (`tests/analysis.rs` checks it).
+//! candidates (still stretches with each other always); a pair already linked through
+//! others is skipped; a lower bound (LB_Kim: every warping path matches the first points
+//! and the last points) drops a pair that cannot be close, and the DP abandons a match as
+//! soon as it exceeds the threshold. No distance matrix is held: the clusters equal the
+//! all-pairs method's exactly, and so do the medoids and each segment's distance to its
+//! centre for clusters of up to `MEDOID_POOL` members (`tests/analysis.rs` checks it).
 
 use super::cluster::Clusters;
 use super::dtw::Dtw;
@@ -19,7 +19,12 @@ use std::collections::HashMap;
 /// medoid is replaced by the medoid of an even sample (the labels stay exact).
 pub const MEDOID_POOL: usize = 256;
 
-/// The pairs (i < j) closer than `threshold` (normalised DTW), with their exact distances.
+/// Pairs (i < j) closer than `threshold` (normalised DTW), with their exact distances:
+/// enough of them to link every cluster single linkage makes, not all. Segments are taken
+/// in order, and a candidate already linked to the segment (through pairs found before) is
+/// not matched at all: a long capture's common movement has hundreds of members, all close
+/// to each other, and matching every pair of them was most of an hour's analysis (19
+/// million DP matchings, 15 million of them inside clusters already joined).
 pub fn close_pairs(
     dtw: &Dtw,
     series: &[&[DVec3]],
@@ -31,9 +36,6 @@ pub fn close_pairs(
     let still = |i: usize| exempt.get(i).copied().unwrap_or(false);
     let mut order: Vec<usize> = (0..series.len()).collect();
     order.sort_by(|&a, &b| len(a).total_cmp(&len(b)).then(a.cmp(&b)));
-    // Candidates: within the duration ratio (sorted by length, a window), and every pair of
-    // still stretches; each is bounded and matched where it is generated, so no list of
-    // candidates is ever held.
     let close = |i: usize, j: usize| -> Option<(usize, usize, f64)> {
         let (i, j) = (i.min(j), i.max(j));
         let (a, b) = (series[i], series[j]);
@@ -44,25 +46,70 @@ pub fn close_pairs(
         let d = dtw.with_max_distance(threshold * norm).normalised(a, b);
         (d < threshold).then_some((i, j, d))
     };
-    let mut out: Vec<(usize, usize, f64)> = order
-        .par_iter()
-        .enumerate()
-        .flat_map_iter(|(k, &i)| {
-            order[k + 1..]
-                .iter()
-                .take_while(move |&&j| len(j) / len(i) <= max_ratio)
-                .filter(move |&&j| !(still(i) && still(j)))
-                .filter_map(move |&j| close(i, j))
-        })
-        .collect();
-    let stills: Vec<usize> = (0..series.len()).filter(|&i| still(i)).collect();
-    out.par_extend(
-        stills
+    let mut linked = Forest::new(series.len());
+    let mut out: Vec<(usize, usize, f64)> = Vec::new();
+    // Candidates of each segment: the longer ones within the duration ratio (sorted by
+    // length, a window), and every still stretch after it; matched in parallel, each only
+    // if it is not yet linked to the segment.
+    let stills: Vec<usize> = order.iter().copied().filter(|&i| still(i)).collect();
+    let mut stills_seen = 0;
+    for (k, &i) in order.iter().enumerate() {
+        let root = linked.root(i);
+        let window = order[k + 1..]
+            .iter()
+            .take_while(|&&j| len(j) / len(i) <= max_ratio)
+            .filter(|&&j| !(still(i) && still(j)));
+        let mut candidates: Vec<usize> = window.copied().collect();
+        if still(i) {
+            stills_seen += 1;
+            candidates.extend(&stills[stills_seen..]);
+        }
+        let found: Vec<(usize, usize, f64)> = candidates
             .par_iter()
-            .enumerate()
-            .flat_map_iter(|(k, &i)| stills[k + 1..].iter().filter_map(move |&j| close(i, j))),
-    );
+            .filter(|&&j| linked.root(j) != root)
+            .filter_map(|&j| close(i, j))
+            .collect();
+        for &(a, b, _) in &found {
+            linked.join(a, b);
+        }
+        out.extend(found);
+    }
     out
+}
+
+/// Union–find without path compression, so that finding a root needs no `&mut` and the
+/// candidates of a segment can be checked in parallel (union by size keeps trees shallow).
+struct Forest {
+    parent: Vec<usize>,
+    size: Vec<usize>,
+}
+
+impl Forest {
+    fn new(n: usize) -> Forest {
+        Forest {
+            parent: (0..n).collect(),
+            size: vec![1; n],
+        }
+    }
+
+    fn root(&self, mut x: usize) -> usize {
+        while self.parent[x] != x {
+            x = self.parent[x];
+        }
+        x
+    }
+
+    fn join(&mut self, a: usize, b: usize) {
+        let (mut a, mut b) = (self.root(a), self.root(b));
+        if a == b {
+            return;
+        }
+        if self.size[a] < self.size[b] {
+            std::mem::swap(&mut a, &mut b);
+        }
+        self.parent[b] = a;
+        self.size[a] += self.size[b];
+    }
 }
 
 /// LB_Kim: the local costs of the first and the last cells, which every path contains.
