@@ -2,9 +2,10 @@
 //! needs only the pairs closer than the threshold, so most pairs need no DP matching at
 //! all. Segments are ordered by length, and only those within the duration ratio are
 //! candidates (still stretches with each other always); a pair already linked through
-//! others is skipped; a lower bound (LB_Kim: every warping path matches the first points
-//! and the last points) drops a pair that cannot be close, and the DP abandons a match as
-//! soon as it exceeds the threshold. No distance matrix is held: the clusters equal the
+//! others is skipped; two lower bounds (LB_Kim: every warping path matches the first
+//! points and the last points; and every point matched no nearer than the other series'
+//! bounding box) drop a pair that cannot be close, and the DP abandons a match as soon as
+//! it exceeds the threshold. No distance matrix is held: the clusters equal the
 //! all-pairs method's exactly, and so do the medoids and each segment's distance to its
 //! centre for clusters of up to `MEDOID_POOL` members (`tests/analysis.rs` checks it).
 
@@ -36,11 +37,15 @@ pub fn close_pairs(
     let still = |i: usize| exempt.get(i).copied().unwrap_or(false);
     let mut order: Vec<usize> = (0..series.len()).collect();
     order.sort_by(|&a, &b| len(a).total_cmp(&len(b)).then(a.cmp(&b)));
+    let boxes: Vec<[DVec3; 2]> = series.iter().map(|s| bounding_box(s)).collect();
     let close = |i: usize, j: usize| -> Option<(usize, usize, f64)> {
         let (i, j) = (i.min(j), i.max(j));
         let (a, b) = (series[i], series[j]);
         let norm = (a.len() + b.len()).max(1) as f64;
-        if lower_bound(dtw.cost, a, b) / norm >= threshold {
+        if lower_bound(dtw.cost, a, b) / norm >= threshold
+            || box_bound(dtw.cost, a, &boxes[j]).max(box_bound(dtw.cost, b, &boxes[i])) / norm
+                >= threshold
+        {
             return None;
         }
         let d = dtw.with_max_distance(threshold * norm).normalised(a, b);
@@ -128,6 +133,30 @@ fn lower_bound(cost: DtwCost, a: &[DVec3], b: &[DVec3]) -> f64 {
                 a1.distance_squared(*b1)
             })
         .sqrt(),
+    }
+}
+
+/// The corners (least, greatest) of the box around `s`.
+fn bounding_box(s: &[DVec3]) -> [DVec3; 2] {
+    s.iter()
+        .fold([DVec3::INFINITY, DVec3::NEG_INFINITY], |[lo, hi], p| {
+            [lo.min(*p), hi.max(*p)]
+        })
+}
+
+/// A bound on the DP cost of matching `a` with a series inside `b_box`: every point of `a`
+/// lies on the warping path at least once, matched to a point of the box or farther. One
+/// pass over `a`, where DP matching is a pass over every pair of points; two different
+/// movements of a hand are usually in different places, and this drops them.
+fn box_bound(cost: DtwCost, a: &[DVec3], b_box: &[DVec3; 2]) -> f64 {
+    let gap = |p: &DVec3| (b_box[0] - *p).max(*p - b_box[1]).max(DVec3::ZERO);
+    match cost {
+        DtwCost::Euclidean => a.iter().map(|p| gap(p).length()).sum(),
+        DtwCost::SquaredSqrt => a
+            .iter()
+            .map(|p| gap(p).length_squared())
+            .sum::<f64>()
+            .sqrt(),
     }
 }
 
