@@ -167,3 +167,51 @@ fn analyze_labels_the_capture_body_where_the_file_has_one() {
         "{text}"
     );
 }
+
+#[test]
+fn on_the_motions_own_clock_a_slower_repeat_is_cut_as_the_original() {
+    // The two held-out files whose stretched copies miss at the default (a fixed σ and
+    // rest speed meet a slowed copy elsewhere): CMU 85_02's 8 m/s strokes and NexGen's
+    // hand drifting at the rest speed. With `tempo` the cuts are found on a clock that runs
+    // with the body's activity, and every target is met on the capture's own points.
+    let model = Model::builtin().unwrap();
+    let track = |file: &str| {
+        let loaded = odori::pipeline::load_motion(&model, &common::data(file), None).unwrap();
+        let r = repeats::busiest_range(&model, &loaded.motion, repeats::SNIPPET_S).unwrap();
+        let t = loaded.track.unwrap();
+        odori::mocap::mapping::LandmarkTrack {
+            frames: t.frames[r].to_vec(),
+            ..t
+        }
+    };
+    let distractors = [
+        track("cmu_05_02_pirouette.bvh"),
+        track("01_01.bvh"),
+        track("test_mocapbank.bvh"),
+    ];
+    let tempo = AnalysisParams {
+        tempo: true,
+        ..AnalysisParams::default()
+    };
+    let inside = |a: Option<Agreement>| a.unwrap().inside;
+    for file in ["c3d/cmu_85_02.c3d", "c3d/nexgen_pig_fullbody.c3d"] {
+        let t = track(file);
+        let (_, capture) =
+            odori::analysis::repeats_body::measure_bodies(&model, &t, &distractors, &tempo)
+                .unwrap();
+        eprintln!("{file} on its own clock: {capture:?}");
+        assert!(inside(capture.same) >= 0.9, "{file}: {capture:?}");
+        assert!(inside(capture.mirrored) >= 0.8, "{file}: {capture:?}");
+        assert!(inside(capture.stretched) >= 0.7, "{file}: {capture:?}");
+        assert!(inside(capture.different) <= 0.1, "{file}: {capture:?}");
+    }
+    // Without it, 85_02's slower copies are cut elsewhere.
+    let (_, plain) = odori::analysis::repeats_body::measure_bodies(
+        &model,
+        &track("c3d/cmu_85_02.c3d"),
+        &distractors,
+        &AnalysisParams::default(),
+    )
+    .unwrap();
+    assert!(inside(plain.stretched) < 0.7, "{plain:?}");
+}

@@ -20,6 +20,7 @@ pub mod sparse;
 mod steps;
 pub mod synthetic;
 pub mod synthetic_body;
+pub mod tempo;
 
 use crate::humanoid::{HumanoidError, Model, Motion};
 use glam::DVec3;
@@ -176,13 +177,7 @@ pub fn analyze_body(
         }
         None => &body,
     };
-    // The rest speed this capture's jitter allows (at least the one asked for).
-    let own_points: Vec<&[DVec3]> = (0..4)
-        .filter(|&k| recorded[k])
-        .map(|k| label_body[k].as_slice())
-        .collect();
-    let rest = segment::capture_rest_speed(&own_points, rate, &p);
-    let raw = steps::minimum_segments(label_body, recorded, rate, &p, rest);
+    let raw = steps::minimum_segments(label_body, recorded, rate, &p);
     let dtw = dtw::Dtw::new(p.dtw_cost);
     let labelled = steps::label_segments(&raw, &dtw, &p);
     let (effectors, registered) = steps::frequent_sequences(&raw, &labelled, recorded, rate, &p)?;

@@ -86,6 +86,10 @@ pub struct AnalysisParams {
     /// to the user; the library records what was decided.
     #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
     pub decisions: BTreeMap<String, u8>,
+    /// Cut on the motion's own clock ([`super::tempo`]): a phrase repeated slower is cut as
+    /// the original. Off by default.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub tempo: bool,
     /// Set by the analysis to the body it segmented and labelled.
     #[serde(default)]
     pub body: Body,
@@ -115,6 +119,7 @@ impl Default for AnalysisParams {
             association_threshold: 3.0,
             association_measure: AssociationMeasure::Frames,
             decisions: BTreeMap::new(),
+            tempo: false,
             body: Body::Humanoid,
         }
     }

@@ -125,6 +125,85 @@ pub fn trace(traj: &[DVec3], rate: f64, p: &AnalysisParams, rest: f64) -> Trace 
     }
 }
 
+/// One minimum segment of one effector: frames `[start, end)`, and whether it is still.
+pub struct Cut {
+    pub effector: usize,
+    pub start: usize,
+    pub end: usize,
+    pub still: bool,
+}
+
+/// Every recorded effector's minimum segments (in real frames), and each effector's
+/// smoothed trajectory (for the segments' shapes): the rest speed is the capture's
+/// ([`capture_rest_speed`]), and with `tempo` the cuts are found on the motion's own clock
+/// ([`super::tempo`]).
+pub fn effector_cuts(
+    body: &[Vec<DVec3>; 4],
+    recorded: [bool; 4],
+    rate: f64,
+    p: &AnalysisParams,
+) -> (Vec<Cut>, Vec<Vec<DVec3>>) {
+    let own: Vec<&[DVec3]> = (0..4)
+        .filter(|&k| recorded[k])
+        .map(|k| body[k].as_slice())
+        .collect();
+    let rest = capture_rest_speed(&own, rate, p);
+    let clock = if p.tempo {
+        super::tempo::clock(&own, rate, p)
+    } else {
+        None
+    };
+    let mut cuts = Vec::new();
+    let mut smooth = Vec::new();
+    for (k, traj) in body.iter().enumerate() {
+        smooth.push(if recorded[k] {
+            super::smooth::gaussian(traj, p.sigma_s, rate)
+        } else {
+            Vec::new()
+        });
+        if !recorded[k] {
+            continue;
+        }
+        let (t, frame_of): (Trace, Box<dyn Fn(usize) -> usize>) = match &clock {
+            Some(frames) => {
+                let n = traj.len();
+                let last = frames.len() - 1;
+                let map = move |j: usize| -> usize {
+                    if j >= last {
+                        n
+                    } else {
+                        frames[j].round() as usize
+                    }
+                };
+                (
+                    trace(&super::tempo::on_clock(traj, frames), rate, p, rest),
+                    Box::new(map),
+                )
+            }
+            None => (trace(traj, rate, p, rest), Box::new(|j| j)),
+        };
+        let mut start = 0;
+        for (a, b) in segments(&t.cuts) {
+            let end = if b >= t.speed.len() {
+                traj.len()
+            } else {
+                frame_of(b)
+            };
+            if end <= start {
+                continue;
+            }
+            cuts.push(Cut {
+                effector: k,
+                start,
+                end,
+                still: t.speed[a..b].iter().all(|&v| v < rest),
+            });
+            start = end;
+        }
+    }
+    (cuts, smooth)
+}
+
 /// The rest speed a capture is cut with: `rest_speed`, or the capture's own jitter
 /// ([`jitter_speed`], the worst of its effectors) where that is higher — a still point of
 /// a noisy tracker would otherwise cross the rest speed now and then, and its stillness be

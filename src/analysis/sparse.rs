@@ -253,18 +253,19 @@ pub fn segment_groups(
     use super::{frames, segment};
     let rate = motion.frame_rate as f64;
     let body = frames::to_body_frames(&frames::from_motion(model, motion)?);
-    let own: Vec<&[DVec3]> = body.iter().map(|t| t.as_slice()).collect();
-    let rest = segment::capture_rest_speed(&own, rate, p);
+    let (cuts, smooth) = segment::effector_cuts(&body, [true; 4], rate, p);
     let mut groups: [ShapeGroup; 2] = Default::default();
-    for (k, traj) in body.iter().enumerate() {
-        let t = segment::trace(traj, rate, p, rest);
-        for (a, b) in segment::segments(&t.cuts) {
-            let g = &mut groups[usize::from(!frames::EFFECTORS[k].is_hand())];
-            g.shapes
-                .push(super::segment_shape(&t.smooth, a, b, rate, p));
-            g.still.push(t.speed[a..b].iter().all(|&s| s < rest));
-            g.starts.push(a as f64);
-        }
+    for c in cuts {
+        let g = &mut groups[usize::from(!frames::EFFECTORS[c.effector].is_hand())];
+        g.shapes.push(super::segment_shape(
+            &smooth[c.effector],
+            c.start,
+            c.end,
+            rate,
+            p,
+        ));
+        g.still.push(c.still);
+        g.starts.push(c.start as f64);
     }
     Ok(groups)
 }

@@ -43,33 +43,24 @@ pub(super) struct Registered {
 /// A group of associated registered sequences and its occurrences (frame windows).
 pub(super) type Group = (Vec<usize>, associate::Intervals);
 
-/// §2.3: smoothing, speed, and the cuts at speed minima, per recorded effector, at rest
-/// speed `rest` ([`segment::capture_rest_speed`]).
+/// §2.3: smoothing, speed, and the cuts at speed minima, per recorded effector
+/// ([`segment::effector_cuts`]).
 pub(super) fn minimum_segments(
     label_body: &[Vec<DVec3>; 4],
     recorded: [bool; 4],
     rate: f64,
     p: &AnalysisParams,
-    rest: f64,
 ) -> Vec<RawSegment> {
-    let mut raw: Vec<RawSegment> = Vec::new();
-    for (k, traj) in label_body.iter().enumerate() {
-        if !recorded[k] {
-            continue;
-        }
-        let t = segment::trace(traj, rate, p, rest);
-        for (a, b) in segment::segments(&t.cuts) {
-            let still = t.speed[a..b].iter().all(|&s| s < rest);
-            raw.push(RawSegment {
-                effector: k,
-                start: a,
-                end: b,
-                shape: segment_shape(&t.smooth, a, b, rate, p),
-                still,
-            });
-        }
-    }
-    raw
+    let (cuts, smooth) = segment::effector_cuts(label_body, recorded, rate, p);
+    cuts.into_iter()
+        .map(|c| RawSegment {
+            effector: c.effector,
+            start: c.start,
+            end: c.end,
+            shape: segment_shape(&smooth[c.effector], c.start, c.end, rate, p),
+            still: c.still,
+        })
+        .collect()
 }
 
 /// §2.4–2.5: DTW distances and labels, hands together and feet together.
