@@ -100,20 +100,23 @@ fn a_mirrored_copy_is_scored_against_the_other_side() {
     );
 }
 
+/// A file's busiest snippet as the capture's landmarks.
+fn landmark_snippet(model: &Model, file: &str) -> odori::mocap::mapping::LandmarkTrack {
+    let loaded = odori::pipeline::load_motion(model, &common::data(file), None).unwrap();
+    let r = repeats::busiest_range(model, &loaded.motion, repeats::SNIPPET_S).unwrap();
+    let t = loaded.track.unwrap();
+    odori::mocap::mapping::LandmarkTrack {
+        frames: t.frames[r].to_vec(),
+        ..t
+    }
+}
+
 #[test]
 fn on_a_retargeted_capture_the_capture_body_reads_repeats_as_repeats() {
     // The repeats capture built on the capture's landmarks and retargeted once, as a real
     // capture is: the capture's own points must meet the targets (they are the default).
     let model = Model::builtin().unwrap();
-    let track = |file: &str| {
-        let loaded = odori::pipeline::load_motion(&model, &common::data(file), None).unwrap();
-        let r = repeats::busiest_range(&model, &loaded.motion, repeats::SNIPPET_S).unwrap();
-        let t = loaded.track.unwrap();
-        odori::mocap::mapping::LandmarkTrack {
-            frames: t.frames[r].to_vec(),
-            ..t
-        }
-    };
+    let track = |file: &str| landmark_snippet(&model, file);
     let distractors = [
         track("cmu_05_02_pirouette.bvh"),
         track("test_mocapbank.bvh"),
@@ -175,15 +178,7 @@ fn on_the_motions_own_clock_a_slower_repeat_is_cut_as_the_original() {
     // hand drifting at the rest speed. With `tempo` the cuts are found on a clock that runs
     // with the body's activity, and every target is met on the capture's own points.
     let model = Model::builtin().unwrap();
-    let track = |file: &str| {
-        let loaded = odori::pipeline::load_motion(&model, &common::data(file), None).unwrap();
-        let r = repeats::busiest_range(&model, &loaded.motion, repeats::SNIPPET_S).unwrap();
-        let t = loaded.track.unwrap();
-        odori::mocap::mapping::LandmarkTrack {
-            frames: t.frames[r].to_vec(),
-            ..t
-        }
-    };
+    let track = |file: &str| landmark_snippet(&model, file);
     let distractors = [
         track("cmu_05_02_pirouette.bvh"),
         track("01_01.bvh"),
