@@ -156,15 +156,11 @@ pub fn effector_cuts(
     let mut cuts = Vec::new();
     let mut smooth = Vec::new();
     for (k, traj) in body.iter().enumerate() {
-        smooth.push(if recorded[k] {
-            super::smooth::gaussian(traj, p.sigma_s, rate)
-        } else {
-            Vec::new()
-        });
         if !recorded[k] {
+            smooth.push(Vec::new());
             continue;
         }
-        let (t, frame_of): (Trace, Box<dyn Fn(usize) -> usize>) = match &clock {
+        let (mut t, frame_of): (Trace, Box<dyn Fn(usize) -> usize>) = match &clock {
             Some(frames) => {
                 let n = traj.len();
                 let last = frames.len() - 1;
@@ -200,6 +196,11 @@ pub fn effector_cuts(
             });
             start = end;
         }
+        // The shapes are in real time: on the clock, smoothed again there.
+        smooth.push(match clock {
+            Some(_) => super::smooth::gaussian(traj, p.sigma_s, rate),
+            None => std::mem::take(&mut t.smooth),
+        });
     }
     (cuts, smooth)
 }
