@@ -23,6 +23,20 @@ fn segments(lib: &Library) -> Vec<Vec<(f64, String)>> {
 
 #[test]
 fn segments_and_labels_do_not_depend_on_the_frame_rate() {
+    same_at_every_rate(AnalysisParams::default());
+}
+
+#[test]
+fn on_the_motions_own_clock_segments_and_labels_do_not_depend_on_the_frame_rate() {
+    // The clock ticks at 120 Hz whatever the capture's rate; ticking at the capture's own
+    // rate, the pirouette at 30 frames/s kept 32 of 36 boundaries.
+    same_at_every_rate(AnalysisParams {
+        tempo: true,
+        ..AnalysisParams::default()
+    });
+}
+
+fn same_at_every_rate(params: AnalysisParams) {
     let model = Model::builtin().unwrap();
     for file in ["cmu_05_02_pirouette.bvh", "01_01.bvh", "test_mocapbank.bvh"] {
         let path = Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -32,9 +46,8 @@ fn segments_and_labels_do_not_depend_on_the_frame_rate() {
             .unwrap()
             .motion;
         let bytes = std::fs::read(&path).unwrap();
-        let analyse = |m: &Motion| {
-            odori::analysis::analyze(&model, m, file, &bytes, AnalysisParams::default()).unwrap()
-        };
+        let analyse =
+            |m: &Motion| odori::analysis::analyze(&model, m, file, &bytes, params.clone()).unwrap();
         let base = segments(&analyse(&m));
         for rate in [30.0f32, 60.0, 200.0] {
             let other = segments(&analyse(&m.resampled(rate)));

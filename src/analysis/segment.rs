@@ -171,8 +171,9 @@ pub fn effector_cuts(
                         frames[j].round() as usize
                     }
                 };
+                let ticks = super::tempo::TICKS_HZ.max(rate);
                 (
-                    trace(&super::tempo::on_clock(traj, frames), rate, p, rest),
+                    trace(&super::tempo::on_clock(traj, frames), ticks, p, rest),
                     Box::new(map),
                 )
             }

@@ -12,10 +12,14 @@ use glam::DVec3;
 /// Seconds of smoothing of the body's activity: long against a stroke (the clock must not
 /// bend inside one), short against a phrase.
 const ACTIVITY_SIGMA_S: f64 = 0.5;
+/// Ticks per second of the clock, whatever the capture's rate (a 30 frames/s capture is
+/// read between its frames), so that the cuts do not depend on the frame rate.
+pub const TICKS_HZ: f64 = 120.0;
 /// The clock runs at most this many times faster or slower than real time.
 const MOST: f64 = 2.0;
 
-/// For each sample of the motion's clock (at the capture's rate), its real frame
+/// For each tick of the motion's clock (at [`TICKS_HZ`] or the capture's rate if higher),
+/// its real frame
 /// (fractional). `None` where the capture barely moves (nothing to set a pace by).
 pub fn clock(trajectories: &[&[DVec3]], rate: f64, p: &AnalysisParams) -> Option<Vec<f64>> {
     let n = trajectories.first()?.len();
@@ -66,11 +70,12 @@ pub fn clock(trajectories: &[&[DVec3]], rate: f64, p: &AnalysisParams) -> Option
     for k in 1..n {
         u[k] = u[k - 1] + 0.5 * (w[k - 1] + w[k]);
     }
-    let total = u[n - 1].floor() as usize;
+    let per_frame = TICKS_HZ.max(rate) / rate;
+    let total = (u[n - 1] * per_frame).floor() as usize;
     let mut frames = Vec::with_capacity(total + 1);
     let mut k = 0;
     for j in 0..=total {
-        let target = j as f64;
+        let target = j as f64 / per_frame;
         while k + 1 < n - 1 && u[k + 1] < target {
             k += 1;
         }
