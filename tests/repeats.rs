@@ -100,6 +100,15 @@ fn a_mirrored_copy_is_scored_against_the_other_side() {
     );
 }
 
+/// The targets on the inside figures.
+fn meets_targets(file: &str, s: &repeats::Scores) {
+    let inside = |a: Option<Agreement>| a.unwrap().inside;
+    assert!(inside(s.same) >= 0.9, "{file}: {s:?}");
+    assert!(inside(s.mirrored) >= 0.8, "{file}: {s:?}");
+    assert!(inside(s.stretched) >= 0.7, "{file}: {s:?}");
+    assert!(inside(s.different) <= 0.1, "{file}: {s:?}");
+}
+
 /// A file's busiest snippet as the capture's landmarks.
 fn landmark_snippet(model: &Model, file: &str) -> odori::mocap::mapping::LandmarkTrack {
     let loaded = odori::pipeline::load_motion(model, &common::data(file), None).unwrap();
@@ -132,11 +141,7 @@ fn on_a_retargeted_capture_the_capture_body_reads_repeats_as_repeats() {
         )
         .unwrap();
         eprintln!("{file}: humanoid {humanoid:?}\n  capture {capture:?}");
-        let inside = |a: Option<Agreement>| a.unwrap().inside;
-        assert!(inside(capture.same) >= 0.9, "{file}: {capture:?}");
-        assert!(inside(capture.mirrored) >= 0.8, "{file}: {capture:?}");
-        assert!(inside(capture.stretched) >= 0.7, "{file}: {capture:?}");
-        assert!(inside(capture.different) <= 0.1, "{file}: {capture:?}");
+        meets_targets(file, &capture);
     }
 }
 
@@ -195,10 +200,7 @@ fn on_the_motions_own_clock_a_slower_repeat_is_cut_as_the_original() {
             odori::analysis::repeats_body::measure_bodies(&model, &t, &distractors, &tempo)
                 .unwrap();
         eprintln!("{file} on its own clock: {capture:?}");
-        assert!(inside(capture.same) >= 0.9, "{file}: {capture:?}");
-        assert!(inside(capture.mirrored) >= 0.8, "{file}: {capture:?}");
-        assert!(inside(capture.stretched) >= 0.7, "{file}: {capture:?}");
-        assert!(inside(capture.different) <= 0.1, "{file}: {capture:?}");
+        meets_targets(file, &capture);
     }
     // Without it, 85_02's slower copies are cut elsewhere.
     let (_, plain) = odori::analysis::repeats_body::measure_bodies(

@@ -48,21 +48,11 @@ pub fn components(
     edges: impl IntoIterator<Item = (usize, usize)>,
     order: &[f64],
 ) -> Vec<usize> {
-    let mut parent: Vec<usize> = (0..n).collect();
-    fn find(p: &mut [usize], mut x: usize) -> usize {
-        while p[x] != x {
-            p[x] = p[p[x]];
-            x = p[x];
-        }
-        x
-    }
+    let mut forest = Forest::new(n);
     for (i, j) in edges {
-        let (a, b) = (find(&mut parent, i), find(&mut parent, j));
-        if a != b {
-            parent[a] = b;
-        }
+        forest.join(i, j);
     }
-    let roots: Vec<usize> = (0..n).map(|i| find(&mut parent, i)).collect();
+    let roots: Vec<usize> = (0..n).map(|i| forest.root(i)).collect();
     let mut by_time: Vec<usize> = (0..n).collect();
     by_time.sort_by(|&a, &b| order[a].total_cmp(&order[b]).then(a.cmp(&b)));
     let mut id_of_root = std::collections::HashMap::new();
@@ -71,4 +61,39 @@ pub fn components(
         id_of_root.entry(roots[i]).or_insert(next);
     }
     roots.iter().map(|r| id_of_root[r]).collect()
+}
+
+/// Union–find without path compression, so that finding a root needs no `&mut` and the
+/// candidates of a segment can be checked in parallel (union by size keeps trees shallow).
+pub(crate) struct Forest {
+    parent: Vec<usize>,
+    size: Vec<usize>,
+}
+
+impl Forest {
+    pub(crate) fn new(n: usize) -> Forest {
+        Forest {
+            parent: (0..n).collect(),
+            size: vec![1; n],
+        }
+    }
+
+    pub(crate) fn root(&self, mut x: usize) -> usize {
+        while self.parent[x] != x {
+            x = self.parent[x];
+        }
+        x
+    }
+
+    pub(crate) fn join(&mut self, a: usize, b: usize) {
+        let (mut a, mut b) = (self.root(a), self.root(b));
+        if a == b {
+            return;
+        }
+        if self.size[a] < self.size[b] {
+            std::mem::swap(&mut a, &mut b);
+        }
+        self.parent[b] = a;
+        self.size[a] += self.size[b];
+    }
 }

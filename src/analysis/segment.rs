@@ -101,28 +101,22 @@ pub fn cut_points(speed: &[f64], rate: f64, p: &AnalysisParams) -> Vec<usize> {
 
 /// One effector's trajectory as the cuts see it.
 pub struct Trace {
-    /// Positions smoothed with σ = `sigma_s`.
-    pub smooth: Vec<DVec3>,
-    /// Their speed, m/s.
+    /// The smoothed trajectory's speed, m/s.
     pub speed: Vec<f64>,
     /// [`cut_points`] of that speed, at the capture's rest speed ([`capture_rest_speed`]).
     pub cuts: Vec<usize>,
 }
 
-/// Smoothing, speed and cuts of one effector's raw trajectory, at rest speed `rest`.
-pub fn trace(traj: &[DVec3], rate: f64, p: &AnalysisParams, rest: f64) -> Trace {
-    let smooth = super::smooth::gaussian(traj, p.sigma_s, rate);
-    let speed = super::smooth::speed(&smooth, rate);
+/// Speed and cuts of one effector's trajectory, `smooth` already smoothed with σ =
+/// `sigma_s`, at rest speed `rest`.
+pub fn trace(smooth: &[DVec3], rate: f64, p: &AnalysisParams, rest: f64) -> Trace {
+    let speed = super::smooth::speed(smooth, rate);
     let at_rest = AnalysisParams {
         rest_speed: rest,
         ..p.clone()
     };
     let cuts = cut_points(&speed, rate, &at_rest);
-    Trace {
-        smooth,
-        speed,
-        cuts,
-    }
+    Trace { speed, cuts }
 }
 
 /// One minimum segment of one effector: frames `[start, end)`, and whether it is still.
@@ -134,9 +128,9 @@ pub struct Cut {
 }
 
 /// Every recorded effector's minimum segments (in real frames), and each effector's
-/// smoothed trajectory (for the segments' shapes): the rest speed is the capture's
-/// ([`capture_rest_speed`]), and with `tempo` the cuts are found on the motion's own clock
-/// ([`super::tempo`]).
+/// smoothed trajectory (for the segments' shapes; empty where not recorded): the rest speed
+/// is the capture's ([`capture_rest_speed`]), and with `tempo` the cuts are found on the
+/// motion's own clock ([`super::tempo`]).
 pub fn effector_cuts(
     body: &[Vec<DVec3>; 4],
     recorded: [bool; 4],
@@ -148,19 +142,27 @@ pub fn effector_cuts(
         .map(|k| body[k].as_slice())
         .collect();
     let rest = capture_rest_speed(&own, rate, p);
+    let smooth: Vec<Vec<DVec3>> = (0..4)
+        .map(|k| match recorded[k] {
+            true => super::smooth::gaussian(&body[k], p.sigma_s, rate),
+            false => Vec::new(),
+        })
+        .collect();
     let clock = if p.tempo {
-        super::tempo::clock(&own, rate, p)
+        let smoothed: Vec<&[DVec3]> = (0..4)
+            .filter(|&k| recorded[k])
+            .map(|k| smooth[k].as_slice())
+            .collect();
+        super::tempo::clock(&smoothed, rate, p)
     } else {
         None
     };
     let mut cuts = Vec::new();
-    let mut smooth = Vec::new();
     for (k, traj) in body.iter().enumerate() {
         if !recorded[k] {
-            smooth.push(Vec::new());
             continue;
         }
-        let (mut t, frame_of): (Trace, Box<dyn Fn(usize) -> usize>) = match &clock {
+        let (t, frame_of): (Trace, Box<dyn Fn(usize) -> usize>) = match &clock {
             Some(frames) => {
                 let n = traj.len();
                 let last = frames.len() - 1;
@@ -171,13 +173,13 @@ pub fn effector_cuts(
                         frames[j].round() as usize
                     }
                 };
+                // Read on the clock, then smoothed there.
                 let ticks = super::tempo::TICKS_HZ.max(rate);
-                (
-                    trace(&super::tempo::on_clock(traj, frames), ticks, p, rest),
-                    Box::new(map),
-                )
+                let on_clock = super::tempo::on_clock(traj, frames);
+                let smooth = super::smooth::gaussian(&on_clock, p.sigma_s, ticks);
+                (trace(&smooth, ticks, p, rest), Box::new(map))
             }
-            None => (trace(traj, rate, p, rest), Box::new(|j| j)),
+            None => (trace(&smooth[k], rate, p, rest), Box::new(|j| j)),
         };
         let mut start = 0;
         for (a, b) in segments(&t.cuts) {
@@ -197,11 +199,6 @@ pub fn effector_cuts(
             });
             start = end;
         }
-        // The shapes are in real time: on the clock, smoothed again there.
-        smooth.push(match clock {
-            Some(_) => super::smooth::gaussian(traj, p.sigma_s, rate),
-            None => std::mem::take(&mut t.smooth),
-        });
     }
     (cuts, smooth)
 }

@@ -51,7 +51,7 @@ pub fn close_pairs(
         let d = dtw.with_max_distance(threshold * norm).normalised(a, b);
         (d < threshold).then_some((i, j, d))
     };
-    let mut linked = Forest::new(series.len());
+    let mut linked = super::cluster::Forest::new(series.len());
     let mut out: Vec<(usize, usize, f64)> = Vec::new();
     // Candidates of each segment: the longer ones within the duration ratio (sorted by
     // length, a window), and every still stretch after it; matched in parallel, each only
@@ -80,41 +80,6 @@ pub fn close_pairs(
         out.extend(found);
     }
     out
-}
-
-/// Union–find without path compression, so that finding a root needs no `&mut` and the
-/// candidates of a segment can be checked in parallel (union by size keeps trees shallow).
-struct Forest {
-    parent: Vec<usize>,
-    size: Vec<usize>,
-}
-
-impl Forest {
-    fn new(n: usize) -> Forest {
-        Forest {
-            parent: (0..n).collect(),
-            size: vec![1; n],
-        }
-    }
-
-    fn root(&self, mut x: usize) -> usize {
-        while self.parent[x] != x {
-            x = self.parent[x];
-        }
-        x
-    }
-
-    fn join(&mut self, a: usize, b: usize) {
-        let (mut a, mut b) = (self.root(a), self.root(b));
-        if a == b {
-            return;
-        }
-        if self.size[a] < self.size[b] {
-            std::mem::swap(&mut a, &mut b);
-        }
-        self.parent[b] = a;
-        self.size[a] += self.size[b];
-    }
 }
 
 /// LB_Kim: the local costs of the first and the last cells, which every path contains.

@@ -19,18 +19,18 @@ pub const TICKS_HZ: f64 = 120.0;
 const MOST: f64 = 2.0;
 
 /// For each tick of the motion's clock (at [`TICKS_HZ`] or the capture's rate if higher),
-/// its real frame
-/// (fractional). `None` where the capture barely moves (nothing to set a pace by).
-pub fn clock(trajectories: &[&[DVec3]], rate: f64, p: &AnalysisParams) -> Option<Vec<f64>> {
-    let n = trajectories.first()?.len();
-    if n < 3 || trajectories.iter().any(|t| t.len() != n) {
+/// its real frame (fractional), from the recorded effectors' trajectories `smoothed` at
+/// σ = `sigma_s`. `None` where the capture barely moves (nothing to set a pace by).
+pub fn clock(smoothed: &[&[DVec3]], rate: f64, p: &AnalysisParams) -> Option<Vec<f64>> {
+    let n = smoothed.first()?.len();
+    if n < 3 || smoothed.iter().any(|t| t.len() != n) {
         return None;
     }
     let mut activity = vec![0.0; n];
-    for t in trajectories {
-        let v = super::smooth::speed(&super::smooth::gaussian(t, p.sigma_s, rate), rate);
+    for t in smoothed {
+        let v = super::smooth::speed(t, rate);
         for (a, s) in activity.iter_mut().zip(v) {
-            *a += s / trajectories.len() as f64;
+            *a += s / smoothed.len() as f64;
         }
     }
     let as_points: Vec<DVec3> = activity.iter().map(|&a| DVec3::new(a, 0.0, 0.0)).collect();
