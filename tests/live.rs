@@ -172,10 +172,10 @@ fn tmp(name: &str) -> PathBuf {
     d
 }
 
-/// Starts `odori play --live URL` on X display `:n`, its log in `dir`, and waits for its
+/// Starts `odori play --live URL` on a fresh X display, its log in `dir`, and waits for its
 /// window. The `Xvfb` must live as long as the player.
-fn live_player(n: u32, dir: &Path, url: &str, extra: &[&str]) -> (Xvfb, PathBuf, Child) {
-    let x = Xvfb::start(n);
+fn live_player(dir: &Path, url: &str, extra: &[&str]) -> (Xvfb, PathBuf, Child) {
+    let x = Xvfb::start();
     let log = dir.join("play.jsonl");
     let mut child = player(&x.1, url, extra, &log);
     wait_for_window(&log, &mut child);
@@ -264,7 +264,6 @@ fn mvn_stream_shows_the_offline_poses_and_survives_a_pause() {
     let dir = tmp("live-mvn");
     let port = 39763;
     let (_x, log, mut child) = live_player(
-        93,
         &dir,
         &format!("mvn://127.0.0.1:{port}"),
         &["--quit-after", "100000"],
@@ -338,7 +337,6 @@ fn vmc_stream_ignores_a_stray_sender_and_garbage() {
     let dir = tmp("live-vmc");
     let port = 39764;
     let (_x, log, mut child) = live_player(
-        94,
         &dir,
         &format!("vmc://127.0.0.1:{port}"),
         &["--from", "127.0.0.1", "--quit-after", "100000"],
@@ -415,7 +413,6 @@ fn a_recording_killed_midway_is_readable_and_archived() {
     let rec = dir.join("performance.bvh");
     let port = 39765;
     let (_x, _log, mut child) = live_player(
-        95,
         &dir,
         &format!("mvn://127.0.0.1:{port}"),
         &["--record", rec.to_str().unwrap(), "--quit-after", "100000"],
@@ -547,7 +544,6 @@ fn natnet_stream_shows_the_offline_poses() {
     let dir = tmp("live-natnet");
     let port = 39767;
     let (_x, log, mut child) = live_player(
-        96,
         &dir,
         &format!("natnet://127.0.0.1:{port}"),
         &["--quit-after", "100000"],
@@ -586,7 +582,7 @@ fn natnet_stream_shows_the_offline_poses() {
 
 #[test]
 fn a_session_file_names_the_stream() {
-    let x = Xvfb::start(91);
+    let x = Xvfb::start();
     let dir = tmp("live-session");
     let session = dir.join("stage.toml");
     std::fs::write(

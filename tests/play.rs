@@ -26,7 +26,7 @@ fn log_lines(p: &Path) -> Vec<serde_json::Value> {
 
 #[test]
 fn the_window_shows_the_offscreen_render_in_every_layout() {
-    let x = Xvfb::start(97);
+    let x = Xvfb::start();
     let d = tmp("play-layouts");
     // layout, window size, eye size for `odori render`.
     let cases = [
@@ -115,7 +115,7 @@ fn the_window_shows_the_offscreen_render_in_every_layout() {
 
 #[test]
 fn frame_sequential_eyes_follow_the_refresh_count() {
-    let x = Xvfb::start(98);
+    let x = Xvfb::start();
     let d = tmp("play-eyes");
     for swap in [false, true] {
         let log = d.join(format!("eyes-{swap}.jsonl"));
@@ -167,7 +167,7 @@ fn frame_sequential_eyes_follow_the_refresh_count() {
 
 #[test]
 fn sessions_play_and_bad_ones_name_the_line() {
-    let x = Xvfb::start(99);
+    let x = Xvfb::start();
     let d = tmp("play-session");
     let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data");
     let good = d.join("show.toml");
@@ -230,7 +230,7 @@ fn sessions_play_and_bad_ones_name_the_line() {
 
 #[test]
 fn the_keys_do_what_the_list_says() {
-    let x = Xvfb::start(96);
+    let x = Xvfb::start();
     let d = tmp("play-keys");
     let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data");
     let log = d.join("keys.jsonl");
@@ -373,7 +373,7 @@ fn the_keys_do_what_the_list_says() {
 #[test]
 fn an_x_server_screenshot_of_the_window_equals_the_offscreen_render() {
     // The X server's own pixels (ffmpeg's x11grab), not the swap chain's.
-    let x = Xvfb::start(95);
+    let x = Xvfb::start();
     let d = tmp("play-x11grab");
     let mut player = Command::new(env!("CARGO_BIN_EXE_odori"))
         .args([
@@ -461,7 +461,7 @@ fn in_packed_layouts_each_eye_shows_the_whole_heads_up_line() {
     // The heads-up line is drawn into each eye's image at the same place (zero parallax):
     // in side-by-side and top-bottom the two eyes' corners hold the same pixels, and the
     // line is wrapped to one eye's width rather than running across both.
-    let x = Xvfb::start(92);
+    let x = Xvfb::start();
     let d = tmp("play-hud-eyes");
     for (layout, size) in [("sbs", "641x241"), ("tb", "641x361")] {
         let shot = d.join(format!("{layout}.png"));

@@ -208,34 +208,45 @@ pub fn odori_on(display: Option<&str>, args: &[&str]) -> (bool, String) {
 }
 
 /// An X server for a window test; killed when dropped.
-pub struct Xvfb(pub std::process::Child, pub String);
+/// The third field keeps Xvfb's stdout open, so a late write there cannot kill it.
+pub struct Xvfb(
+    pub std::process::Child,
+    pub String,
+    std::io::BufReader<std::process::ChildStdout>,
+);
 
 impl Xvfb {
-    pub fn start(display: u32) -> Xvfb {
-        let name = format!(":{display}");
-        let child = std::process::Command::new("Xvfb")
+    /// Xvfb picks a free display itself and writes its number once it takes connections
+    /// (`-displayfd`): a fixed number could be held by another server or a stale lock, and a
+    /// socket polled against a deadline is not ready on a loaded machine (the CI once lost a
+    /// window test to that).
+    pub fn start() -> Xvfb {
+        use std::io::BufRead;
+        let mut child = std::process::Command::new("Xvfb")
             .args([
-                name.as_str(),
+                "-displayfd",
+                "1",
                 "-screen",
                 "0",
                 "1280x800x24",
                 "-nolisten",
                 "tcp",
             ])
-            .stdout(std::process::Stdio::null())
+            .stdout(std::process::Stdio::piped())
             .stderr(std::process::Stdio::null())
             .spawn()
             .expect("Xvfb runs (scripts/setup-debian.sh installs it)");
-        // Ready when its socket takes a connection: a socket file alone may be a stale one
-        // left by an Xvfb that was killed, which the player would then fail to reach.
-        let sock = format!("/tmp/.X11-unix/X{display}");
-        for _ in 0..200 {
-            if std::os::unix::net::UnixStream::connect(&sock).is_ok() {
-                break;
-            }
-            std::thread::sleep(std::time::Duration::from_millis(50));
-        }
-        Xvfb(child, name)
+        let mut out = std::io::BufReader::new(child.stdout.take().expect("piped"));
+        let mut line = String::new();
+        let read = out.read_line(&mut line);
+        let number = line.trim();
+        assert!(
+            read.is_ok() && !number.is_empty() && number.chars().all(|c| c.is_ascii_digit()),
+            "Xvfb did not report a display (it said {line:?}; exit: {:?})",
+            child.try_wait()
+        );
+        let name = format!(":{number}");
+        Xvfb(child, name, out)
     }
 }
 
