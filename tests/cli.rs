@@ -243,7 +243,7 @@ fn synth_then_balance_then_render_as_a_user_would() {
         "--library",
         lib.to_str().unwrap(),
         "--sequence",
-        "P0 P2",
+        "P2 P10",
         "--loop",
         "2",
         "--out",

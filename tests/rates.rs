@@ -22,18 +22,20 @@ fn segments(lib: &Library) -> Vec<Vec<(f64, String)>> {
 }
 
 #[test]
-fn segments_and_labels_do_not_depend_on_the_frame_rate() {
-    same_at_every_rate(AnalysisParams::default());
+fn in_real_time_segments_and_labels_do_not_depend_on_the_frame_rate() {
+    same_at_every_rate(AnalysisParams {
+        tempo: false,
+        ..AnalysisParams::default()
+    });
 }
 
 #[test]
 fn on_the_motions_own_clock_segments_and_labels_do_not_depend_on_the_frame_rate() {
-    // The clock ticks at 120 Hz whatever the capture's rate; ticking at the capture's own
-    // rate, the pirouette at 30 frames/s kept 32 of 36 boundaries.
-    same_at_every_rate(AnalysisParams {
-        tempo: true,
-        ..AnalysisParams::default()
-    });
+    // The default. The clock ticks at 120 Hz whatever the capture's rate; ticking at the
+    // capture's own rate, the pirouette at 30 frames/s kept 32 of 36 boundaries.
+    let params = AnalysisParams::default();
+    assert!(params.tempo);
+    same_at_every_rate(params);
 }
 
 fn same_at_every_rate(params: AnalysisParams) {

@@ -1,8 +1,9 @@
 //! The repeats benchmark, smaller (`odori bench repeats` has the full table): real snippets
 //! of seven captures — three the defaults were looked at on, four kept out —
 //! repeated, mirrored, stretched ×0.8 and ×1.25 and mixed with distractors from the other
-//! files. At the default parameters a repeat must read as a repeat and a distractor must
-//! not, on every file, over enough of its frames that the figure means something.
+//! files. At the default parameters, on the default body, a repeat must read as a repeat
+//! and a distractor must not, on every file, over enough of its frames that the figure
+//! means something.
 
 mod common;
 
@@ -20,6 +21,10 @@ fn snippet(model: &Model, file: &str) -> (Motion, [bool; 4]) {
 
 #[test]
 fn repeats_read_as_repeats_and_distractors_do_not() {
+    // On the body `odori analyze` labels by default: the capture's own points where the file
+    // has them all (cut from the capture's landmarks and retargeted once, as a real capture
+    // is), the humanoid where it does not (the treadmill has no arm markers). The
+    // humanoid's figures for every file are in BENCHMARKS.md.
     let model = Model::builtin().unwrap();
     let tuning = ["cmu_05_02_pirouette.bvh", "01_01.bvh", "test_mocapbank.bvh"];
     let held_out = [
@@ -28,24 +33,21 @@ fn repeats_read_as_repeats_and_distractors_do_not() {
         "cmu_131_01_walk.bvh",
         "c3d/cmu_135_02_first20s.c3d",
     ];
-    let snips: Vec<(Motion, [bool; 4])> = tuning
-        .iter()
-        .chain(&held_out)
-        .map(|f| snippet(&model, f))
-        .collect();
-    for (k, file) in tuning.iter().chain(&held_out).enumerate() {
-        let distractors: Vec<Motion> = (0..tuning.len())
-            .filter(|&j| j != k)
-            .map(|j| snips[j].0.clone())
-            .collect();
-        let s = repeats::measure(
-            &model,
-            &snips[k].0,
-            snips[k].1,
-            &distractors,
-            &AnalysisParams::default(),
-        )
-        .unwrap();
+    let files: Vec<&str> = tuning.iter().chain(&held_out).copied().collect();
+    let snips: Vec<(Motion, [bool; 4])> = files.iter().map(|f| snippet(&model, f)).collect();
+    let tracks: Vec<_> = files.iter().map(|f| landmark_snippet(&model, f)).collect();
+    for (k, file) in files.iter().enumerate() {
+        let others = (0..tuning.len()).filter(|&j| j != k);
+        let p = AnalysisParams::default();
+        let s = if odori::analysis::repeats_body::complete(&tracks[k]) {
+            let distractors: Vec<_> = others.map(|j| tracks[j].clone()).collect();
+            odori::analysis::repeats_body::measure_bodies(&model, &tracks[k], &distractors, &p)
+                .unwrap()
+                .1
+        } else {
+            let distractors: Vec<Motion> = others.map(|j| snips[j].0.clone()).collect();
+            repeats::measure(&model, &snips[k].0, snips[k].1, &distractors, &p).unwrap()
+        };
         eprintln!("{file}: {s:?}");
         let check = |what: &str, a: Option<Agreement>, ok: &dyn Fn(f64) -> bool| {
             let a = a.unwrap_or_else(|| panic!("{file}: no {what} pair"));
@@ -178,9 +180,9 @@ fn analyze_labels_the_capture_body_where_the_file_has_one() {
 
 #[test]
 fn on_the_motions_own_clock_a_slower_repeat_is_cut_as_the_original() {
-    // The two held-out files whose stretched copies miss at the default (a fixed σ and
+    // The two held-out files whose stretched copies miss in real time (a fixed σ and
     // rest speed meet a slowed copy elsewhere): CMU 85_02's 8 m/s strokes and NexGen's
-    // hand drifting at the rest speed. With `tempo` the cuts are found on a clock that runs
+    // hand drifting at the rest speed. With `tempo` (the default) the cuts are found on a clock that runs
     // with the body's activity, and every target is met on the capture's own points.
     let model = Model::builtin().unwrap();
     let track = |file: &str| landmark_snippet(&model, file);
@@ -189,10 +191,8 @@ fn on_the_motions_own_clock_a_slower_repeat_is_cut_as_the_original() {
         track("01_01.bvh"),
         track("test_mocapbank.bvh"),
     ];
-    let tempo = AnalysisParams {
-        tempo: true,
-        ..AnalysisParams::default()
-    };
+    let tempo = AnalysisParams::default();
+    assert!(tempo.tempo, "the motion's clock is the default");
     let inside = |a: Option<Agreement>| a.unwrap().inside;
     for file in ["c3d/cmu_85_02.c3d", "c3d/nexgen_pig_fullbody.c3d"] {
         let t = track(file);
@@ -202,12 +202,15 @@ fn on_the_motions_own_clock_a_slower_repeat_is_cut_as_the_original() {
         eprintln!("{file} on its own clock: {capture:?}");
         meets_targets(file, &capture);
     }
-    // Without it, 85_02's slower copies are cut elsewhere.
+    // In real time, 85_02's slower copies are cut elsewhere.
     let (_, plain) = odori::analysis::repeats_body::measure_bodies(
         &model,
         &track("c3d/cmu_85_02.c3d"),
         &distractors,
-        &AnalysisParams::default(),
+        &AnalysisParams {
+            tempo: false,
+            ..AnalysisParams::default()
+        },
     )
     .unwrap();
     assert!(inside(plain.stretched) < 0.7, "{plain:?}");

@@ -40,7 +40,7 @@ pub fn run() -> anyhow::Result<()> {
         &bytes,
         odori::analysis::params::AnalysisParams::default(),
     )?;
-    let seq = parse_sequence("P12 P17 P5 P12 P4 P17");
+    let seq = parse_sequence("P7 P11 P9 P7 P12 P11");
     let t = Instant::now();
     let c = compose(&model, &library, "01_01", &seq, 4, &JoinParams::default())?;
     let s = t.elapsed().as_secs_f64();
@@ -67,7 +67,7 @@ pub fn run() -> anyhow::Result<()> {
         &load("treadmill_events.c3d")?,
         &treadmill,
     )?;
-    row(&model, "composed P12 P17 P5 P12 P4 P17 ×4", &c.motion, &p)?;
+    row(&model, "composed P7 P11 P9 P7 P12 P11 ×4", &c.motion, &p)?;
     row(
         &model,
         "CMU 05_02 pirouette",

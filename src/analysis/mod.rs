@@ -181,7 +181,13 @@ pub fn analyze_body(
     let dtw = dtw::Dtw::new(p.dtw_cost);
     let labelled = steps::label_segments(&raw, &dtw, &p);
     let (effectors, registered) = steps::frequent_sequences(&raw, &labelled, recorded, rate, &p)?;
-    let groups = steps::associate_patterns(&raw, &registered, motion.len(), &p);
+    let groups = steps::associate_patterns(
+        &raw,
+        &registered,
+        motion.len(),
+        motion.frame_rate as f64,
+        &p,
+    );
     let primitives = steps::primitives(motion, &body, &dtw, &registered, groups, &p)?;
     let labels = labelled.labels;
     use sha2::Digest;

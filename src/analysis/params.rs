@@ -87,8 +87,9 @@ pub struct AnalysisParams {
     #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
     pub decisions: BTreeMap<String, u8>,
     /// Cut on the motion's own clock ([`super::tempo`]): a phrase repeated slower is cut as
-    /// the original. Off by default.
-    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    /// the original. On by default; a library written before the clock existed was cut in
+    /// real time and reads back with `false`.
+    #[serde(default)]
     pub tempo: bool,
     /// Set by the analysis to the body it segmented and labelled.
     #[serde(default)]
@@ -119,7 +120,7 @@ impl Default for AnalysisParams {
             association_threshold: 3.0,
             association_measure: AssociationMeasure::Frames,
             decisions: BTreeMap::new(),
-            tempo: false,
+            tempo: true,
             body: Body::Humanoid,
         }
     }

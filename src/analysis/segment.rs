@@ -127,6 +127,9 @@ pub struct Cut {
     pub still: bool,
 }
 
+/// How far (seconds) a cut found on the motion's clock may move to the slowest real frame.
+const SNAP_S: f64 = 0.08;
+
 /// Every recorded effector's minimum segments (in real frames), and each effector's
 /// smoothed trajectory (for the segments' shapes; empty where not recorded): the rest speed
 /// is the capture's ([`capture_rest_speed`]), and with `tempo` the cuts are found on the
@@ -153,7 +156,7 @@ pub fn effector_cuts(
             .filter(|&k| recorded[k])
             .map(|k| smooth[k].as_slice())
             .collect();
-        super::tempo::clock(&smoothed, rate, p)
+        super::tempo::clock(&smoothed, rate, rest)
     } else {
         None
     };
@@ -181,12 +184,43 @@ pub fn effector_cuts(
             }
             None => (trace(&smooth[k], rate, p, rest), Box::new(|j| j)),
         };
+        // The clock decides which cuts there are; real time places them. Mapped back, a cut
+        // found on the clock lies off the real speed's minimum (the warp moves a minimum
+        // towards where the clock runs faster) or off its crossing of the rest speed (where
+        // the clock runs fast, its rest speed is a higher real speed): up to 8 frames at 120
+        // frames/s on the synthetic captures, whose boundary F1 fell from 0.99 to 0.92.
+        let real_speed = match clock.is_some() {
+            true => super::smooth::speed(&smooth[k], rate),
+            false => Vec::new(),
+        };
+        let reach = (SNAP_S * rate).round() as usize;
+        let spans = segments(&t.cuts);
+        let still_on_clock = |&(a, b): &(usize, usize)| t.speed[a..b].iter().all(|&v| v < rest);
         let mut start = 0;
-        for (a, b) in segments(&t.cuts) {
+        for (i, &(a, b)) in spans.iter().enumerate() {
+            // Only a cut between two movements: one at the edge of a rest lies where the
+            // speed crosses the rest speed, not at a minimum.
+            let between_moves =
+                !still_on_clock(&(a, b)) && spans.get(i + 1).is_some_and(|n| !still_on_clock(n));
             let end = if b >= t.speed.len() {
                 traj.len()
-            } else {
+            } else if real_speed.is_empty() {
                 frame_of(b)
+            } else {
+                let f = frame_of(b).min(real_speed.len() - 1);
+                let lo = f.saturating_sub(reach).max(start + 1);
+                let hi = (f + reach).min(real_speed.len() - 1);
+                if between_moves {
+                    (lo..=hi)
+                        .min_by(|&i, &j| real_speed[i].total_cmp(&real_speed[j]))
+                        .unwrap_or(f)
+                } else {
+                    // The real speed's crossing of the rest speed nearest f.
+                    (lo.max(1)..=hi)
+                        .filter(|&j| (real_speed[j - 1] < rest) != (real_speed[j] < rest))
+                        .min_by_key(|&j| j.abs_diff(f))
+                        .unwrap_or(f)
+                }
             };
             if end <= start {
                 continue;

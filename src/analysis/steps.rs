@@ -124,7 +124,12 @@ pub(super) fn frequent_sequences(
     // Registered patterns across effectors, for association: (effector, labels, intervals).
     let mut registered: Vec<Registered> = Vec::new();
     let mut numbered = 0;
-    for (k, e) in EFFECTORS.iter().enumerate() {
+    // Ambiguities are numbered in the order `--explain` and the library list the effectors
+    // (by name), so A1, A2… read down the page.
+    let mut by_name: Vec<usize> = (0..EFFECTORS.len()).collect();
+    by_name.sort_by_key(|&k| EFFECTORS[k].name());
+    for k in by_name {
+        let e = &EFFECTORS[k];
         let segs: Vec<usize> = (0..raw.len()).filter(|&i| raw[i].effector == k).collect();
         let names: Vec<&String> = segs.iter().map(|&i| &labelled.label_of[i]).collect();
         let mut ids: BTreeMap<&String, usize> = BTreeMap::new();
@@ -235,6 +240,9 @@ pub(super) fn frequent_sequences(
             },
         });
     }
+    // Association reads them in the effectors' own order (its ties, and so the primitives'
+    // numbering, follow it).
+    registered.sort_by_key(|r| r.effector);
     Ok((effectors, registered))
 }
 
@@ -244,6 +252,7 @@ pub(super) fn associate_patterns(
     raw: &[RawSegment],
     registered: &[Registered],
     total: usize,
+    rate: f64,
     p: &AnalysisParams,
 ) -> Vec<Group> {
     let moving_segments: Vec<Vec<(usize, usize)>> = (0..EFFECTORS.len())
@@ -276,6 +285,11 @@ pub(super) fn associate_patterns(
             };
             if together >= p.min_support && lift >= p.association_threshold {
                 pairs.push((i, j, lift));
+            } else if together >= p.min_support
+                && associate::synchronous(a, b, total, p.association_threshold, rate)
+            {
+                // As phase-locking below: "together", ranked with the weakest lifts.
+                pairs.push((i, j, p.association_threshold));
             } else if associate::phase_locked(a, b, total, p.association_threshold) {
                 // Ranked with the weakest lifts: phase-locking says "together", not how
                 // strongly.

@@ -1,12 +1,12 @@
-//! The motion's own clock (`AnalysisParams::tempo`, off by default): a dancer who repeats a
+//! The motion's own clock (`AnalysisParams::tempo`, on by default): a dancer who repeats a
 //! phrase slower moves every point slower by the same factor, so every threshold in seconds
 //! or m/s (smoothing, shortest segment, rest speed) meets the slow copy at another place
 //! than the original, and borderline cuts move. Cutting in a time that runs with the
 //! body's activity — each second counted by how fast the body moves, against the
-//! capture's usual pace — makes the two copies the same trajectory. Only the cuts are
-//! found on this clock; segments, shapes and labels stay in real frames.
+//! capture's usual pace — makes the two copies the same trajectory. Only which cuts there
+//! are is decided on this clock; where each lies is then read off the real speed
+//! (`segment::effector_cuts`), and segments, shapes and labels stay in real frames.
 
-use super::params::AnalysisParams;
 use glam::DVec3;
 
 /// Seconds of smoothing of the body's activity: long against a stroke (the clock must not
@@ -20,8 +20,10 @@ const MOST: f64 = 2.0;
 
 /// For each tick of the motion's clock (at [`TICKS_HZ`] or the capture's rate if higher),
 /// its real frame (fractional), from the recorded effectors' trajectories `smoothed` at
-/// σ = `sigma_s`. `None` where the capture barely moves (nothing to set a pace by).
-pub fn clock(smoothed: &[&[DVec3]], rate: f64, p: &AnalysisParams) -> Option<Vec<f64>> {
+/// σ = `sigma_s`; `rest` is the capture's rest speed ([`super::segment::capture_rest_speed`]:
+/// a noisy tracker's jitter is no activity). `None` where the capture barely moves (nothing
+/// to set a pace by).
+pub fn clock(smoothed: &[&[DVec3]], rate: f64, rest: f64) -> Option<Vec<f64>> {
     let n = smoothed.first()?.len();
     if n < 3 || smoothed.iter().any(|t| t.len() != n) {
         return None;
@@ -39,11 +41,7 @@ pub fn clock(smoothed: &[&[DVec3]], rate: f64, p: &AnalysisParams) -> Option<Vec
         .iter()
         .map(|p| p.x)
         .collect();
-    let mut moving: Vec<f64> = smooth
-        .iter()
-        .copied()
-        .filter(|&a| a >= p.rest_speed)
-        .collect();
+    let mut moving: Vec<f64> = smooth.iter().copied().filter(|&a| a >= rest).collect();
     if moving.len() < n / 10 {
         return None;
     }
@@ -51,7 +49,7 @@ pub fn clock(smoothed: &[&[DVec3]], rate: f64, p: &AnalysisParams) -> Option<Vec
     let pace = *moving.select_nth_unstable_by(mid, f64::total_cmp).1;
     // Rest keeps real time (a stillness is as long as it lasts); movement runs with its pace.
     let rate_of = |a: f64| {
-        if a < p.rest_speed {
+        if a < rest {
             1.0
         } else {
             (a / pace).clamp(1.0 / MOST, MOST)

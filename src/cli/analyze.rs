@@ -22,10 +22,10 @@ pub struct AnalyzeArgs {
     /// Label threshold: normalised DTW distance, metres.
     #[arg(long, allow_negative_numbers = true)]
     pub threshold: Option<f64>,
-    /// Cut on the motion's own clock, so that a phrase repeated slower or faster is cut
-    /// (and labelled) as the original.
+    /// Cut in real time instead of on the motion's own clock (the default, which cuts and
+    /// labels a phrase repeated slower or faster as the original).
     #[arg(long)]
-    pub tempo: bool,
+    pub no_tempo: bool,
     /// Cut the ambiguities that `--explain` numbers: `A3=2,A5=1` (1 keeps the first
     /// alternative, 2 the second), or a TOML file of such lines (`A3 = 2`).
     #[arg(long, value_name = "A3=2,… | FILE.toml")]
@@ -80,7 +80,7 @@ pub fn run(a: AnalyzeArgs) -> anyhow::Result<()> {
     if let Some(d) = &a.decide {
         p.decisions = decisions(d)?;
     }
-    p.tempo = a.tempo;
+    p.tempo = !a.no_tempo;
     let name = a.input.motion.file_name().map_or_else(
         || a.input.motion.display().to_string(),
         |n| n.to_string_lossy().into_owned(),

@@ -218,8 +218,7 @@ pub struct Xvfb(
 impl Xvfb {
     /// Xvfb picks a free display itself and writes its number once it takes connections
     /// (`-displayfd`): a fixed number could be held by another server or a stale lock, and a
-    /// socket polled against a deadline is not ready on a loaded machine (the CI once lost a
-    /// window test to that).
+    /// socket polled against a deadline may not be ready on a loaded machine.
     pub fn start() -> Xvfb {
         use std::io::BufRead;
         let mut child = std::process::Command::new("Xvfb")
@@ -231,6 +230,10 @@ impl Xvfb {
                 "1280x800x24",
                 "-nolisten",
                 "tcp",
+                // Without it the server resets whenever its last client leaves: a test
+                // polling with xdotool (connect, search, disconnect) then resets it under
+                // the player while it connects, and the player finds no display.
+                "-noreset",
             ])
             .stdout(std::process::Stdio::piped())
             .stderr(std::process::Stdio::null())
