@@ -55,7 +55,7 @@ fn sole(m: &Model, pose: &odori::humanoid::Pose, side: Side) -> Vec3 {
 #[test]
 fn at_every_join_the_support_foot_stays_within_a_millimetre() {
     for arms in [ArmBlend::MinJerk, ArmBlend::MinAngleChange] {
-        let c = dance("P7 P11 P9 P7 P12 P11", arms);
+        let c = dance("P6 P10 P8 P6 P11 P10", arms);
         assert_eq!(c.joins.len(), 5);
         for j in &c.joins {
             // From the first primitive's last frame to the second's first, inclusive:
@@ -125,7 +125,7 @@ fn steps(m: &Motion, range: std::ops::Range<usize>) -> (f32, f32) {
 
 #[test]
 fn joins_jump_no_more_than_the_dance_itself() {
-    let c = dance("P7 P11 P9 P7 P12 P11", ArmBlend::MinJerk);
+    let c = dance("P6 P10 P8 P6 P11 P10", ArmBlend::MinJerk);
     // The motion's own largest frame-to-frame change, inside the primitives.
     let (mut own1, mut own2) = (0.0f32, 0.0f32);
     for p in &c.pieces {
@@ -185,16 +185,16 @@ fn fifty_joins_and_twenty_loops_stay_on_the_floor() {
         model(),
         hops(),
         "01_01.json",
-        &names("P7 P11 P9 P7 P12 P11"),
+        &names("P6 P10 P8 P6 P11 P10"),
         9,
         &p,
     )
     .unwrap();
     assert!(long.joins.len() >= 50);
-    check_on_the_floor("P7 P11 P9 P7 P12 P11 ×9", &long);
-    let looped = compose(model(), hops(), "01_01.json", &names("P0 P7"), 20, &p).unwrap();
+    check_on_the_floor("P6 P10 P8 P6 P11 P10 ×9", &long);
+    let looped = compose(model(), hops(), "01_01.json", &names("P0 P6"), 20, &p).unwrap();
     assert_eq!(looped.joins.len(), 39);
-    check_on_the_floor("P0 P7 --loop 20", &looped);
+    check_on_the_floor("P0 P6 --loop 20", &looped);
 }
 
 /// The waist's angular velocity between frames f and f+1 (rad/s, world axes).
@@ -261,7 +261,7 @@ fn a_join_between_two_turns_keeps_turning() {
 
 #[test]
 fn seams_keep_turning() {
-    let c = dance("P7 P11 P9 P7 P12 P11", ArmBlend::MinJerk);
+    let c = dance("P6 P10 P8 P6 P11 P10", ArmBlend::MinJerk);
     let own = c
         .pieces
         .iter()
@@ -284,7 +284,7 @@ fn seams_keep_turning() {
 
 #[test]
 fn the_free_foot_speed_is_bell_shaped() {
-    let c = dance("P7 P11 P9 P7 P12 P11", ArmBlend::MinJerk);
+    let c = dance("P6 P10 P8 P6 P11 P10", ArmBlend::MinJerk);
     let mut checked = 0;
     for j in &c.joins {
         let free = j.report.support.other();
@@ -374,7 +374,7 @@ fn the_same_primitive_twice_reproduces_it() {
 #[test]
 fn bad_sequences_are_refused_by_name() {
     let p = JoinParams::default();
-    let e = compose(model(), hops(), "hops.json", &names("P3 P99"), 1, &p).unwrap_err();
+    let e = compose(model(), hops(), "hops.json", &names("P2 P99"), 1, &p).unwrap_err();
     let msg = e.to_string();
     assert!(
         msg.contains("P99") && msg.contains("hops.json") && msg.contains("P0"),
@@ -389,16 +389,16 @@ fn bad_sequences_are_refused_by_name() {
         Err(SynthesisError::ZeroLoop)
     ));
     // --loop repeats the sequence.
-    let c = compose(model(), hops(), "hops.json", &names("P0 P7"), 3, &p).unwrap();
+    let c = compose(model(), hops(), "hops.json", &names("P0 P6"), 3, &p).unwrap();
     let order: Vec<&str> = c.pieces.iter().map(|p| p.name.as_str()).collect();
-    assert_eq!(order, ["P0", "P7", "P0", "P7", "P0", "P7"]);
-    // A seam with no foot on the floor at both ends (a hop of both feet, P3, ends in the
+    assert_eq!(order, ["P0", "P6", "P0", "P6", "P0", "P6"]);
+    // A seam with no foot on the floor at both ends (a hop of both feet, P2, ends in the
     // air) is refused, naming the join and the feet's heights.
-    let e = compose(model(), hops(), "hops.json", &names("P0 P3 P0"), 1, &p).unwrap_err();
+    let e = compose(model(), hops(), "hops.json", &names("P0 P2 P0"), 1, &p).unwrap_err();
     let msg = e.to_string();
     assert!(
         matches!(e, SynthesisError::NoSupport { join: 2, .. })
-            && msg.contains("P3 → P0")
+            && msg.contains("P2 → P0")
             && msg.contains("above"),
         "{msg}"
     );
@@ -478,8 +478,8 @@ fn balance_filter_on_the_real_treadmill_gait() {
 
 #[test]
 fn balance_filter_on_a_composed_dance() {
-    let m = dance("P7 P11 P7 P12", ArmBlend::MinJerk).motion;
-    check_balanced("P7 P11 P7 P12", &m, BalanceParams::default(), 0.99);
+    let m = dance("P6 P10 P6 P11", ArmBlend::MinJerk).motion;
+    check_balanced("P6 P10 P6 P11", &m, BalanceParams::default(), 0.99);
 }
 
 #[test]
@@ -487,9 +487,9 @@ fn balance_filter_on_a_composed_dance_of_six_joins() {
     // Six joins of the real library, seams included (the issue's "composed dance of ≥ 6
     // joins"); where aiming 1 cm inside leaves frames outside the filter aims again at 2 and
     // 0.5 cm and keeps the best answer.
-    let m = dance("P7 P11 P12 P7 P11 P12 P7", ArmBlend::MinJerk).motion;
+    let m = dance("P6 P10 P11 P6 P10 P11 P6", ArmBlend::MinJerk).motion;
     check_balanced(
-        "P7 P11 P12 P7 P11 P12 P7",
+        "P6 P10 P11 P6 P10 P11 P6",
         &m,
         BalanceParams::default(),
         0.99,
@@ -531,7 +531,7 @@ fn num(v: &yaml_rust2::Yaml) -> f64 {
 #[test]
 fn choreonoid_seq_reads_back_as_yaml_with_its_components() {
     use yaml_rust2::YamlLoader;
-    let c = dance("P0 P7", ArmBlend::MinJerk);
+    let c = dance("P0 P6", ArmBlend::MinJerk);
     let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("seq");
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join("dance.seq");
@@ -658,7 +658,7 @@ fn the_committed_choreonoid_body_is_the_model() {
 
 #[test]
 fn gltf_animation_opens_and_passes_the_khronos_validator() {
-    let c = dance("P0 P7", ArmBlend::MinJerk);
+    let c = dance("P0 P6", ArmBlend::MinJerk);
     let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("glb");
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join("dance.glb");

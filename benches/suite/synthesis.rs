@@ -40,7 +40,7 @@ pub fn run() -> anyhow::Result<()> {
         &bytes,
         odori::analysis::params::AnalysisParams::default(),
     )?;
-    let seq = parse_sequence("P7 P11 P9 P7 P12 P11");
+    let seq = parse_sequence("P6 P10 P8 P6 P11 P10");
     let t = Instant::now();
     let c = compose(&model, &library, "01_01", &seq, 4, &JoinParams::default())?;
     let s = t.elapsed().as_secs_f64();
@@ -67,7 +67,11 @@ pub fn run() -> anyhow::Result<()> {
         &load("treadmill_events.c3d")?,
         &treadmill,
     )?;
-    row(&model, "composed P7 P11 P9 P7 P12 P11 ×4", &c.motion, &p)?;
+    row(&model, "composed P6 P10 P8 P6 P11 P10 ×4", &c.motion, &p)?;
+    // The six-join dance of `tests/synthesis.rs`, once.
+    let six = parse_sequence("P6 P10 P11 P6 P10 P11 P6");
+    let c6 = compose(&model, &library, "01_01", &six, 1, &JoinParams::default())?;
+    row(&model, "composed P6 P10 P11 P6 P10 P11 P6", &c6.motion, &p)?;
     row(
         &model,
         "CMU 05_02 pirouette",

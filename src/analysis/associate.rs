@@ -84,59 +84,57 @@ pub fn lift(a: &[(usize, usize)], b: &[(usize, usize)], total: usize) -> f64 {
 
 /// Seconds within which two occurrences start (or end) together for [`synchronous`].
 pub const TOGETHER_S: f64 = 0.1;
+/// Largest chance probability [`together_p`] accepts.
+pub const TOGETHER_P: f64 = 0.01;
 
-/// Chance probability that `b`'s occurrences start or end together with `a`'s this often:
-/// of `b`'s n occurrences, k start within `tol` frames of a start of `a` or end within
-/// `tol` of an end; by chance each would with the fraction q of the frames that lie that
-/// near `a`'s starts or ends. The upper binomial tail P(X ≥ k).
+/// Chance probability that `b`'s occurrences start or end together with `a`'s this often
+/// (a start within `tol` frames of a start of `a`, or an end within `tol` of an end): the
+/// share of time shifts of `b` as a whole (every `tol` frames, round the capture, none
+/// within two seconds' worth of `tol`s of no shift) under which as many or more of its
+/// occurrences meet `a`'s. A shift keeps each pattern's own rhythm, so two patterns
+/// repeating at their own steady rates, which meet in runs by their beat alone, are judged
+/// against what their rhythms give by chance; a binomial count that took the occurrences
+/// for independent let a hand waving on its own clock join a gait's steps.
 pub fn together_p(a: &[(usize, usize)], b: &[(usize, usize)], total: usize, tol: usize) -> f64 {
     if a.is_empty() || b.is_empty() || total == 0 {
         return 1.0;
     }
-    let mut near_start = vec![false; total + 1];
-    let mut near_end = vec![false; total + 1];
+    let tol = tol.max(1);
+    let mut near_start = vec![false; total];
+    let mut near_end = vec![false; total];
     for &(s, e) in a {
-        let s = s.min(total);
-        let e = e.min(total);
-        near_start[s.saturating_sub(tol)..=(s + tol).min(total)].fill(true);
-        near_end[e.saturating_sub(tol)..=(e + tol).min(total)].fill(true);
+        for (near, f) in [(&mut near_start, s), (&mut near_end, e)] {
+            for d in f.saturating_sub(tol)..=f + tol {
+                near[d % total] = true;
+            }
+        }
     }
-    let frac = |v: &[bool]| v.iter().filter(|&&x| x).count() as f64 / v.len() as f64;
-    // Start and end near by chance, treated as independent: q = 1 − (1 − qs)(1 − qe).
-    let q = 1.0 - (1.0 - frac(&near_start)) * (1.0 - frac(&near_end));
-    let k = b
-        .iter()
-        .filter(|&&(s, e)| near_start[s.min(total)] || near_end[e.min(total)])
-        .count();
-    binomial_tail(b.len(), k, q)
-}
-
-/// P(X ≥ k) for X ~ Binomial(n, q).
-fn binomial_tail(n: usize, k: usize, q: f64) -> f64 {
+    let meets = |shift: usize| {
+        b.iter()
+            .filter(|&&(s, e)| near_start[(s + shift) % total] || near_end[(e + shift) % total])
+            .count()
+    };
+    let k = meets(0);
     if k == 0 {
         return 1.0;
     }
-    let q = q.clamp(1e-12, 1.0 - 1e-12);
-    let mut total = 0.0;
-    // ln C(n, i) built up term by term.
-    let mut ln_c = 0.0f64;
-    for i in 0..=n {
-        if i > 0 {
-            ln_c += ((n - i + 1) as f64).ln() - (i as f64).ln();
-        }
-        if i >= k {
-            total += (ln_c + i as f64 * q.ln() + (n - i) as f64 * (1.0 - q).ln()).exp();
-        }
+    let skip = 2 * tol;
+    let shifts: Vec<usize> = (1..total / tol)
+        .map(|i| i * tol)
+        .filter(|&s| s > skip && total - s > skip)
+        .collect();
+    if shifts.is_empty() {
+        return 1.0;
     }
-    total.min(1.0)
+    let as_many = shifts.iter().filter(|&&s| meets(s) >= k).count();
+    (1 + as_many) as f64 / (1 + shifts.len()) as f64
 }
 
 /// The association of patterns too common for [`lift`] to reach `threshold` (its ceiling,
 /// 1 / the larger coverage, is under it) and not periodic enough for [`phase_locked`]: the
 /// hops of both feet, which fill half the capture. They are associated when each one's
 /// occurrences start or end together with the other's (within [`TOGETHER_S`]) beyond
-/// chance ([`together_p`] < [`PHASE_P`] both ways): a step that fills the capture has
-/// boundaries everywhere, so a rhythm of its own meets them as often as chance says.
+/// chance ([`together_p`] < [`TOGETHER_P`] both ways).
 pub fn synchronous(
     a: &[(usize, usize)],
     b: &[(usize, usize)],
@@ -147,8 +145,8 @@ pub fn synchronous(
     let ceiling = 1.0 / coverage(a, total).max(coverage(b, total)).max(1e-9);
     let tol = (TOGETHER_S * rate).round() as usize;
     ceiling < threshold
-        && together_p(a, b, total, tol) < PHASE_P
-        && together_p(b, a, total, tol) < PHASE_P
+        && together_p(a, b, total, tol) < TOGETHER_P
+        && together_p(b, a, total, tol) < TOGETHER_P
 }
 
 /// Groups of associated items (connected components of the pairs whose lift passes).
@@ -325,32 +323,30 @@ mod tests {
     use super::*;
 
     #[test]
-    fn the_binomial_tail_matches_hand_sums() {
-        // P(X ≥ 2) for n = 3, q = ½: (3 + 1) / 8.
-        assert!((binomial_tail(3, 2, 0.5) - 0.5).abs() < 1e-12);
-        assert_eq!(binomial_tail(5, 0, 0.3), 1.0);
-        // P(X ≥ 4) for n = 4, q = 0.1: 10⁻⁴.
-        assert!((binomial_tail(4, 4, 0.1) - 1e-4).abs() < 1e-12);
-    }
-
-    #[test]
     fn occurrences_that_end_together_are_synchronous_and_others_are_not() {
-        // Eight hops over 1000 frames, each 60 frames; the other foot lands with every one
-        // but starts at another moment each time.
-        let a: Vec<(usize, usize)> = (0..8).map(|i| (100 * i + 10, 100 * i + 70)).collect();
-        let b: Vec<(usize, usize)> = (0..8)
-            .map(|i| (100 * i + 20 + 3 * i, 100 * i + 71))
+        // Eight hops at irregular moments over 1000 frames, each 60 frames; the other foot
+        // lands with every one but starts at another moment each time.
+        let at = [10, 130, 220, 400, 470, 610, 800, 900];
+        let a: Vec<(usize, usize)> = at.iter().map(|&t| (t, t + 60)).collect();
+        let b: Vec<(usize, usize)> = at
+            .iter()
+            .enumerate()
+            .map(|(i, &t)| (t + 10 + 3 * i, t + 61))
             .collect();
-        assert!(together_p(&a, &b, 1000, 5) < 1e-6);
-        // Shifted off by half a hop, never together.
-        let c: Vec<(usize, usize)> = (0..8)
-            .map(|i| (100 * i + 40 + 3 * i, 100 * i + 95))
-            .collect();
-        assert!(together_p(&a, &c, 1000, 5) > 0.5);
+        assert!(together_p(&a, &b, 1000, 5) < TOGETHER_P);
+        // Landing 25 frames later each time: never together.
+        let c: Vec<(usize, usize)> = at.iter().map(|&t| (t + 25, t + 85)).collect();
+        assert!(together_p(&a, &c, 1000, 5) > 0.2);
         // The lift's ceiling decides whether this rule is asked at all: `a` covers 48 % of
         // the frames, so the lift can reach 2.08 — a threshold of 2 it decides by itself.
         assert!(synchronous(&a, &b, 1000, 3.0, 50.0));
         assert!(!synchronous(&a, &b, 1000, 2.0, 50.0));
         assert!(!synchronous(&a, &c, 1000, 3.0, 50.0));
+        // Two rhythms of their own (steps every 50 frames, a wave every 70) meet in runs
+        // by their beat, but no more than their shifted selves do.
+        let steps: Vec<(usize, usize)> = (0..40).map(|i| (50 * i, 50 * i + 30)).collect();
+        let wave: Vec<(usize, usize)> = (0..28).map(|i| (70 * i + 3, 70 * i + 40)).collect();
+        assert!(together_p(&steps, &wave, 2000, 5) > TOGETHER_P);
+        assert!(together_p(&wave, &steps, 2000, 5) > TOGETHER_P);
     }
 }
