@@ -215,3 +215,41 @@ fn on_the_motions_own_clock_a_slower_repeat_is_cut_as_the_original() {
     .unwrap();
     assert!(inside(plain.stretched) < 0.7, "{plain:?}");
 }
+
+#[test]
+fn the_library_records_which_clock_it_was_cut_on() {
+    let d = Path::new(env!("CARGO_TARGET_TMPDIR")).join("clock");
+    std::fs::create_dir_all(&d).unwrap();
+    let hops = common::data("01_01.bvh");
+    let run = |extra: &[&str], out: &str| {
+        let out = d.join(out);
+        let mut args = vec![
+            "analyze",
+            hops.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        args.extend_from_slice(extra);
+        let (ok, text) = common::odori(&args);
+        assert!(ok, "{text}");
+        let text = std::fs::read_to_string(&out).unwrap();
+        let lib = odori::analysis::library::Library::from_json(&text, &out).unwrap();
+        (lib, text)
+    };
+    let (clock, _) = run(&[], "clock.json");
+    let (real, text) = run(&["--no-tempo"], "real.json");
+    assert!(clock.params.tempo && !real.params.tempo);
+    // Cut in real time the segments differ: the flag reaches the analysis.
+    let count = |l: &odori::analysis::library::Library| {
+        l.effectors
+            .values()
+            .map(|e| e.segments.len())
+            .sum::<usize>()
+    };
+    assert_ne!(count(&clock), count(&real));
+    // A library written before the clock existed has no `tempo`: it was cut in real time.
+    let old = text.replace("\"tempo\": false,", "");
+    assert!(!old.contains("\"tempo\""), "the field is written");
+    let lib = odori::analysis::library::Library::from_json(&old, &d.join("old.json")).unwrap();
+    assert!(!lib.params.tempo);
+}
