@@ -181,7 +181,7 @@ pub fn analysis() -> anyhow::Result<()> {
     m.frames.truncate(7200);
     let t_load = t0.elapsed().as_secs_f64();
     let t1 = Instant::now();
-    let lib = analysis::analyze(&model, &m, "01_01 ×2.6", &bytes, AnalysisParams::default())?;
+    let lib = analysis::analyze(&model, &m, "01_01 ×2.6", &bytes, crate::analysis_params()?)?;
     let t_an = t1.elapsed().as_secs_f64();
     println!(
         "60 s of 120 fps capture (01_01 looped): load + retarget {:.3} s (whole 23 s file), analysis {t_an:.3} s, {} segments, {} labels, {} primitives",
@@ -207,7 +207,7 @@ pub fn analysis() -> anyhow::Result<()> {
             &long,
             "01_01 looped",
             &bytes,
-            AnalysisParams::default(),
+            crate::analysis_params()?,
         )?;
         let secs = t.elapsed().as_secs_f64();
         let peak = peak_memory_mb().map_or("?".into(), |m| format!("{m:.0}"));
@@ -246,7 +246,7 @@ pub fn analysis() -> anyhow::Result<()> {
                 &s.motion,
                 "synthetic",
                 b"",
-                AnalysisParams::default(),
+                crate::analysis_params()?,
             )?;
             let (ari, f1) = synthetic::score(&lib, &s.strokes);
             a += ari / 5.0;
@@ -277,7 +277,7 @@ fn peak_memory_mb() -> Option<f64> {
 /// distance matrix on `motion`'s segments (hands and feet apart, as `analyze` groups them).
 fn labels_equal_all_pairs(model: &Model, motion: &odori::humanoid::Motion) -> anyhow::Result<bool> {
     use odori::analysis::{cluster, dtw, sparse};
-    let p = AnalysisParams::default();
+    let p = crate::analysis_params()?;
     let groups = sparse::segment_groups(model, motion, &p)?;
     let d = dtw::Dtw::new(p.dtw_cost);
     for g in &groups {

@@ -134,6 +134,23 @@ pub(crate) fn capture_files() -> Vec<std::path::PathBuf> {
 }
 
 /// Runs `f` repeatedly for at least a second (after one warm-up) and returns seconds per run.
+/// The analysis parameters: the defaults, with any given in `ODORI_PARAMS` (JSON, by name:
+/// `{"tempo":false}`) put over them.
+pub(crate) fn analysis_params() -> anyhow::Result<odori::analysis::params::AnalysisParams> {
+    let params = odori::analysis::params::AnalysisParams::default();
+    Ok(match std::env::var("ODORI_PARAMS") {
+        Ok(json) => {
+            let mut v = serde_json::to_value(&params)?;
+            let patch: serde_json::Value = serde_json::from_str(&json)?;
+            for (k, x) in patch.as_object().into_iter().flatten() {
+                v[k] = x.clone();
+            }
+            serde_json::from_value(v)?
+        }
+        Err(_) => params,
+    })
+}
+
 pub(crate) fn time_it(mut f: impl FnMut() -> anyhow::Result<()>) -> anyhow::Result<f64> {
     f()?;
     let t0 = Instant::now();

@@ -93,18 +93,7 @@ pub fn snippets(model: &Model) -> anyhow::Result<Vec<Snippet>> {
 pub fn run() -> anyhow::Result<()> {
     let model = Model::builtin()?;
     let snips = snippets(&model)?;
-    let params = AnalysisParams::default();
-    let params: AnalysisParams = match std::env::var("ODORI_PARAMS") {
-        Ok(json) => {
-            let mut v = serde_json::to_value(&params)?;
-            let patch: serde_json::Value = serde_json::from_str(&json)?;
-            for (k, x) in patch.as_object().into_iter().flatten() {
-                v[k] = x.clone();
-            }
-            serde_json::from_value(v)?
-        }
-        Err(_) => params,
-    };
+    let params = crate::analysis_params()?;
     let pct = |x: Option<repeats::Agreement>| {
         x.map_or("—".into(), |a| {
             format!(
