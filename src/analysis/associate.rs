@@ -349,4 +349,14 @@ mod tests {
         assert!(together_p(&steps, &wave, 2000, 5) > TOGETHER_P);
         assert!(together_p(&wave, &steps, 2000, 5) > TOGETHER_P);
     }
+
+    #[test]
+    fn tiny_or_empty_captures_are_never_synchronous_and_never_panic() {
+        assert_eq!(together_p(&[], &[(0, 3)], 10, 2), 1.0);
+        assert_eq!(together_p(&[(0, 3)], &[(0, 3)], 0, 2), 1.0);
+        // Occurrences reaching the last frame, a tolerance longer than the capture.
+        let a = [(0, 5), (5, 10)];
+        assert!(together_p(&a, &a, 10, 40) >= TOGETHER_P);
+        assert!(!synchronous(&a, &a, 10, 3.0, 1000.0));
+    }
 }
