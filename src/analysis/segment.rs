@@ -195,32 +195,22 @@ pub fn effector_cuts(
         };
         let reach = (SNAP_S * rate).round() as usize;
         let spans = segments(&t.cuts);
-        let still_on_clock = |&(a, b): &(usize, usize)| t.speed[a..b].iter().all(|&v| v < rest);
+        let still: Vec<bool> = spans
+            .iter()
+            .map(|&(a, b)| t.speed[a..b].iter().all(|&v| v < rest))
+            .collect();
         let mut start = 0;
-        for (i, &(a, b)) in spans.iter().enumerate() {
-            // Only a cut between two movements: one at the edge of a rest lies where the
-            // speed crosses the rest speed, not at a minimum.
-            let between_moves =
-                !still_on_clock(&(a, b)) && spans.get(i + 1).is_some_and(|n| !still_on_clock(n));
+        for (i, &(_, b)) in spans.iter().enumerate() {
             let end = if b >= t.speed.len() {
                 traj.len()
             } else if real_speed.is_empty() {
                 frame_of(b)
             } else {
                 let f = frame_of(b).min(real_speed.len() - 1);
-                let lo = f.saturating_sub(reach).max(start + 1);
-                let hi = (f + reach).min(real_speed.len() - 1);
-                if between_moves {
-                    (lo..=hi)
-                        .min_by(|&i, &j| real_speed[i].total_cmp(&real_speed[j]))
-                        .unwrap_or(f)
-                } else {
-                    // The real speed's crossing of the rest speed nearest f.
-                    (lo.max(1)..=hi)
-                        .filter(|&j| (real_speed[j - 1] < rest) != (real_speed[j] < rest))
-                        .min_by_key(|&j| j.abs_diff(f))
-                        .unwrap_or(f)
-                }
+                let window =
+                    f.saturating_sub(reach).max(start + 1)..=(f + reach).min(real_speed.len() - 1);
+                let between_moves = !still[i] && still.get(i + 1) == Some(&false);
+                placed_in_real_time(&real_speed, f, window, between_moves, rest)
             };
             if end <= start {
                 continue;
@@ -229,12 +219,35 @@ pub fn effector_cuts(
                 effector: k,
                 start,
                 end,
-                still: t.speed[a..b].iter().all(|&v| v < rest),
+                still: still[i],
             });
             start = end;
         }
     }
     (cuts, smooth)
+}
+
+/// Where in real time a cut found on the motion's clock at real frame `f` lies, within
+/// `window`: between two movements at the slowest frame, at the edge of a rest where the
+/// real speed crosses the rest speed (nearest `f`); `f` where the window has neither.
+fn placed_in_real_time(
+    real_speed: &[f64],
+    f: usize,
+    window: std::ops::RangeInclusive<usize>,
+    between_moves: bool,
+    rest: f64,
+) -> usize {
+    if between_moves {
+        window
+            .min_by(|&i, &j| real_speed[i].total_cmp(&real_speed[j]))
+            .unwrap_or(f)
+    } else {
+        let (lo, hi) = (*window.start(), *window.end());
+        (lo.max(1)..=hi)
+            .filter(|&j| (real_speed[j - 1] < rest) != (real_speed[j] < rest))
+            .min_by_key(|&j| j.abs_diff(f))
+            .unwrap_or(f)
+    }
 }
 
 /// The rest speed a capture is cut with: `rest_speed`, or the capture's own jitter
