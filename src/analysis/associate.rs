@@ -86,12 +86,15 @@ pub fn lift(a: &[(usize, usize)], b: &[(usize, usize)], total: usize) -> f64 {
 pub const TOGETHER_S: f64 = 0.1;
 /// Largest chance probability [`together_p`] accepts.
 pub const TOGETHER_P: f64 = 0.01;
+/// Most time shifts [`together_p`] tries: enough to resolve [`TOGETHER_P`] tenfold, and an
+/// hour's capture costs no more than a minute's.
+pub const MOST_SHIFTS: usize = 1000;
 
 /// Chance probability that `b`'s occurrences start or end together with `a`'s this often
 /// (a start within `tol` frames of a start of `a`, or an end within `tol` of an end): the
-/// share of time shifts of `b` as a whole (every `tol` frames, round the capture, none
-/// within two seconds' worth of `tol`s of no shift) under which as many or more of its
-/// occurrences meet `a`'s. A shift keeps each pattern's own rhythm, so two patterns
+/// share of time shifts of `b` as a whole (every `tol` frames round the capture, at most
+/// [`MOST_SHIFTS`] of them, none within two `tol` of no shift) under which as many or more
+/// of its occurrences meet `a`'s. A shift keeps each pattern's own rhythm, so two patterns
 /// repeating at their own steady rates, which meet in runs by their beat alone, are judged
 /// against what their rhythms give by chance; a binomial count that took the occurrences
 /// for independent let a hand waving on its own clock join a gait's steps.
@@ -119,8 +122,9 @@ pub fn together_p(a: &[(usize, usize)], b: &[(usize, usize)], total: usize, tol:
         return 1.0;
     }
     let skip = 2 * tol;
-    let shifts: Vec<usize> = (1..total / tol)
-        .map(|i| i * tol)
+    let step = tol.max(total / MOST_SHIFTS);
+    let shifts: Vec<usize> = (1..total / step)
+        .map(|i| i * step)
         .filter(|&s| s > skip && total - s > skip)
         .collect();
     if shifts.is_empty() {
