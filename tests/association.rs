@@ -38,19 +38,7 @@ fn the_real_hops_have_primitives_of_both_feet_and_of_both_hands() {
     let humanoid =
         odori::analysis::analyze(&model, &m, "01_01.bvh", &bytes, AnalysisParams::default())
             .unwrap();
-    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("hops-body");
-    std::fs::create_dir_all(&dir).unwrap();
-    let out = dir.join("hops.json");
-    let (ok, text) = common::odori(&[
-        "analyze",
-        path.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-    ]);
-    assert!(ok, "{text}");
-    let capture =
-        odori::analysis::library::Library::from_json(&std::fs::read_to_string(&out).unwrap(), &out)
-            .unwrap();
+    let (capture, _) = common::analyze_cli(&path, &[], "hops-body", "hops.json");
     assert_eq!(
         format!("{:?}", capture.params.body),
         "Capture",
@@ -154,24 +142,12 @@ fn a_real_kata_has_a_primitive_of_hands_and_both_feet() {
     // steps and strikes performed twice in a row, from 8.4 s and from 10.8 s, is one
     // primitive of both feet and a hand, labelled on the performer's own points as
     // `odori analyze` does.
-    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("kata");
-    std::fs::create_dir_all(&dir).unwrap();
-    let out = dir.join("kata.json");
-    let run = std::process::Command::new(env!("CARGO_BIN_EXE_odori"))
-        .arg("analyze")
-        .arg(common::data("c3d/cmu_135_02_first20s.c3d"))
-        .arg("--out")
-        .arg(&out)
-        .output()
-        .unwrap();
-    assert!(
-        run.status.success(),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
+    let (lib, _) = common::analyze_cli(
+        &common::data("c3d/cmu_135_02_first20s.c3d"),
+        &[],
+        "kata",
+        "kata.json",
     );
-    let lib =
-        odori::analysis::library::Library::from_json(&std::fs::read_to_string(&out).unwrap(), &out)
-            .unwrap();
     // Cut on the motion's clock (the default) the right hand repeats six labels exactly and
     // the left hand's do not recur; cut in real time all four effectors join, each with two.
     let whole_body = lib.primitives.iter().find(|p| {

@@ -149,28 +149,18 @@ fn on_a_retargeted_capture_the_capture_body_reads_repeats_as_repeats() {
 
 #[test]
 fn analyze_labels_the_capture_body_where_the_file_has_one() {
-    let d = Path::new(env!("CARGO_TARGET_TMPDIR")).join("body");
-    std::fs::create_dir_all(&d).unwrap();
-    let hops = common::data("01_01.bvh");
-    let hops = hops.to_str().unwrap();
-    let body = |args: &[&str], out: &str| -> String {
-        let out = d.join(out);
-        let mut all = vec!["analyze"];
-        all.extend_from_slice(args);
-        all.extend(["--out", out.to_str().unwrap()]);
-        let (ok, text) = common::odori(&all);
-        assert!(ok, "{text}");
-        let lib: odori::analysis::library::Library =
-            serde_json::from_str(&std::fs::read_to_string(out).unwrap()).unwrap();
+    let body = |input: &Path, extra: &[&str], out: &str| -> String {
+        let (lib, _) = common::analyze_cli(input, extra, "body", out);
         format!("{:?}", lib.params.body)
     };
-    assert_eq!(body(&[hops], "auto.json"), "Capture");
-    assert_eq!(body(&[hops, "--body", "humanoid"], "h.json"), "Humanoid");
+    let hops = common::data("01_01.bvh");
+    assert_eq!(body(&hops, &[], "auto.json"), "Capture");
+    assert_eq!(body(&hops, &["--body", "humanoid"], "h.json"), "Humanoid");
     // A humanoid motion has no capture of its own: auto falls back, capture is refused.
-    let csv = d.join("hops.csv");
-    let (ok, text) = common::odori(&["convert", hops, csv.to_str().unwrap()]);
+    let csv = Path::new(env!("CARGO_TARGET_TMPDIR")).join("body/hops.csv");
+    let (ok, text) = common::odori(&["convert", hops.to_str().unwrap(), csv.to_str().unwrap()]);
     assert!(ok, "{text}");
-    assert_eq!(body(&[csv.to_str().unwrap()], "csv.json"), "Humanoid");
+    assert_eq!(body(&csv, &[], "csv.json"), "Humanoid");
     let (ok, text) = common::odori(&["analyze", csv.to_str().unwrap(), "--body", "capture"]);
     assert!(
         !ok && text.contains("no capture points of its own"),
@@ -182,8 +172,9 @@ fn analyze_labels_the_capture_body_where_the_file_has_one() {
 fn on_the_motions_own_clock_a_slower_repeat_is_cut_as_the_original() {
     // The two held-out files whose stretched copies miss in real time (a fixed σ and
     // rest speed meet a slowed copy elsewhere): CMU 85_02's 8 m/s strokes and NexGen's
-    // hand drifting at the rest speed. With `tempo` (the default) the cuts are found on a clock that runs
-    // with the body's activity, and every target is met on the capture's own points.
+    // hand drifting at the rest speed. With `tempo` (the default) the cuts are found on a
+    // clock that runs with the body's activity, and every target is met on the capture's
+    // own points.
     let model = Model::builtin().unwrap();
     let track = |file: &str| landmark_snippet(&model, file);
     let distractors = [
@@ -218,24 +209,8 @@ fn on_the_motions_own_clock_a_slower_repeat_is_cut_as_the_original() {
 
 #[test]
 fn the_library_records_which_clock_it_was_cut_on() {
-    let d = Path::new(env!("CARGO_TARGET_TMPDIR")).join("clock");
-    std::fs::create_dir_all(&d).unwrap();
     let hops = common::data("01_01.bvh");
-    let run = |extra: &[&str], out: &str| {
-        let out = d.join(out);
-        let mut args = vec![
-            "analyze",
-            hops.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-        ];
-        args.extend_from_slice(extra);
-        let (ok, text) = common::odori(&args);
-        assert!(ok, "{text}");
-        let text = std::fs::read_to_string(&out).unwrap();
-        let lib = odori::analysis::library::Library::from_json(&text, &out).unwrap();
-        (lib, text)
-    };
+    let run = |extra: &[&str], out: &str| common::analyze_cli(&hops, extra, "clock", out);
     let (clock, _) = run(&[], "clock.json");
     let (real, text) = run(&["--no-tempo"], "real.json");
     assert!(clock.params.tempo && !real.params.tempo);
@@ -250,6 +225,6 @@ fn the_library_records_which_clock_it_was_cut_on() {
     // A library written before the clock existed has no `tempo`: it was cut in real time.
     let old = text.replace("\"tempo\": false,", "");
     assert!(!old.contains("\"tempo\""), "the field is written");
-    let lib = odori::analysis::library::Library::from_json(&old, &d.join("old.json")).unwrap();
+    let lib = odori::analysis::library::Library::from_json(&old, Path::new("old.json")).unwrap();
     assert!(!lib.params.tempo);
 }

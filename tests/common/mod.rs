@@ -193,6 +193,27 @@ pub fn odori(args: &[&str]) -> (bool, String) {
     odori_on(None, args)
 }
 
+/// `odori analyze INPUT EXTRA… --out DIR/NAME` (DIR under the test target's temporary
+/// folder) as a user runs it; the library it wrote and its text.
+pub fn analyze_cli(
+    input: &Path,
+    extra: &[&str],
+    dir: &str,
+    name: &str,
+) -> (odori::analysis::library::Library, String) {
+    let d = Path::new(env!("CARGO_TARGET_TMPDIR")).join(dir);
+    std::fs::create_dir_all(&d).unwrap();
+    let out = d.join(name);
+    let mut args = vec!["analyze", input.to_str().unwrap()];
+    args.extend_from_slice(extra);
+    args.extend(["--out", out.to_str().unwrap()]);
+    let (ok, text) = odori(&args);
+    assert!(ok, "{text}");
+    let text = std::fs::read_to_string(&out).unwrap();
+    let lib = odori::analysis::library::Library::from_json(&text, &out).unwrap();
+    (lib, text)
+}
+
 /// As [`odori`], on X display `display` when given (for the window).
 pub fn odori_on(display: Option<&str>, args: &[&str]) -> (bool, String) {
     let mut c = std::process::Command::new(env!("CARGO_BIN_EXE_odori"));
