@@ -265,3 +265,32 @@ fn a_held_out_dance_laid_flat_for_the_robot_moves_for_seconds_before_it_falls() 
     assert!(t(&r0) < 1.0, "{:?}", r0.fall);
     assert!(t(&r) > 3.5, "{:?}", r.fall);
 }
+
+#[test]
+fn a_walk_cut_mid_stride_starts_walking() {
+    // The Motion Analysis walk starts mid-stride at 1.3 m/s. The robot was settled in its
+    // first pose and let go from rest: standing on one leg with none of the walk's
+    // momentum, it was 0.2 m behind the motion within 0.15 s. It now starts moving as the
+    // motion does (waist and joints at the motion's velocities, no settling).
+    let model = Model::builtin().unwrap();
+    let input = real(&model, "tests/data/c3d/mac_walk1.c3d");
+    let (out, r) = simulate(&model, &input, &SimParams::default(), &|_, _| {}).unwrap();
+    let n = input.len();
+    let ahead = (0.15 * input.frame_rate).round() as usize;
+    let mut worst = 0.0f32;
+    for f in r.start_frame..(r.start_frame + ahead).min(out.len()) {
+        let wanted = input.frames[(f + 1).min(n - 1)].root_position;
+        worst = worst.max((out.frames[f].root_position - wanted).truncate().length());
+    }
+    let start = r.start_frame;
+    let speed = (input.frames[start + 1].root_position - input.frames[start].root_position)
+        .truncate()
+        .length()
+        * input.frame_rate;
+    println!(
+        "mac_walk1 starts at frame {start} at {speed:.2} m/s; the simulated waist within {:.1} mm of the motion's over the first 0.15 s",
+        1000.0 * worst
+    );
+    assert!(speed > 0.5, "{speed} m/s");
+    assert!(worst < 0.05, "{worst} m");
+}

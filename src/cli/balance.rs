@@ -25,6 +25,11 @@ pub struct BalanceArgs {
     /// corners that touch.
     #[arg(long)]
     pub flat_feet: bool,
+    /// Re-plan the feet as a robot performs them (leg tasks): each support one flat, still
+    /// pose on the floor, each swing carried from one support to the next; the legs are
+    /// solved for those feet. Overrides --flat-feet.
+    #[arg(long)]
+    pub leg_tasks: bool,
     /// The capture was walked on a treadmill: `auto` finds the belt's velocity from the
     /// standing feet, or give it as VX,VY (m/s); the motion is carried along it, the walk
     /// the belt's frame sees (an inertial frame: the same physics, on a floor that stands).
@@ -68,6 +73,7 @@ pub fn run(a: BalanceArgs) -> anyhow::Result<()> {
         margin: a.margin,
         contact_speed: a.contact_speed,
         flat_feet: a.flat_feet,
+        leg_tasks: a.leg_tasks,
         ..BalanceParams::default()
     };
     let bar = super::progress(p.iterations as u64, "passes");

@@ -27,6 +27,11 @@ pub struct IkSolver {
     pub max_iterations: usize,
     /// Stop when no angle changes by more than this (radians).
     pub tolerance: f32,
+    /// The largest change of any angle in one iteration (radians); a larger step is scaled
+    /// down, and the pose with the least error seen is the answer. Without it a target out
+    /// of reach (a leg near straight, a joint at its limit) takes the undamped step to the
+    /// other end of the joints' range.
+    pub max_step: f32,
 }
 
 impl Default for IkSolver {
@@ -36,6 +41,7 @@ impl Default for IkSolver {
             smoothness: 1e-6,
             max_iterations: 40,
             tolerance: 1e-5,
+            max_step: f32::INFINITY,
         }
     }
 }
@@ -66,6 +72,8 @@ impl IkSolver {
             })
             .collect();
         let mut err = 0.0;
+        let careful = self.max_step.is_finite();
+        let mut best: Option<(f32, Vec<f32>)> = None;
         for _ in 0..self.max_iterations {
             let links = model.fk(pose)?;
             let mut jtj = vec![0.0f64; n * n];
@@ -98,6 +106,9 @@ impl IkSolver {
                 }
             }
             err = (sum / wsum.max(1e-12)).sqrt() as f32;
+            if careful && best.as_ref().is_none_or(|b| err < b.0) {
+                best = Some((err, pose.angles.clone()));
+            }
             let lambda = (self.damping * self.damping) as f64;
             let mu = self.smoothness as f64;
             for a in 0..n {
@@ -107,9 +118,14 @@ impl IkSolver {
                     jte[a] -= mu * (pose.angles[j] - r[j]) as f64;
                 }
             }
-            let Some(step) = solve_linear(&mut jtj, &mut jte, n) else {
+            let Some(mut step) = solve_linear(&mut jtj, &mut jte, n) else {
                 break;
             };
+            let largest = step.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+            if largest > self.max_step as f64 {
+                let scale = self.max_step as f64 / largest;
+                step.iter_mut().for_each(|x| *x *= scale);
+            }
             let mut biggest = 0.0f32;
             for (k, &j) in joints.iter().enumerate() {
                 let jt = &model.joints[j];
@@ -120,6 +136,25 @@ impl IkSolver {
             }
             if biggest < self.tolerance {
                 break;
+            }
+        }
+        if careful {
+            // The last step's pose against the best seen.
+            let links = model.fk(pose)?;
+            let (mut sum, mut wsum) = (0.0f64, 0.0f64);
+            for t in targets {
+                let w = t.weight as f64;
+                sum += w * (links.point(t.link, t.point) - t.target).length_squared() as f64;
+                wsum += w;
+            }
+            err = (sum / wsum.max(1e-12)).sqrt() as f32;
+            if let Some((e, angles)) = best {
+                if e < err {
+                    for &j in joints {
+                        pose.angles[j] = angles[j];
+                    }
+                    err = e;
+                }
             }
         }
         Ok(err)
@@ -167,5 +202,72 @@ impl Model {
             cur = self.links[c].parent;
         }
         false
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A foot asked to be half a metre below where a straight leg reaches: the careful
+    /// solver ends no further from it than it started, inside the joints' limits.
+    #[test]
+    fn a_careful_solve_out_of_reach_never_ends_further_away() {
+        let model = Model::builtin().unwrap();
+        let foot = model.link_index("left_ankle_roll").unwrap();
+        let joints: Vec<usize> = [
+            "hip_yaw",
+            "hip_roll",
+            "hip_pitch",
+            "knee_pitch",
+            "ankle_pitch",
+            "ankle_roll",
+        ]
+        .iter()
+        .map(|j| model.joint_index(&format!("left_{j}")).unwrap())
+        .collect();
+        let mut pose = Pose::rest();
+        pose.angles[joints[3]] = 0.3;
+        let links = model.fk(&pose).unwrap();
+        let probes = [
+            Vec3::ZERO,
+            Vec3::new(0.1, 0.0, 0.0),
+            Vec3::new(0.0, 0.05, 0.0),
+        ];
+        let targets: Vec<IkTarget> = probes
+            .iter()
+            .map(|&p| IkTarget {
+                link: foot,
+                point: p,
+                // Down and turned: out of reach, and the ankle past its range.
+                target: links.point(foot, p) - Vec3::Z * 0.5 + Vec3::new(0.0, 0.0, p.x * 2.0),
+                weight: 1.0,
+            })
+            .collect();
+        let distance = |pose: &Pose| {
+            let t = model.fk(pose).unwrap();
+            let s: f32 = targets
+                .iter()
+                .map(|g| (t.point(g.link, g.point) - g.target).length_squared())
+                .sum();
+            (s / targets.len() as f32).sqrt()
+        };
+        let start = distance(&pose);
+        let reference = pose.angles.clone();
+        let solver = IkSolver {
+            max_iterations: 80,
+            max_step: 0.1,
+            ..IkSolver::default()
+        };
+        let err = solver
+            .solve(&model, &mut pose, &joints, &targets, Some(&reference))
+            .unwrap();
+        let end = distance(&pose);
+        assert!((end - err).abs() < 1e-4, "reported {err}, measured {end}");
+        assert!(end <= start + 1e-6, "{start} → {end}");
+        for &j in &joints {
+            let jt = &model.joints[j];
+            assert!((jt.lower..=jt.upper).contains(&pose.angles[j]));
+        }
     }
 }

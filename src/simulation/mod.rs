@@ -150,6 +150,10 @@ pub struct SimReport {
 
 pub use crate::humanoid::START_JUMP;
 
+/// A waist faster than this in the start frame (m/s) starts the robot moving, not
+/// settled.
+pub const MOVING_START: f32 = 0.15;
+
 /// How far into the motion the simulation may look for a pose to start from (seconds).
 pub const START_WINDOW_S: f64 = 1.0;
 
@@ -246,12 +250,32 @@ pub fn simulate(
         up.z.clamp(-1.0, 1.0).acos().to_degrees()
     };
 
-    // Settle on the first pose.
+    // Settle on the first pose, where the motion starts at rest; a clip cut mid-stride
+    // starts moving as the motion does (held still in a stride, the robot stands on one
+    // leg with none of the walk's momentum, and falls over where the walker would not).
     let hold = &motion.frames[start];
     let still = vec![0.0; hold.angles.len()];
-    for _ in 0..(p.settle_s / dt).round() as usize {
-        w.drive(&hold.angles, &still);
-        w.step();
+    let after = &motion.frames[(start + 1).min(motion.len() - 1)];
+    let waist_speed = (after.root_position - hold.root_position) * rate as f32;
+    let moving = waist_speed.length() > MOVING_START;
+    if moving {
+        let joints: Vec<f32> = hold
+            .angles
+            .iter()
+            .zip(&after.angles)
+            .map(|(a, b)| (b - a) * rate as f32)
+            .collect();
+        let turn = crate::synthesis::minjerk::angular_velocity(
+            hold.root_orientation,
+            after.root_orientation,
+            1.0 / rate,
+        );
+        w.set_velocities(waist_speed, turn, &joints);
+    } else {
+        for _ in 0..(p.settle_s / dt).round() as usize {
+            w.drive(&hold.angles, &still);
+            w.step();
+        }
     }
     let n = motion.len();
     let mut out = Vec::with_capacity(n);

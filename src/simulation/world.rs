@@ -175,6 +175,42 @@ impl RobotWorld {
         }
     }
 
+    /// Sets the robot moving: the waist at `linear` (m/s, its origin) turning at `angular`
+    /// (rad/s, world axes), every joint at `joints` (rad/s).
+    pub fn set_velocities(&mut self, linear: glam::Vec3, angular: glam::Vec3, joints: &[f32]) {
+        let Some(first) = self.joints.first() else {
+            return;
+        };
+        let ids: Vec<usize> = self
+            .joints
+            .iter()
+            .map(|h| {
+                self.world
+                    .multibody_joints
+                    .get(*h)
+                    .and_then(|(mb, id)| mb.link(id))
+                    .map_or(usize::MAX, |l| l.assembly_id())
+            })
+            .collect();
+        if let Some((mb, _)) = self.world.multibody_joints.get_mut(*first) {
+            let mut g = mb.generalized_velocity_mut();
+            if g.len() < 6 {
+                return;
+            }
+            for k in 0..3 {
+                g[k] = linear[k];
+                g[3 + k] = angular[k];
+            }
+            for (id, w) in ids.into_iter().zip(joints) {
+                if id < g.len() {
+                    g[id] = *w;
+                }
+            }
+            mb.forward_kinematics(&self.world.bodies, true);
+            mb.update_rigid_bodies(&mut self.world.bodies, true);
+        }
+    }
+
     pub fn step(&mut self) {
         self.world.step();
     }

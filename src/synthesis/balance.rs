@@ -44,6 +44,10 @@ pub struct BalanceParams {
     /// Lay planted feet that stand on the ball or the toes flat, as a flat-footed robot
     /// must stand (see [`super::flat`]).
     pub flat_feet: bool,
+    /// Re-plan the feet as leg tasks: every support one flat, still pose, every swing from
+    /// one support to the next (see [`super::legtask`]); the swing legs are solved for
+    /// their feet too.
+    pub leg_tasks: bool,
 }
 
 /// Over-relaxation of each pass's waist correction: the legs and arms carry part of the
@@ -64,6 +68,7 @@ impl Default for BalanceParams {
             zmp_smoothing_s: ZMP_SMOOTHING_S,
             contact_min_s: 0.05,
             flat_feet: false,
+            leg_tasks: false,
         }
     }
 }
@@ -216,6 +221,13 @@ struct Prepared {
     flat: FlatSupport,
     /// The robot's support: its soles where the targets put them.
     polygons: Vec<Option<SupportPolygon>>,
+    /// With leg tasks: the input with its legs solved for the planned feet, which the
+    /// passes start from.
+    base: Option<Motion>,
+    /// Per frame, how far the base's planted feet are from their targets (metres): where
+    /// the legs cannot lay a foot flat (an ankle at its limit in a deep kneel), a pass is
+    /// held to that, not to reaching it.
+    reached: Vec<f32>,
 }
 
 impl Prepared {
@@ -238,13 +250,29 @@ impl Prepared {
         let (extra, other_supports) = super::kneel::other_supports(model, input, p.contact_speed)?;
         super::kneel::add_supports(&mut human, &extra);
         let mut foot_targets = input_feet.clone();
-        let flat = if p.flat_feet {
+        let flat = if p.leg_tasks {
+            super::legtask::plan(&feet, &mut foot_targets, &touching, input.frame_rate)
+        } else if p.flat_feet {
             lay_flat(&feet, &mut foot_targets, &touching, input.frame_rate)
         } else {
             FlatSupport::default()
         };
         let mut polygons = target_polygons(&feet, &foot_targets, &touching);
         super::kneel::add_supports(&mut polygons, &extra);
+        let (base, reached) = if p.leg_tasks {
+            let kneeling: Vec<bool> = extra.iter().map(|x| !x.is_empty()).collect();
+            let (m, e) = super::legtask::solve_legs(
+                model,
+                &feet,
+                input,
+                &foot_targets,
+                &touching,
+                &kneeling,
+            )?;
+            (Some(m), e)
+        } else {
+            (None, vec![0.0; input.len()])
+        };
         Ok(Prepared {
             touching,
             feet,
@@ -255,6 +283,8 @@ impl Prepared {
             foot_targets,
             flat,
             polygons,
+            base,
+            reached,
         })
     }
 }
@@ -278,7 +308,10 @@ fn balance_aiming(
         foot_targets,
         flat,
         polygons,
+        base,
+        reached,
     } = prep;
+    let base = base.as_ref().unwrap_or(input);
     let shrunk: Vec<Option<SupportPolygon>> = polygons
         .iter()
         .map(|q| {
@@ -288,7 +321,7 @@ fn balance_aiming(
         .collect();
     let before = stats(model, input, input, human, touching, input_feet, p)?;
     let dt = 1.0 / input.frame_rate as f64;
-    let mut motion = input.clone();
+    let mut motion = base.clone();
     let mut passes = 0;
     // Where the limits stop the waist, passes can make things worse: the best motion seen
     // whose worst frame is no further outside than the input's worst is the answer. With
@@ -326,7 +359,7 @@ fn balance_aiming(
         progress(pass, p.iterations);
         let mut track = zmp_smoothed(model, &motion, p.zmp_smoothing_s)?;
         let (inside, worst) = score(&track);
-        let counts = pass > 0 || !flat.any();
+        let counts = pass > 0 || !flat.any() || p.leg_tasks;
         let better = best
             .as_ref()
             .is_none_or(|b| inside > b.0 || (inside == b.0 && worst < b.1));
@@ -380,20 +413,20 @@ fn balance_aiming(
         let shifted: Vec<Vec3> = (0..motion.len())
             .map(|f| {
                 let current = motion.frames[f].root_position;
-                let mut shift = (current - input.frames[f].root_position)
+                let mut shift = (current - base.frames[f].root_position)
                     .truncate()
                     .as_dvec2()
                     + DVec2::new(sx[f], sy[f]) * gain;
                 if shift.length() > p.max_shift {
                     shift *= p.max_shift / shift.length();
                 }
-                let base = input.frames[f].root_position;
-                Vec3::new(base.x + shift.x as f32, base.y + shift.y as f32, base.z)
+                let at = base.frames[f].root_position;
+                Vec3::new(at.x + shift.x as f32, at.y + shift.y as f32, at.z)
             })
             .collect();
         let need: Vec<f32> = (0..motion.len())
             .map(|f| {
-                let mut pose = input.frames[f].clone();
+                let mut pose = base.frames[f].clone();
                 pose.root_position = shifted[f];
                 let c = touching[f];
                 [(Side::Left, c.left), (Side::Right, c.right)]
@@ -430,18 +463,19 @@ fn balance_aiming(
             let mut worst = 0.0f32;
             for side in [Side::Left, Side::Right] {
                 let c = touching[f];
+                let target = foot_targets[f][side.index()];
                 if c.on(side) {
-                    let e = feet.place(
-                        model,
-                        &mut pose,
-                        side,
-                        foot_targets[f][side.index()],
-                        Some(&reference),
-                    )?;
+                    let e = feet.place(model, &mut pose, side, target, Some(&reference))?;
                     worst = worst.max(e);
+                } else if p.leg_tasks {
+                    // Where its leg's angles put it, carried with the waist.
+                    let carried =
+                        glam::Affine3A::from_translation(pose.root_position - start.root_position)
+                            * feet.pose(&model.fk(start)?, side);
+                    super::legtask::place_swing(model, feet, &mut pose, side, target, carried)?;
                 }
             }
-            Ok((worst < 0.002).then_some(pose))
+            Ok((worst < 0.002f32.max(reached[f] + 0.001)).then_some(pose))
         };
         // Where a planted foot cannot be reached (the leg would have to stretch), the step
         // is halved until it can. (The jump this can leave in the waist path shows in the

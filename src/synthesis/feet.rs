@@ -134,6 +134,31 @@ impl Feet {
         target: Affine3A,
         reference: Option<&[f32]>,
     ) -> Result<f32, HumanoidError> {
+        self.place_with(model, pose, side, target, reference, f32::INFINITY)
+    }
+
+    /// [`Feet::place`] with at most `max_step` radians per joint per iteration, keeping the
+    /// best pose seen (see [`IkSolver::max_step`]): for targets that may be out of reach.
+    pub fn place_carefully(
+        &self,
+        model: &Model,
+        pose: &mut Pose,
+        side: Side,
+        target: Affine3A,
+        reference: Option<&[f32]>,
+    ) -> Result<f32, HumanoidError> {
+        self.place_with(model, pose, side, target, reference, 0.1)
+    }
+
+    fn place_with(
+        &self,
+        model: &Model,
+        pose: &mut Pose,
+        side: Side,
+        target: Affine3A,
+        reference: Option<&[f32]>,
+        max_step: f32,
+    ) -> Result<f32, HumanoidError> {
         let i = side.index();
         let probes = [
             self.sole[i],
@@ -152,6 +177,7 @@ impl Feet {
         let solver = IkSolver {
             max_iterations: 80,
             tolerance: 1e-7,
+            max_step,
             ..IkSolver::default()
         };
         solver.solve(model, pose, &self.leg_joints[i], &targets, reference)?;

@@ -12,11 +12,12 @@ pub mod feet;
 pub mod flat;
 pub mod join;
 pub mod kneel;
+pub mod legtask;
 pub mod minjerk;
 pub mod stats;
 pub mod support;
 pub mod touch;
-mod waist;
+pub(crate) mod waist;
 pub mod zmp;
 
 pub use compose::{compose, parse_sequence, Composition};

@@ -47,11 +47,23 @@ impl Reach {
         side: Side,
         foot: &glam::Affine3A,
     ) -> f32 {
+        self.drop_within(pose, side, foot, 0.99)
+    }
+
+    /// How far the waist must come down so a planted foot stays within `fraction` of its
+    /// leg's reach.
+    pub(super) fn drop_within(
+        &self,
+        pose: &crate::humanoid::Pose,
+        side: Side,
+        foot: &glam::Affine3A,
+        fraction: f32,
+    ) -> f32 {
         let i = side.index();
         let hip = pose.root_position + pose.root_orientation * self.hip[i];
         let ankle = foot.transform_point3(self.ankle[i]);
         let d = hip - ankle;
-        let (h, v, l) = (d.truncate().length(), d.z, 0.99 * self.length[i]);
+        let (h, v, l) = (d.truncate().length(), d.z, fraction * self.length[i]);
         if h >= l {
             return v.max(0.0);
         }

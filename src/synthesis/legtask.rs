@@ -1,0 +1,486 @@
+//! Leg tasks (the authors' follow-up work on dancing robots): a robot does not copy a
+//! human's feet, it performs the feet's *tasks*. A foot on the floor stands — one pose,
+//! flat, still, for the whole support — and a foot in the air steps from where it stood to
+//! where it will stand. A human's foot rolls over the heel as it lands and over the toes as
+//! it pushes off, and slides a little on a turn; a rigid sole copying those angles bears
+//! weight on an edge and pushes the body where the capture did not go. `--flat-feet` lays
+//! tilted feet flat where they are; this re-plans them.
+//!
+//! Each support is one pose: level, facing the foot's mean heading over the support, its
+//! sole centre where the capture's sole centre was on average while the sole was nearly
+//! level (the whole support where it never was), on the floor (z = 0, where contact is
+//! judged). A swing keeps the capture's own foot path, offset by a correction that goes
+//! from the last support's (its pose against the capture's foot at lift-off) to the next
+//! one's (at landing) along the minimum-jerk profile, so the foot leaves and lands exactly
+//! on its supports; a swing foot is kept above the floor. Before the first support and
+//! after the last, the correction of the nearest support is held.
+
+use super::feet::{Feet, Side};
+use super::flat::FlatSupport;
+use super::minjerk;
+use super::support::Contact;
+use glam::{Affine3A, Quat, Vec3};
+
+/// A sole within this of level counts towards where a support stands (degrees).
+const LEVEL_FOR_PLACE_DEG: f32 = 8.0;
+
+fn tilt_deg(foot: &Affine3A) -> f32 {
+    let up = foot.transform_vector3(Vec3::Z).normalize_or(Vec3::Z);
+    up.z.clamp(-1.0, 1.0).acos().to_degrees()
+}
+
+/// A support whose foot is tilted more than this in most of its frames stands on its toes
+/// with a knee down or pointing, not on its sole: it keeps the capture's foot (degrees).
+const KNEELING_TILT_DEG: f32 = 30.0;
+
+/// One support: frames `[start, end)` and the pose the foot holds through it (none: the
+/// capture's own foot, a toe behind a kneel).
+#[derive(Debug, Clone, Copy)]
+struct Stand {
+    start: usize,
+    end: usize,
+    pose: Option<Affine3A>,
+}
+
+/// The runs of frames in which `side` is planted.
+fn supports(touching: &[Contact], side: Side) -> Vec<(usize, usize)> {
+    let mut out = Vec::new();
+    let mut f = 0;
+    while f < touching.len() {
+        if !touching[f].on(side) {
+            f += 1;
+            continue;
+        }
+        let end = (f..touching.len())
+            .find(|&g| !touching[g].on(side))
+            .unwrap_or(touching.len());
+        out.push((f, end));
+        f = end;
+    }
+    out
+}
+
+/// The pose a support holds: flat on the floor, the mean heading, the mean sole centre of
+/// its nearly level frames.
+fn stand_pose(feet: &Feet, side: Side, frames: &[Affine3A], floor: f32) -> Affine3A {
+    let i = side.index();
+    let level: Vec<&Affine3A> = frames
+        .iter()
+        .filter(|t| tilt_deg(t) <= LEVEL_FOR_PLACE_DEG)
+        .collect();
+    let used: Vec<&Affine3A> = if level.is_empty() {
+        frames.iter().collect()
+    } else {
+        level
+    };
+    let (mut centre, mut forward) = (Vec3::ZERO, Vec3::ZERO);
+    for t in &used {
+        centre += t.transform_point3(feet.sole[i]);
+        let x = t.transform_vector3(Vec3::X);
+        forward += Vec3::new(x.x, x.y, 0.0).normalize_or(Vec3::X);
+    }
+    centre /= used.len().max(1) as f32;
+    let q = Quat::from_rotation_z(crate::humanoid::heading::of_direction(forward));
+    feet.foot_with_sole_at(side, q, Vec3::new(centre.x, centre.y, floor))
+}
+
+/// The floor the supports stand on: the median height of the lowest sole corner of the
+/// planted, nearly level feet (one floor for the whole motion, as the robot has; within
+/// the contact test's 3 cm of z = 0, where contact is judged). A standing trial's feet
+/// then keep their height, and the legs their angles.
+fn floor_of(feet: &Feet, targets: &[[Affine3A; 2]], touching: &[Contact]) -> f32 {
+    let mut z: Vec<f32> = Vec::new();
+    for (t, c) in targets.iter().zip(touching) {
+        for side in [Side::Left, Side::Right] {
+            let foot = &t[side.index()];
+            if c.on(side) && tilt_deg(foot) <= LEVEL_FOR_PLACE_DEG {
+                let low = feet.corners[side.index()]
+                    .iter()
+                    .map(|&p| foot.transform_point3(p).z)
+                    .fold(f32::INFINITY, f32::min);
+                z.push(low);
+            }
+        }
+    }
+    if z.is_empty() {
+        return 0.0;
+    }
+    z.sort_by(f32::total_cmp);
+    z[z.len() / 2].clamp(-0.03, 0.03)
+}
+
+/// Near lift-off and landing, a swing foot takes its support's correction; in between,
+/// for a swing longer than twice this, it is the capture's own foot (seconds). Carried
+/// through a long swing, a push-off's 35° of tilt taken out at lift-off turned a hop's
+/// feet in the air past what an ankle reaches.
+const SWING_BLEND_S: f32 = 0.15;
+
+/// The correction that takes the capture's foot `from` to `to`: a turn (applied to the
+/// foot's orientation) and a shift of the sole centre.
+#[derive(Debug, Clone, Copy)]
+struct Correction {
+    turn: Quat,
+    shift: Vec3,
+}
+
+fn correction(feet: &Feet, side: Side, from: &Affine3A, to: &Affine3A) -> Correction {
+    let i = side.index();
+    let (_, qa, _) = from.to_scale_rotation_translation();
+    let (_, qb, _) = to.to_scale_rotation_translation();
+    Correction {
+        turn: (qb * qa.inverse()).normalize(),
+        shift: to.transform_point3(feet.sole[i]) - from.transform_point3(feet.sole[i]),
+    }
+}
+
+fn corrected(feet: &Feet, side: Side, foot: &Affine3A, c: Correction) -> Affine3A {
+    let i = side.index();
+    let (_, q, _) = foot.to_scale_rotation_translation();
+    let centre = foot.transform_point3(feet.sole[i]) + c.shift;
+    feet.foot_with_sole_at(side, (c.turn * q).normalize(), centre)
+}
+
+fn blend(a: Correction, b: Correction, s: f32) -> Correction {
+    let tb = if a.turn.dot(b.turn) < 0.0 {
+        -b.turn
+    } else {
+        b.turn
+    };
+    Correction {
+        turn: a.turn.slerp(tb, s).normalize(),
+        shift: a.shift.lerp(b.shift, s),
+    }
+}
+
+/// Re-plans the feet of `targets` (per frame, left and right foot poses) as leg tasks:
+/// every support one flat, still pose on the floor, every swing the capture's path carried
+/// from one support to the next. Returns what it changed (frames per foot whose pose
+/// moved by over a millimetre or a tenth of a degree, and the largest tilt taken out of a
+/// planted foot).
+pub fn plan(
+    feet: &Feet,
+    targets: &mut [[Affine3A; 2]],
+    touching: &[Contact],
+    rate: f32,
+) -> FlatSupport {
+    let n = targets.len().min(touching.len());
+    let mut out = FlatSupport::default();
+    let floor = floor_of(feet, &targets[..n], &touching[..n]);
+    let blend_frames = (SWING_BLEND_S * rate).max(1.0);
+    for side in [Side::Left, Side::Right] {
+        let i = side.index();
+        let stands: Vec<Stand> = supports(&touching[..n], side)
+            .into_iter()
+            .map(|(start, end)| {
+                let frames: Vec<Affine3A> = (start..end).map(|f| targets[f][i]).collect();
+                let mut tilts: Vec<f32> = frames.iter().map(tilt_deg).collect();
+                tilts.sort_by(f32::total_cmp);
+                let kneeling = tilts[tilts.len() / 2] > KNEELING_TILT_DEG;
+                Stand {
+                    start,
+                    end,
+                    pose: (!kneeling).then(|| stand_pose(feet, side, &frames, floor)),
+                }
+            })
+            .collect();
+        if stands.is_empty() {
+            continue;
+        }
+        let original: Vec<Affine3A> = (0..n).map(|f| targets[f][i]).collect();
+        // The correction each support asks for where the foot lands and where it leaves.
+        let none = Correction {
+            turn: Quat::IDENTITY,
+            shift: Vec3::ZERO,
+        };
+        let landing = |s: &Stand| {
+            s.pose.map_or(none, |pose| {
+                correction(feet, side, &original[s.start], &pose)
+            })
+        };
+        let leaving = |s: &Stand| {
+            s.pose.map_or(none, |pose| {
+                correction(feet, side, &original[s.end - 1], &pose)
+            })
+        };
+        for f in 0..n {
+            let next = stands.iter().position(|s| s.end > f);
+            let new = match next {
+                Some(k) if stands[k].start <= f => match stands[k].pose {
+                    Some(pose) => {
+                        out.max_tilt_deg = out.max_tilt_deg.max(tilt_deg(&original[f]) as f64);
+                        pose
+                    }
+                    None => original[f],
+                },
+                Some(0) => corrected(feet, side, &original[f], landing(&stands[0])),
+                Some(k) => {
+                    let (a, b) = (&stands[k - 1], &stands[k]);
+                    let (lift, land) = (a.end - 1, b.start);
+                    let long = (land - lift) as f32 > 2.0 * blend_frames;
+                    let c = if long {
+                        let after = minjerk::s(((f - lift) as f32 / blend_frames) as f64) as f32;
+                        let before = minjerk::s(((land - f) as f32 / blend_frames) as f64) as f32;
+                        if f - lift <= land - f {
+                            blend(leaving(a), none, after)
+                        } else {
+                            blend(landing(b), none, before)
+                        }
+                    } else {
+                        let t = (f - lift) as f64 / (land - lift) as f64;
+                        blend(leaving(a), landing(b), minjerk::s(t) as f32)
+                    };
+                    corrected(feet, side, &original[f], c)
+                }
+                None => corrected(feet, side, &original[f], leaving(&stands[stands.len() - 1])),
+            };
+            // A foot in the air stays above the floor.
+            let low = feet.corners[i]
+                .iter()
+                .map(|&c| new.transform_point3(c).z)
+                .fold(f32::INFINITY, f32::min);
+            let new = if !touching[f].on(side) && low < 0.0 {
+                Affine3A::from_translation(Vec3::Z * -low) * new
+            } else {
+                new
+            };
+            let moved = (new.translation - original[f].translation).length() > 1e-3
+                || tilt_deg(&(new * original[f].inverse())) > 0.1;
+            out.frames[i] += usize::from(moved);
+            targets[f][i] = new;
+        }
+    }
+    out
+}
+
+/// Places the leg of a foot in the air at `target`, or, where the leg cannot reach it
+/// (a push-off's tilt taken out past the ankle's limit), as near it as it reaches on the
+/// way from `carried` (the foot where the leg's own angles put it): a least-squares leg
+/// sent past its reach lands at the other end of its joints' range, and a hop's feet
+/// turned over in the air.
+pub fn place_swing(
+    model: &crate::humanoid::Model,
+    feet: &Feet,
+    pose: &mut crate::humanoid::Pose,
+    side: Side,
+    target: Affine3A,
+    carried: Affine3A,
+) -> Result<(), crate::humanoid::HumanoidError> {
+    let reference = pose.angles.clone();
+    let (_, qa, ta) = carried.to_scale_rotation_translation();
+    let (_, qb, tb) = target.to_scale_rotation_translation();
+    for k in [1.0f32, 0.75, 0.5, 0.25] {
+        let goal = Affine3A::from_rotation_translation(qa.slerp(qb, k), ta.lerp(tb, k));
+        let mut trial = pose.clone();
+        if feet.place_carefully(model, &mut trial, side, goal, Some(&reference))? <= SWING_MISS_M {
+            *pose = trial;
+            return Ok(());
+        }
+    }
+    Ok(())
+}
+
+/// How far a foot in the air may miss its target before its leg aims nearer (metres).
+const SWING_MISS_M: f32 = 0.005;
+
+/// A planted leg may stretch to this fraction of its reach before the waist comes down:
+/// a standing dancer's straight knee stays straight (at the balance filter's 99 % a
+/// standing trial's knees bent by 11°).
+const REACH: f32 = 0.998;
+
+/// The largest rise of the waist tried where a planted foot cannot lie flat (metres).
+const MAX_RISE_M: f32 = 0.2;
+
+/// Per frame the most of `need` within 0.1 s, smoothed over 0.05 s: a height change of the
+/// waist that comes and goes without a jerk of its own (as the balance filter lowers it).
+fn spread(need: &[f32], rate: f32) -> Vec<f32> {
+    let n = need.len();
+    let window = (0.1 * rate).round() as usize;
+    let held: Vec<glam::DVec3> = (0..n)
+        .map(|f| {
+            let lo = f.saturating_sub(window);
+            let hi = (f + window + 1).min(n);
+            let most = need[lo..hi].iter().copied().fold(0.0, f32::max);
+            glam::DVec3::new(most as f64, 0.0, 0.0)
+        })
+        .collect();
+    crate::analysis::smooth::gaussian(&held, 0.05, rate as f64)
+        .into_iter()
+        .map(|v| v.x as f32)
+        .collect()
+}
+
+/// The motion with its legs solved for the planned feet `targets`: the waist comes down
+/// where a planted leg could not reach its foot, and goes up where a planted foot could
+/// not lie flat under it (an ankle at its limit in a deep crouch: a robot squats less deep
+/// on flat feet than a human on rolling ones, except where `kneeling` says a knee or a hand
+/// is on the floor), both smoothly; then both legs are placed,
+/// planted or not. Returns the motion and, per frame, the largest remaining distance of a
+/// planted foot from its target (metres).
+pub fn solve_legs(
+    model: &crate::humanoid::Model,
+    feet: &Feet,
+    motion: &crate::humanoid::Motion,
+    targets: &[[Affine3A; 2]],
+    touching: &[Contact],
+    kneeling: &[bool],
+) -> Result<(crate::humanoid::Motion, Vec<f32>), super::SynthesisError> {
+    use crate::humanoid::Pose;
+    use rayon::prelude::*;
+    let reach = super::waist::Reach::new(model, feet)?;
+    let n = motion.len();
+    let rate = motion.frame_rate;
+    let need: Vec<f32> = (0..n)
+        .map(|f| {
+            [Side::Left, Side::Right]
+                .into_iter()
+                .filter(|&s| touching[f].on(s))
+                .map(|s| reach.drop_within(&motion.frames[f], s, &targets[f][s.index()], REACH))
+                .fold(0.0, f32::max)
+        })
+        .collect();
+    let drop = spread(&need, rate);
+    let captured: Vec<[Affine3A; 2]> = motion
+        .frames
+        .iter()
+        .map(|pose| {
+            let t = model.fk(pose)?;
+            Ok([feet.pose(&t, Side::Left), feet.pose(&t, Side::Right)])
+        })
+        .collect::<Result<_, crate::humanoid::HumanoidError>>()?;
+    // The frame's pose with its waist `dz` up and the legs placed; the planted feet's
+    // largest miss.
+    let place =
+        |f: usize, dz: f32, planted_only: bool| -> Result<(Pose, f32), super::SynthesisError> {
+            let mut pose = motion.frames[f].clone();
+            pose.root_position.z += dz;
+            let reference = pose.angles.clone();
+            let mut worst = 0.0f32;
+            for side in [Side::Left, Side::Right] {
+                let target = targets[f][side.index()];
+                if touching[f].on(side) {
+                    let e = feet.place(model, &mut pose, side, target, Some(&reference))?;
+                    worst = worst.max(e);
+                } else if !planted_only {
+                    let carried =
+                        Affine3A::from_translation(Vec3::Z * dz) * captured[f][side.index()];
+                    place_swing(model, feet, &mut pose, side, target, carried)?;
+                }
+            }
+            Ok((pose, worst))
+        };
+    const STEP: f32 = 0.01;
+    let rise: Vec<f32> = (0..n)
+        .into_par_iter()
+        .map(|f| {
+            let down = -1.02 * drop[f];
+            // A knee or a hand on the floor holds the waist where it is.
+            if kneeling.get(f).copied().unwrap_or(false) {
+                return Ok(0.0);
+            }
+            let (_, first) = place(f, down, true)?;
+            if first <= 0.002 {
+                return Ok(0.0);
+            }
+            let (mut best, mut at) = (first, 0.0);
+            let mut r = STEP;
+            while r <= MAX_RISE_M + 1e-6 {
+                let (_, e) = place(f, down + r, true)?;
+                if e < best - 1e-4 {
+                    (best, at) = (e, r);
+                }
+                if e <= 0.002 {
+                    break;
+                }
+                r += STEP;
+            }
+            Ok(at)
+        })
+        .collect::<Result<_, super::SynthesisError>>()?;
+    let rise = spread(&rise, rate);
+    // The rise is spread over time, into frames whose legs stretch (a hop's take-off after
+    // its crouch): there the waist comes down again, so a planted leg still reaches.
+    let need: Vec<f32> = (0..n)
+        .map(|f| {
+            let mut pose = motion.frames[f].clone();
+            pose.root_position.z += rise[f];
+            [Side::Left, Side::Right]
+                .into_iter()
+                .filter(|&s| touching[f].on(s))
+                .map(|s| reach.drop_within(&pose, s, &targets[f][s.index()], REACH))
+                .fold(0.0, f32::max)
+        })
+        .collect();
+    let lower = spread(&need, rate);
+    let solved: Vec<(Pose, f32)> = (0..n)
+        .into_par_iter()
+        .map(|f| place(f, rise[f] - 1.02 * lower[f], false))
+        .collect::<Result<_, super::SynthesisError>>()?;
+    let (frames, errors) = solved.into_iter().unzip();
+    Ok((
+        crate::humanoid::Motion {
+            name: motion.name.clone(),
+            frame_rate: motion.frame_rate,
+            frames,
+        },
+        errors,
+    ))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::humanoid::Model;
+
+    /// A foot that lands on its heel, rolls flat and pushes off on its toes, sliding 3 cm
+    /// on the way, stands still and flat for the whole support, and its swing starts and
+    /// ends on the supports.
+    #[test]
+    fn a_rolling_support_becomes_one_flat_still_pose() {
+        let model = Model::builtin().unwrap();
+        let feet = Feet::new(&model).unwrap();
+        let n = 60;
+        let mut targets: Vec<[Affine3A; 2]> = (0..n)
+            .map(|f| {
+                let t = f as f32 / (n - 1) as f32;
+                let pitch = (t - 0.5) * 0.6; // heel strike to push-off
+                let q = Quat::from_rotation_y(pitch);
+                let centre = Vec3::new(0.03 * t, 0.1, 0.01);
+                let left = feet.foot_with_sole_at(Side::Left, q, centre);
+                let right =
+                    feet.foot_with_sole_at(Side::Right, Quat::IDENTITY, Vec3::new(0.0, -0.1, 0.3));
+                [left, right]
+            })
+            .collect();
+        let touching: Vec<Contact> = (0..n)
+            .map(|f| Contact {
+                left: (10..50).contains(&f),
+                right: false,
+            })
+            .collect();
+        let changed = plan(&feet, &mut targets, &touching, 30.0);
+        assert!(changed.frames[0] >= 40, "{changed:?}");
+        let stand = targets[10][0];
+        for t in &targets[10..50] {
+            assert!((t[0].translation - stand.translation).length() < 1e-6);
+            assert!(tilt_deg(&t[0]) < 0.01, "{}", tilt_deg(&t[0]));
+        }
+        // Flat, on the floor the level frames stood on (their lowest corners, 1 cm up
+        // and lower where tilted): one height for every corner, within the contact test's
+        // 3 cm of z = 0.
+        let z: Vec<f32> = feet.corners[0]
+            .iter()
+            .map(|&c| stand.transform_point3(c).z)
+            .collect();
+        let (lo, hi) = z
+            .iter()
+            .fold((f32::INFINITY, f32::NEG_INFINITY), |(a, b), &x| {
+                (a.min(x), b.max(x))
+            });
+        assert!(hi - lo < 1e-5 && lo.abs() < 0.03, "{z:?}");
+        // The swing frames next to the support are close to it: no jump.
+        assert!((targets[9][0].translation - stand.translation).length() < 0.02);
+        assert!((targets[50][0].translation - stand.translation).length() < 0.02);
+        // The right foot never planted: unchanged.
+        assert_eq!(changed.frames[1], 0);
+    }
+}
