@@ -177,6 +177,17 @@ fn values_that_make_no_sense_are_refused_before_any_work() {
         "contact-speed",
     );
     refused(&["balance", &hops, "--out", "b.xyz"], "b.xyz");
+    refused(
+        &[
+            "balance",
+            &hops,
+            "--out",
+            "b.bvh",
+            "--leg-tasks",
+            "--flat-feet",
+        ],
+        "--flat-feet",
+    );
     refused(&["simulate", &hops, "--step-hz", "NaN"], "step-hz");
     for rate in ["NaN", "-5", "0"] {
         let args = [

@@ -27,8 +27,8 @@ pub struct BalanceArgs {
     pub flat_feet: bool,
     /// Re-plan the feet as a robot performs them (leg tasks): each support one flat, still
     /// pose on the floor, each swing carried from one support to the next; the legs are
-    /// solved for those feet. Overrides --flat-feet.
-    #[arg(long)]
+    /// solved for those feet (it lays the feet flat itself: not with --flat-feet).
+    #[arg(long, conflicts_with = "flat_feet")]
     pub leg_tasks: bool,
     /// The capture was walked on a treadmill: `auto` finds the belt's velocity from the
     /// standing feet, or give it as VX,VY (m/s); the motion is carried along it, the walk
