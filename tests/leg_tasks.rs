@@ -76,6 +76,15 @@ fn every_support_of_a_real_hop_is_one_flat_still_sole_on_one_floor() {
         report.after.rms_change_deg
     );
     assert!(supports >= 6, "{supports}");
+    // The report says what the plan did: the same supports, all stood flat, and the waist
+    // up in the crouch before the hop, where the ankles reach their limit.
+    let tasks = report.leg_tasks.as_ref().expect("a leg-task report");
+    println!("{tasks:?}");
+    assert_eq!(tasks.supports[0] + tasks.supports[1], supports);
+    assert_eq!(tasks.kept_as_captured, [0, 0]);
+    assert_eq!(tasks.planted_missed_frames, 0);
+    assert!(tasks.waist_rise_max_m > 0.02, "{}", tasks.waist_rise_max_m);
+    assert!((tasks.floor_m - low as f64).abs() < 0.003);
     assert!(travel < 0.002, "a support travelled {travel} m");
     assert!(tilt < 1.0, "a support tilted {tilt}°");
     assert!(high - low < 0.003, "supports between {low} and {high} m");
@@ -124,6 +133,9 @@ fn a_held_out_dance_on_leg_tasks_dances_through_its_kneel() {
         r.fall
     );
     assert!(!b.returned_input);
+    // The toe behind the kneel stays the capture's: the report says so.
+    let tasks = b.leg_tasks.as_ref().expect("a leg-task report");
+    assert!(tasks.kept_as_captured[1] >= 1, "{tasks:?}");
     assert!(b.after.zmp_inside_touching_fraction > 0.95);
     assert!(b.after.worst_outside_m <= b.before.worst_outside_touching_m);
     let fell_at = r.fall.as_ref().map_or(f64::INFINITY, |f| f.time_s);

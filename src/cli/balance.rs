@@ -103,6 +103,20 @@ pub fn run(a: BalanceArgs) -> anyhow::Result<()> {
             parts.join(", ")
         );
     }
+    if let Some(t) = &report.leg_tasks {
+        eprintln!(
+            "  leg tasks: {} + {} supports (left + right) on one floor at {:+.1} mm, {} + {} kept as captured (a toe behind a kneel); waist up {:.1} mm and down {:.1} mm at most; a planted foot off its flat pose in {} frames, by {:.1} mm at most",
+            t.supports[0],
+            t.supports[1],
+            1000.0 * t.floor_m,
+            t.kept_as_captured[0],
+            t.kept_as_captured[1],
+            1000.0 * t.waist_rise_max_m,
+            1000.0 * t.waist_drop_max_m,
+            t.planted_missed_frames,
+            1000.0 * t.planted_miss_max_m
+        );
+    }
     if report.flat_support.any() {
         eprintln!(
             "  feet laid flat for the robot in {} (left) and {} (right) frames, up to {:.0}° of tilt taken out",

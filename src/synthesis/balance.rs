@@ -87,6 +87,8 @@ pub struct BalanceReport {
     pub after: BalanceStats,
     /// Where feet were laid flat for the robot.
     pub flat_support: FlatSupport,
+    /// With leg tasks: the supports, the floor, and how the waist and feet changed.
+    pub leg_tasks: Option<super::legtask::LegTasks>,
     /// Knees and hands on the floor, and in how many frames: their points are part of
     /// those frames' support polygons (see [`super::kneel`]).
     pub other_supports: BTreeMap<String, usize>,
@@ -228,6 +230,7 @@ struct Prepared {
     /// the legs cannot lay a foot flat (an ankle at its limit in a deep kneel), a pass is
     /// held to that, not to reaching it.
     reached: Vec<f32>,
+    tasks: Option<super::legtask::LegTasks>,
 }
 
 impl Prepared {
@@ -250,8 +253,12 @@ impl Prepared {
         let (extra, other_supports) = super::kneel::other_supports(model, input, p.contact_speed)?;
         super::kneel::add_supports(&mut human, &extra);
         let mut foot_targets = input_feet.clone();
+        let mut tasks = None;
         let flat = if p.leg_tasks {
-            super::legtask::plan(&feet, &mut foot_targets, &touching, input.frame_rate)
+            let (flat, t) =
+                super::legtask::plan(&feet, &mut foot_targets, &touching, input.frame_rate);
+            tasks = Some(t);
+            flat
         } else if p.flat_feet {
             lay_flat(&feet, &mut foot_targets, &touching, input.frame_rate)
         } else {
@@ -269,6 +276,15 @@ impl Prepared {
                 &touching,
                 &kneeling,
             )?;
+            if let Some(t) = tasks.as_mut() {
+                for (a, b) in m.frames.iter().zip(&input.frames) {
+                    let dz = (a.root_position.z - b.root_position.z) as f64;
+                    t.waist_rise_max_m = t.waist_rise_max_m.max(dz);
+                    t.waist_drop_max_m = t.waist_drop_max_m.max(-dz);
+                }
+                t.planted_missed_frames = e.iter().filter(|&&x| x > 0.002).count();
+                t.planted_miss_max_m = e.iter().copied().fold(0.0f32, f32::max) as f64;
+            }
             (Some(m), e)
         } else {
             (None, vec![0.0; input.len()])
@@ -285,6 +301,7 @@ impl Prepared {
             polygons,
             base,
             reached,
+            tasks,
         })
     }
 }
@@ -310,6 +327,7 @@ fn balance_aiming(
         polygons,
         base,
         reached,
+        tasks,
     } = prep;
     let base = base.as_ref().unwrap_or(input);
     let shrunk: Vec<Option<SupportPolygon>> = polygons
@@ -512,6 +530,7 @@ fn balance_aiming(
             before,
             after,
             flat_support: flat,
+            leg_tasks: if returned_input { None } else { tasks.clone() },
             other_supports: other_supports.clone(),
             returned_input,
         },

@@ -115,6 +115,25 @@ fn floor_of(feet: &Feet, targets: &[[Affine3A; 2]], touching: &[Contact]) -> f32
 /// feet in the air past what an ankle reaches.
 const SWING_BLEND_S: f32 = 0.15;
 
+/// What the leg tasks changed, for the report.
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize)]
+pub struct LegTasks {
+    /// Supports per foot (left, right), each stood on one flat, still sole…
+    pub supports: [usize; 2],
+    /// …except these, a toe behind a kneel, kept as captured.
+    pub kept_as_captured: [usize; 2],
+    /// The one floor the supports stand on (metres, in the motion's frame).
+    pub floor_m: f64,
+    /// The most the waist went up (an ankle at its limit) and down (a leg at its reach)
+    /// against the input (metres).
+    pub waist_rise_max_m: f64,
+    pub waist_drop_max_m: f64,
+    /// Frames in which a planted foot is further than 2 mm from its flat pose (its leg
+    /// cannot reach it there), and the largest such distance (metres).
+    pub planted_missed_frames: usize,
+    pub planted_miss_max_m: f64,
+}
+
 /// The correction that takes the capture's foot `from` to `to`: a turn (applied to the
 /// foot's orientation) and a shift of the sole centre.
 #[derive(Debug, Clone, Copy)]
@@ -162,10 +181,14 @@ pub fn plan(
     targets: &mut [[Affine3A; 2]],
     touching: &[Contact],
     rate: f32,
-) -> FlatSupport {
+) -> (FlatSupport, LegTasks) {
     let n = targets.len().min(touching.len());
     let mut out = FlatSupport::default();
     let floor = floor_of(feet, &targets[..n], &touching[..n]);
+    let mut tasks = LegTasks {
+        floor_m: floor as f64,
+        ..LegTasks::default()
+    };
     let blend_frames = (SWING_BLEND_S * rate).max(1.0);
     for side in [Side::Left, Side::Right] {
         let i = side.index();
@@ -183,6 +206,8 @@ pub fn plan(
                 }
             })
             .collect();
+        tasks.supports[i] = stands.len();
+        tasks.kept_as_captured[i] = stands.iter().filter(|s| s.pose.is_none()).count();
         if stands.is_empty() {
             continue;
         }
@@ -249,7 +274,7 @@ pub fn plan(
             targets[f][i] = new;
         }
     }
-    out
+    (out, tasks)
 }
 
 /// Places the leg of a foot in the air at `target`, or, where the leg cannot reach it
@@ -457,7 +482,8 @@ mod tests {
                 right: false,
             })
             .collect();
-        let changed = plan(&feet, &mut targets, &touching, 30.0);
+        let (changed, tasks) = plan(&feet, &mut targets, &touching, 30.0);
+        assert_eq!(tasks.supports, [1, 0]);
         assert!(changed.frames[0] >= 40, "{changed:?}");
         let stand = targets[10][0];
         for t in &targets[10..50] {
