@@ -8,12 +8,18 @@
 //!
 //! Each support is one pose: level, facing the foot's mean heading over the support, its
 //! sole centre where the capture's sole centre was on average while the sole was nearly
-//! level (the whole support where it never was), on the floor (z = 0, where contact is
-//! judged). A swing keeps the capture's own foot path, offset by a correction that goes
-//! from the last support's (its pose against the capture's foot at lift-off) to the next
-//! one's (at landing) along the minimum-jerk profile, so the foot leaves and lands exactly
-//! on its supports; a swing foot is kept above the floor. Before the first support and
-//! after the last, the correction of the nearest support is held.
+//! level (the whole support where it never was), on one floor for the whole motion (the
+//! robot has one), except a toe behind a kneel, which keeps the capture's foot. A swing
+//! keeps the capture's own foot path, offset by its supports' corrections (the support's
+//! pose against the capture's foot at lift-off, and at landing) along the minimum-jerk
+//! profile, so the foot leaves and lands exactly on its supports; a swing foot is kept
+//! above the floor. Before the first support and after the last, the correction of the
+//! nearest support is held.
+//!
+//! The legs are then solved for those feet ([`solve_legs`]). Where a flat foot is out of a
+//! leg's reach, the waist moves (down for a stretched leg, up for an ankle at its limit in
+//! a crouch), spread over time so the change adds no jerk; a robot squats less deep on
+//! flat feet than a human does on rolling ones.
 
 use super::feet::{Feet, Side};
 use super::flat::FlatSupport;
