@@ -197,6 +197,15 @@ fn standing_start(
         .map_or(first, |x| x.0)
 }
 
+/// Each joint's velocity from pose `a` to the next frame's `b` at `rate` frames/s.
+fn joint_velocity(a: &crate::humanoid::Pose, b: &crate::humanoid::Pose, rate: f64) -> Vec<f32> {
+    a.angles
+        .iter()
+        .zip(&b.angles)
+        .map(|(x, y)| (y - x) * rate as f32)
+        .collect()
+}
+
 /// Plays `motion` on the simulated humanoid; returns what it did (as a motion at the same
 /// frame rate, frames until the simulation stopped) and the report.
 pub fn simulate(
@@ -259,12 +268,7 @@ pub fn simulate(
     let waist_speed = (after.root_position - hold.root_position) * rate as f32;
     let moving = waist_speed.length() > MOVING_START;
     if moving {
-        let joints: Vec<f32> = hold
-            .angles
-            .iter()
-            .zip(&after.angles)
-            .map(|(a, b)| (b - a) * rate as f32)
-            .collect();
+        let joints = joint_velocity(hold, after, rate);
         let turn = crate::synthesis::minjerk::angular_velocity(
             hold.root_orientation,
             after.root_orientation,
@@ -292,12 +296,7 @@ pub fn simulate(
         let next = &motion.frames[(f + 1).min(n - 1)];
         let here = &motion.frames[f];
         // One frame's joint velocity; the targets move along it substep by substep.
-        let velocity: Vec<f32> = here
-            .angles
-            .iter()
-            .zip(&next.angles)
-            .map(|(x, y)| (y - x) * rate as f32)
-            .collect();
+        let velocity = joint_velocity(here, next, rate);
         let mut target = here.angles.clone();
         for k in 0..substeps {
             let a = k as f32 / substeps as f32;

@@ -184,13 +184,7 @@ impl RobotWorld {
         let ids: Vec<usize> = self
             .joints
             .iter()
-            .map(|h| {
-                self.world
-                    .multibody_joints
-                    .get(*h)
-                    .and_then(|(mb, id)| mb.link(id))
-                    .map_or(usize::MAX, |l| l.assembly_id())
-            })
+            .map(|h| self.link(*h).map_or(usize::MAX, |l| l.assembly_id()))
             .collect();
         if let Some((mb, _)) = self.world.multibody_joints.get_mut(*first) {
             let mut g = mb.generalized_velocity_mut();
@@ -215,6 +209,14 @@ impl RobotWorld {
         self.world.step();
     }
 
+    /// The multibody link a joint moves.
+    fn link(&self, h: MultibodyJointHandle) -> Option<&MultibodyLink> {
+        self.world
+            .multibody_joints
+            .get(h)
+            .and_then(|(mb, id)| mb.link(id))
+    }
+
     /// The robot's pose now: the waist body and the joint coordinates.
     pub fn pose(&self) -> Pose {
         let waist = self.world.bodies[self.bodies[0]].position();
@@ -222,13 +224,7 @@ impl RobotWorld {
         let angles = self
             .joints
             .iter()
-            .map(|h| {
-                self.world
-                    .multibody_joints
-                    .get(*h)
-                    .and_then(|(mb, id)| mb.link(id))
-                    .map_or(f32::NAN, |l| l.joint().coords()[3])
-            })
+            .map(|h| self.link(*h).map_or(f32::NAN, |l| l.joint().coords()[3]))
             .collect();
         Pose {
             root_position: glam::Vec3::new(t.x, t.y, t.z),
