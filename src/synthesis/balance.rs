@@ -473,27 +473,49 @@ fn balance_aiming(
         let wanted: Vec<Vec3> = (0..motion.len())
             .map(|f| shifted[f] - Vec3::Z * (drop[f].x as f32 * 1.02))
             .collect();
-        let at = |f: usize, s: f32| -> Result<Option<crate::humanoid::Pose>, SynthesisError> {
+        // `carried`: with leg tasks, where the frame's legs put the feet at the start of
+        // this pass (a foot in the air is carried with the waist from there).
+        let at = |f: usize,
+                  s: f32,
+                  carried: Option<&[glam::Affine3A; 2]>|
+         -> Result<Option<crate::humanoid::Pose>, SynthesisError> {
             let start = &motion.frames[f];
             let mut pose = start.clone();
             pose.root_position = start.root_position.lerp(wanted[f], s);
             let reference = pose.angles.clone();
+            let c = touching[f];
             let mut worst = 0.0f32;
             for side in [Side::Left, Side::Right] {
-                let c = touching[f];
-                let target = foot_targets[f][side.index()];
                 if c.on(side) {
+                    let target = foot_targets[f][side.index()];
                     let e = feet.place(model, &mut pose, side, target, Some(&reference))?;
                     worst = worst.max(e);
-                } else if p.leg_tasks {
-                    // Where its leg's angles put it, carried with the waist.
-                    let carried =
-                        glam::Affine3A::from_translation(pose.root_position - start.root_position)
-                            * feet.pose(&model.fk(start)?, side);
-                    super::legtask::place_swing(model, feet, &mut pose, side, target, carried)?;
                 }
             }
-            Ok((worst < 0.002f32.max(reached[f] + 0.001)).then_some(pose))
+            if worst >= 0.002f32.max(reached[f] + 0.001) {
+                return Ok(None);
+            }
+            // The legs are independent: those in the air are placed once the planted ones
+            // are known to reach.
+            if let Some(carried) = carried {
+                let shift =
+                    glam::Affine3A::from_translation(pose.root_position - start.root_position);
+                for side in [Side::Left, Side::Right] {
+                    if !c.on(side) {
+                        let i = side.index();
+                        let target = foot_targets[f][i];
+                        super::legtask::place_swing(
+                            model,
+                            feet,
+                            &mut pose,
+                            side,
+                            target,
+                            shift * carried[i],
+                        )?;
+                    }
+                }
+            }
+            Ok(Some(pose))
         };
         // Where a planted foot cannot be reached (the leg would have to stretch), the step
         // is halved until it can. (The jump this can leave in the waist path shows in the
@@ -501,9 +523,15 @@ fn balance_aiming(
         let solved: Vec<crate::humanoid::Pose> = (0..motion.len())
             .into_par_iter()
             .map(|f| {
+                let carried = if p.leg_tasks {
+                    let t = model.fk(&motion.frames[f])?;
+                    Some([feet.pose(&t, Side::Left), feet.pose(&t, Side::Right)])
+                } else {
+                    None
+                };
                 let mut s = 1.0f32;
                 for _ in 0..4 {
-                    if let Some(pose) = at(f, s)? {
+                    if let Some(pose) = at(f, s, carried.as_ref())? {
                         return Ok(pose);
                     }
                     s *= 0.5;

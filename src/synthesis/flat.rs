@@ -47,7 +47,8 @@ impl FlatSupport {
     }
 }
 
-fn tilt_deg(foot: &Affine3A) -> f32 {
+/// How far the foot's sole is tilted from level (degrees).
+pub(super) fn tilt_deg(foot: &Affine3A) -> f32 {
     let up = foot.transform_vector3(Vec3::Z).normalize_or(Vec3::Z);
     up.z.clamp(-1.0, 1.0).acos().to_degrees()
 }

@@ -22,18 +22,13 @@
 //! flat feet than a human does on rolling ones.
 
 use super::feet::{Feet, Side};
-use super::flat::FlatSupport;
+use super::flat::{tilt_deg, FlatSupport};
 use super::minjerk;
 use super::support::Contact;
 use glam::{Affine3A, Quat, Vec3};
 
 /// A sole within this of level counts towards where a support stands (degrees).
 const LEVEL_FOR_PLACE_DEG: f32 = 8.0;
-
-fn tilt_deg(foot: &Affine3A) -> f32 {
-    let up = foot.transform_vector3(Vec3::Z).normalize_or(Vec3::Z);
-    up.z.clamp(-1.0, 1.0).acos().to_degrees()
-}
 
 /// A support whose foot is tilted more than this in most of its frames stands on its toes
 /// with a knee down or pointing, not on its sole: it keeps the capture's foot (degrees).
