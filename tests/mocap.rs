@@ -389,3 +389,58 @@ fn the_humanoids_own_skeleton_gives_every_landmark_where_the_humanoid_has_it() {
         }
     }
 }
+
+/// A shoulder whose joint sits at its limit while the capture's arm goes on turning can
+/// only follow by changing branch: pitch and yaw half a turn the other way for nearly the
+/// same arm. Solved frame by frame that was one frame: the pirouette's left shoulder turned
+/// 275° between two frames, CMU 131_01's right 174°, CMU 85_12's 176°, and the hand was off
+/// the capture while the joint waited at its limit (p95 13 mm, max 183 mm for the
+/// pirouette's left hand; maxima 90 and 49 mm for the other two). A robot takes such a
+/// frame as a kick, and averaging occurrences of a primitive mixes the two branches. The
+/// retargeting spreads each jump and solves the limb again over it.
+#[test]
+fn no_joint_turns_a_half_turn_in_one_frame_and_the_hand_stays_on_the_capture() {
+    let model = Model::builtin().unwrap();
+    for (name, side) in [
+        ("cmu_05_02_pirouette.bvh", "left"),
+        ("cmu_131_01_walk.bvh", "right"),
+        ("c3d/cmu_85_12_first15s.c3d", "right"),
+    ] {
+        let loaded = odori::pipeline::load_motion(&model, &data(name), None).unwrap();
+        let (m, r) = (loaded.motion, loaded.report.unwrap());
+        let first = m.first_continuous_frame();
+        let mut worst = (0.0f32, 0, String::new());
+        for k in first + 1..m.len() {
+            let steps = m.frames[k - 1].angles.iter().zip(&m.frames[k].angles);
+            for (j, (a, b)) in steps.enumerate() {
+                if (a - b).abs() > worst.0 {
+                    worst = ((a - b).abs(), k, model.joints[j].name.clone());
+                }
+            }
+        }
+        let hand = &r.per_effector[&format!("{side}_hand")];
+        println!(
+            "{name}: largest one-frame step {:.1}° ({} at frame {}); {} jumps spread; \
+             {side} hand p95 {:.1} mm, max {:.1} mm",
+            worst.0.to_degrees(),
+            worst.2,
+            worst.1,
+            r.joint_jumps.len(),
+            hand.p95_m * 1e3,
+            hand.max_m * 1e3
+        );
+        assert!(worst.0.to_degrees() < 40.0, "{name}: {worst:?}");
+        let shoulder = format!("{side}_shoulder");
+        assert!(
+            r.joint_jumps
+                .iter()
+                .any(|c| c.joints.iter().any(|j| j.starts_with(&shoulder))),
+            "{name}: no {shoulder} jump reported: {:?}",
+            r.joint_jumps
+        );
+        assert!(
+            hand.p95_m < 0.005 && hand.max_m < 0.04,
+            "{name} {side} hand: {hand:?}"
+        );
+    }
+}

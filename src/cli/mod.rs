@@ -130,6 +130,16 @@ pub fn print_residuals(r: &odori::humanoid::retarget::RetargetReport) {
             s.max_m * 1e3
         );
     }
+    for c in &r.joint_jumps {
+        eprintln!(
+            "odori:   frame {}: {} jumped {:.0}° in one frame, spread over frames {}–{}",
+            c.frame,
+            c.joints.join(", "),
+            c.jump_deg,
+            c.spread.0,
+            c.spread.1
+        );
+    }
 }
 
 /// A stereo rig refused by the library (which names the quantity), said with the flag it

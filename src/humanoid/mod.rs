@@ -5,6 +5,7 @@
 
 pub mod body_file;
 pub mod choreonoid;
+pub mod continuity;
 pub mod dance;
 pub mod design;
 mod error;

@@ -61,15 +61,20 @@ impl Motion {
     /// most ten) that jump to the next by more than [`START_JUMP`] are not motion (CMU's
     /// cgspeed BVH files begin with a T-pose frame before the take).
     pub fn first_continuous_frame(&self) -> usize {
+        Self::first_continuous(&self.frames)
+    }
+
+    /// [`Motion::first_continuous_frame`] of bare frames.
+    pub fn first_continuous(frames: &[Pose]) -> usize {
         let jump = |f: usize| {
-            self.frames[f]
+            frames[f]
                 .angles
                 .iter()
-                .zip(&self.frames[f + 1].angles)
+                .zip(&frames[f + 1].angles)
                 .map(|(a, b)| (a - b).abs())
                 .fold(0.0f32, f32::max)
         };
-        (0..self.len().saturating_sub(1).min(10))
+        (0..frames.len().saturating_sub(1).min(10))
             .find(|&f| jump(f) <= START_JUMP)
             .unwrap_or(0)
     }

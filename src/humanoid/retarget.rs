@@ -4,8 +4,10 @@
 //! decomposed onto the humanoid's joint axes from the landmark directions (hip yaw–roll–
 //! pitch, knee, …), then refined by damped least squares toward the landmarks, warm-started
 //! and smoothed against the previous frame. The residual at the end effectors (wrists and
-//! ankles) is reported per frame.
+//! ankles) is reported per frame. A limb that changed branch in one frame is spread over
+//! the frames around it (`continuity`).
 
+use super::continuity::{resolve_spread, spread_jumps, JointJump};
 use super::model::Model;
 use super::motion::{Motion, Pose};
 pub use super::retargeter::{landmark_point, Retargeter, Solved};
@@ -92,6 +94,9 @@ pub struct RetargetReport {
     /// far the humanoid's hands and feet are from the performer's own, its different
     /// proportions included.
     pub uniform_scale: Option<ResidualStats>,
+    /// Joints that changed branch in one frame (a shoulder past its limit), each spread
+    /// over the frames around it; the residuals above are those of the spread frames.
+    pub joint_jumps: Vec<JointJump>,
     pub frames: Vec<FrameResidual>,
 }
 
@@ -177,6 +182,11 @@ pub(super) fn level_soles(
     Ok(())
 }
 
+/// Passes of spreading joint jumps and solving the spread limbs again: each solve can leave
+/// a smaller jump of its own. With three, CMU 85_12's right hand was 367 mm off the capture
+/// in a frame spread in joint space alone by the last pass; with six, 35 mm.
+const SPREAD_PASSES: usize = 6;
+
 /// Retargets a landmark track onto the humanoid.
 pub fn retarget(
     model: &Model,
@@ -187,13 +197,67 @@ pub fn retarget(
     let (scale, floor_shift, toe_pitch) = (r.scale, r.floor_shift, r.toe_pitch);
     let mut frames = Vec::with_capacity(track.frames.len());
     let mut residuals = Vec::with_capacity(track.frames.len());
-    let mut world = Vec::new();
+    let mut goals = Vec::with_capacity(track.frames.len());
+    let mut world = Vec::with_capacity(track.frames.len());
+    let mut limb_targets = Vec::with_capacity(track.frames.len());
     for (f, raw) in track.frames.iter().enumerate() {
         let solved = r.frame(raw, f)?;
+        limb_targets.push(solved.limb_targets.to_vec());
         frames.push(solved.pose);
         residuals.push(solved.residual);
-        world.extend(solved.world);
+        world.push(solved.world);
+        goals.push(solved.effectors);
     }
+    let ch = chains(model)?;
+    let groups: Vec<&[usize]> = ch
+        .legs
+        .iter()
+        .chain(&ch.arms)
+        .chain([&ch.chest, &ch.neck])
+        .map(Vec::as_slice)
+        .collect();
+    let start = Motion::first_continuous(&frames);
+    // Solving a spread limb again can leave a smaller jump of its own (a second local
+    // minimum); the last pass only spreads.
+    let mut joint_jumps = Vec::new();
+    for pass in 0..SPREAD_PASSES {
+        let changes = spread_jumps(model, &mut frames, track.frame_rate as f32, start, &groups);
+        if changes.is_empty() {
+            break;
+        }
+        if pass + 1 < SPREAD_PASSES {
+            resolve_spread(model, &mut frames, &changes, &groups, &limb_targets)?;
+        }
+        joint_jumps.extend(changes);
+    }
+    // A jump the solve brought back is one jump, listed once over all its spreads.
+    joint_jumps.sort_by_key(|c| (c.frame, c.group));
+    joint_jumps.dedup_by(|later, kept| {
+        let same = (later.frame, later.group) == (kept.frame, kept.group);
+        if same {
+            kept.jump_deg = kept.jump_deg.max(later.jump_deg);
+            kept.spread = (
+                kept.spread.0.min(later.spread.0),
+                kept.spread.1.max(later.spread.1),
+            );
+            for j in &later.joints {
+                if !kept.joints.contains(j) {
+                    kept.joints.push(j.clone());
+                }
+            }
+        }
+        same
+    });
+    let mut moved = vec![false; frames.len()];
+    for c in &joint_jumps {
+        moved[c.spread.0..=c.spread.1]
+            .iter_mut()
+            .for_each(|m| *m = true);
+    }
+    for (f, _) in moved.iter().enumerate().filter(|m| *m.1) {
+        (residuals[f], world[f]) = goals[f].measure(model, &frames[f], f)?;
+    }
+    let world: Vec<f32> = world.into_iter().flatten().collect();
     let mut per_effector = BTreeMap::new();
     let pick: [fn(&FrameResidual) -> Option<f32>; 4] = [
         |r| r.left_hand,
@@ -222,6 +286,7 @@ pub fn retarget(
         per_effector,
         all: stats(pooled),
         uniform_scale: stats(world),
+        joint_jumps,
         frames: residuals,
     };
     Ok((

@@ -44,6 +44,52 @@ pub struct Solved {
     pub residual: FrameResidual,
     /// End-effector distances to the uniformly scaled capture, metres.
     pub world: Vec<f32>,
+    /// Where the residuals are measured from, so a pose changed after the solve (a spread
+    /// branch change) is measured again the same way.
+    pub effectors: EffectorGoals,
+    /// The IK targets each limb was solved for (left leg, right leg, left arm, right arm),
+    /// so a limb moved after the solve can be solved again toward the same capture.
+    pub limb_targets: [Vec<IkTarget>; 4],
+}
+
+/// Per reported end effector ([`EFFECTORS`] order): the solve's target (the capture's
+/// direction at the humanoid's proportions) and the uniformly scaled capture.
+#[derive(Debug, Clone, Default)]
+pub struct EffectorGoals {
+    pub goal: [Option<Vec3>; 4],
+    pub capture: [Option<Vec3>; 4],
+}
+
+impl EffectorGoals {
+    /// The residuals of `pose` against these goals, and its distances to the capture.
+    pub fn measure(
+        &self,
+        model: &Model,
+        pose: &Pose,
+        f: usize,
+    ) -> Result<(FrameResidual, Vec<f32>), HumanoidError> {
+        let links = model.fk(pose)?;
+        let mut res = [None; 4];
+        let mut world = Vec::new();
+        for (k, (_, l)) in EFFECTORS.iter().enumerate() {
+            let (link, p) = landmark_point(model, *l)?;
+            let at = links.point(link, p);
+            res[k] = self.goal[k].map(|t| (at - t).length());
+            if let Some(t) = self.capture[k] {
+                world.push((at - t).length());
+            }
+        }
+        Ok((
+            FrameResidual {
+                frame: f,
+                left_hand: res[0],
+                right_hand: res[1],
+                left_foot: res[2],
+                right_foot: res[3],
+            },
+            world,
+        ))
+    }
 }
 
 /// Where a landmark sits on `model`: the link's index, resolved once, and the point in it.
@@ -148,7 +194,6 @@ impl<'m> Retargeter<'m> {
         let (seg_hum, ch, solver) = (&self.seg_hum, &self.ch, &self.solver);
         let toe_pitch = self.toe_pitch;
         let point = |lm: Landmark| landmark_point(model, lm);
-        let mut world = Vec::new();
         // The capture, scaled by the legs' ratio and put on the floor.
         let lm: BTreeMap<Landmark, Vec3> = raw
             .iter()
@@ -169,6 +214,8 @@ impl<'m> Retargeter<'m> {
                 pose,
                 residual: empty,
                 world: Vec::new(),
+                effectors: EffectorGoals::default(),
+                limb_targets: Default::default(),
             });
         };
         let centre = 0.5 * (lh + rh);
@@ -229,7 +276,7 @@ impl<'m> Retargeter<'m> {
                     root: Landmark,
                     chain: [(Landmark, f32); 3],
                     joints: &[usize]|
-         -> Result<(), HumanoidError> {
+         -> Result<Vec<IkTarget>, HumanoidError> {
             let links = model.fk(pose)?;
             let ts = chain_targets(&links, root, &chain)?;
             let guess = if ts.len() >= 2 {
@@ -261,10 +308,10 @@ impl<'m> Retargeter<'m> {
             if kind == Limb::Leg {
                 face_foot(solver, model, pose, joints, &ts, reference.as_deref())?;
             }
-            Ok(())
+            Ok(ts.into_iter().map(|t| t.1).collect())
         };
         // 2. Legs.
-        limb(
+        let left_leg = limb(
             &mut pose,
             &mut goal,
             Limb::Leg,
@@ -272,7 +319,7 @@ impl<'m> Retargeter<'m> {
             [(L::LeftKnee, 0.3), (L::LeftAnkle, 1.0), (L::LeftToe, 0.4)],
             &ch.legs[0],
         )?;
-        limb(
+        let right_leg = limb(
             &mut pose,
             &mut goal,
             Limb::Leg,
@@ -337,7 +384,7 @@ impl<'m> Retargeter<'m> {
         // frames. Only the pitch follows the capture.
         solver.solve(model, &mut pose, &ch.neck[1..], &ts, reference.as_deref())?;
         // 4. Arms, from the humanoid's shoulders.
-        limb(
+        let left_arm = limb(
             &mut pose,
             &mut goal,
             Limb::Arm,
@@ -349,7 +396,7 @@ impl<'m> Retargeter<'m> {
             ],
             &ch.arms[0],
         )?;
-        limb(
+        let right_arm = limb(
             &mut pose,
             &mut goal,
             Limb::Arm,
@@ -362,32 +409,18 @@ impl<'m> Retargeter<'m> {
             &ch.arms[1],
         )?;
         // Residuals at the end effectors, against the scaled capture.
-        let links = model.fk(&pose)?;
-        let res = |l: Landmark| -> Result<Option<f32>, HumanoidError> {
-            let Some(t) = goal.get(&l) else {
-                return Ok(None);
-            };
-            let (link, p) = point(l)?;
-            Ok(Some((links.point(link, p) - *t).length()))
+        let effectors = EffectorGoals {
+            goal: EFFECTORS.map(|(_, l)| goal.get(&l).copied()),
+            capture: EFFECTORS.map(|(_, l)| get(l)),
         };
-        let residual = FrameResidual {
-            frame: f,
-            left_hand: res(L::LeftWrist)?,
-            right_hand: res(L::RightWrist)?,
-            left_foot: res(L::LeftAnkle)?,
-            right_foot: res(L::RightAnkle)?,
-        };
-        for (_, l) in EFFECTORS {
-            if let Some(t) = get(l) {
-                let (link, p) = point(l)?;
-                world.push((links.point(link, p) - t).length());
-            }
-        }
+        let (residual, world) = effectors.measure(model, &pose, f)?;
         self.prev = Some(pose.clone());
         Ok(Solved {
             pose,
             residual,
             world,
+            effectors,
+            limb_targets: [left_leg, right_leg, left_arm, right_arm],
         })
     }
 }
