@@ -188,6 +188,17 @@ fn values_that_make_no_sense_are_refused_before_any_work() {
         ],
         "--flat-feet",
     );
+    refused(
+        &[
+            "balance",
+            &hops,
+            "--out",
+            "b.bvh",
+            "--physics",
+            "--leg-tasks",
+        ],
+        "--leg-tasks",
+    );
     refused(&["simulate", &hops, "--step-hz", "NaN"], "step-hz");
     for rate in ["NaN", "-5", "0"] {
         let args = [

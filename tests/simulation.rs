@@ -294,3 +294,41 @@ fn a_walk_cut_mid_stride_starts_walking() {
     assert!(speed > 0.5, "{speed} m/s");
     assert!(worst < 0.05, "{worst} m");
 }
+
+/// `balance --physics` hands over what the robot does best with, and what it says it
+/// judged is what it hands over. On the first 3 s of CMU 01_01 as a C3D the robot falls at
+/// 1.75 s as captured and at 1.42 s after the default filter, while leg tasks carry it to
+/// 2.36 s (BENCHMARKS, "Joint jumps at the retargeting"): the default filter alone would
+/// have made it worse.
+#[test]
+fn the_physics_judge_hands_over_the_motion_the_robot_stands_longest_with() {
+    use odori::simulation::choose::{balance_by_physics, TIE_S};
+    let model = Model::builtin().unwrap();
+    let mut input = real(&model, "tests/data/c3d/cmu_01_01_first5s.c3d");
+    input.frames.truncate((3.0 * input.frame_rate) as usize);
+    let p = SimParams::default();
+    let judged =
+        balance_by_physics(&model, &input, &BalanceParams::default(), &p, &|_| {}).unwrap();
+    for t in &judged.trials {
+        println!("{t:?}");
+    }
+    let chosen = &judged.trials[judged.chosen];
+    let input_trial = &judged.trials[0];
+    assert_eq!(input_trial.filter, "input");
+    assert!(
+        chosen.filter != "input" && judged.report.is_some(),
+        "a filter must win here: {:?}",
+        judged.trials
+    );
+    assert!(chosen.stood_s > input_trial.stood_s + TIE_S, "{chosen:?}");
+    for t in &judged.trials {
+        assert!(chosen.stood_s >= t.stood_s - TIE_S, "{t:?} stood longer");
+    }
+    // Played again, the motion handed over does what the judge saw.
+    let (_, again) = simulate(&model, &judged.motion, &p, &|_, _| {}).unwrap();
+    let stood = again.fall.as_ref().map_or(again.duration_s, |f| f.time_s);
+    assert!(
+        (stood - chosen.stood_s).abs() < 1e-9,
+        "{stood} vs {chosen:?}"
+    );
+}

@@ -1,5 +1,7 @@
 use odori::humanoid::Model;
-use odori::synthesis::balance::{balance, BalanceParams, BalanceStats};
+use odori::simulation::choose::balance_by_physics;
+use odori::simulation::SimParams;
+use odori::synthesis::balance::{balance, BalanceParams, BalanceReport, BalanceStats};
 use std::path::PathBuf;
 
 #[derive(clap::Args, Debug)]
@@ -30,11 +32,60 @@ pub struct BalanceArgs {
     /// solved for those feet (it lays the feet flat itself: not with --flat-feet).
     #[arg(long, conflicts_with = "flat_feet")]
     pub leg_tasks: bool,
+    /// Let the physics simulation judge: run every filter (the default, --flat-feet,
+    /// --leg-tasks), play each result and the input on the simulated robot (as `odori
+    /// simulate` does), and write the one that stays up longest; the input itself where no
+    /// filter does better.
+    #[arg(long, conflicts_with_all = ["flat_feet", "leg_tasks"])]
+    pub physics: bool,
     /// The capture was walked on a treadmill: `auto` finds the belt's velocity from the
     /// standing feet, or give it as VX,VY (m/s); the motion is carried along it, the walk
     /// the belt's frame sees (an inertial frame: the same physics, on a floor that stands).
     #[arg(long, value_name = "auto|VX,VY")]
     pub belt: Option<super::args::Belt>,
+}
+
+fn describe(report: &BalanceReport) {
+    show("before", &report.before);
+    show("after ", &report.after);
+    if !report.other_supports.is_empty() {
+        let parts: Vec<String> = report
+            .other_supports
+            .iter()
+            .map(|(k, n)| format!("{k} in {n} frames"))
+            .collect();
+        eprintln!(
+            "  also on the floor: {} (part of those frames' support polygons)",
+            parts.join(", ")
+        );
+    }
+    if let Some(t) = &report.leg_tasks {
+        eprintln!(
+            "  leg tasks: {} + {} supports (left + right) on one floor at {:+.1} mm, {} + {} kept as captured (a toe behind a kneel); waist up {:.1} mm and down {:.1} mm at most; a planted foot off its flat pose in {} frames, by {:.1} mm at most",
+            t.supports[0],
+            t.supports[1],
+            1000.0 * t.floor_m,
+            t.kept_as_captured[0],
+            t.kept_as_captured[1],
+            1000.0 * t.waist_rise_max_m,
+            1000.0 * t.waist_drop_max_m,
+            t.planted_missed_frames,
+            1000.0 * t.planted_miss_max_m
+        );
+    }
+    if report.flat_support.any() {
+        eprintln!(
+            "  feet laid flat for the robot in {} (left) and {} (right) frames, up to {:.0}° of tilt taken out",
+            report.flat_support.frames[0],
+            report.flat_support.frames[1],
+            report.flat_support.max_tilt_deg
+        );
+    }
+    if report.returned_input {
+        eprintln!(
+            "  no pass kept every frame within the input's worst excursion: the motion is returned unchanged"
+        );
+    }
 }
 
 fn show(what: &str, s: &BalanceStats) {
@@ -76,6 +127,9 @@ pub fn run(a: BalanceArgs) -> anyhow::Result<()> {
         leg_tasks: a.leg_tasks,
         ..BalanceParams::default()
     };
+    if a.physics {
+        return by_physics(&a, &model, &loaded.motion, &p);
+    }
     let bar = super::progress(p.iterations as u64, "passes");
     let (motion, report) = balance(&model, &loaded.motion, &p, &|i, _| {
         bar.set_position(i as u64)
@@ -90,48 +144,66 @@ pub fn run(a: BalanceArgs) -> anyhow::Result<()> {
         report.passes,
         a.out.display()
     );
-    show("before", &report.before);
-    show("after ", &report.after);
-    if !report.other_supports.is_empty() {
-        let parts: Vec<String> = report
-            .other_supports
-            .iter()
-            .map(|(k, n)| format!("{k} in {n} frames"))
-            .collect();
-        eprintln!(
-            "  also on the floor: {} (part of those frames' support polygons)",
-            parts.join(", ")
-        );
-    }
-    if let Some(t) = &report.leg_tasks {
-        eprintln!(
-            "  leg tasks: {} + {} supports (left + right) on one floor at {:+.1} mm, {} + {} kept as captured (a toe behind a kneel); waist up {:.1} mm and down {:.1} mm at most; a planted foot off its flat pose in {} frames, by {:.1} mm at most",
-            t.supports[0],
-            t.supports[1],
-            1000.0 * t.floor_m,
-            t.kept_as_captured[0],
-            t.kept_as_captured[1],
-            1000.0 * t.waist_rise_max_m,
-            1000.0 * t.waist_drop_max_m,
-            t.planted_missed_frames,
-            1000.0 * t.planted_miss_max_m
-        );
-    }
-    if report.flat_support.any() {
-        eprintln!(
-            "  feet laid flat for the robot in {} (left) and {} (right) frames, up to {:.0}° of tilt taken out",
-            report.flat_support.frames[0],
-            report.flat_support.frames[1],
-            report.flat_support.max_tilt_deg
-        );
-    }
-    if report.returned_input {
-        eprintln!(
-            "  no pass kept every frame within the input's worst excursion: the motion is returned unchanged"
-        );
-    }
+    describe(&report);
     if let Some(path) = &a.report {
         odori::output::write_atomic(path, serde_json::to_string_pretty(&report)?.as_bytes())?;
+        eprintln!("odori: wrote the report to {}", path.display());
+    }
+    Ok(())
+}
+
+/// `--physics`: every filter, each result and the input on the simulated robot.
+fn by_physics(
+    a: &BalanceArgs,
+    model: &Model,
+    input: &odori::humanoid::Motion,
+    p: &BalanceParams,
+) -> anyhow::Result<()> {
+    let spinner = indicatif::ProgressBar::new_spinner();
+    spinner.enable_steady_tick(std::time::Duration::from_millis(200));
+    let judged = balance_by_physics(model, input, p, &SimParams::default(), &|what| {
+        spinner.set_message(what.to_string())
+    })?;
+    spinner.finish_and_clear();
+    odori::pipeline::write_motion(model, &judged.motion, &a.out)?;
+    eprintln!("odori: each filter's result and the input, played on the simulated robot:");
+    for (i, t) in judged.trials.iter().enumerate() {
+        let verdict = match t.fell_at_s {
+            Some(s) => format!("fell at {s:.2} s"),
+            None => format!("stood all {:.2} s", t.stood_s),
+        };
+        eprintln!(
+            "  {} {:<9} {verdict:<18} ZMP inside {:6.2}%, joints changed {:.2}° RMS",
+            if i == judged.chosen { "*" } else { " " },
+            t.filter,
+            100.0 * t.zmp_inside_fraction,
+            t.rms_change_deg
+        );
+    }
+    let chosen = &judged.trials[judged.chosen];
+    eprintln!(
+        "odori: wrote {} ({}) to {}",
+        input.name,
+        if judged.report.is_some() {
+            format!("the {} filter's result", chosen.filter)
+        } else {
+            "unchanged: no filter kept the robot up longer".to_string()
+        },
+        a.out.display()
+    );
+    if let Some(r) = &judged.report {
+        describe(r);
+    }
+    if let Some(path) = &a.report {
+        let json = serde_json::json!({
+            "physics": {
+                "chosen": chosen.filter,
+                "tie_s": odori::simulation::choose::TIE_S,
+                "trials": judged.trials,
+            },
+            "balance": judged.report,
+        });
+        odori::output::write_atomic(path, serde_json::to_string_pretty(&json)?.as_bytes())?;
         eprintln!("odori: wrote the report to {}", path.display());
     }
     Ok(())

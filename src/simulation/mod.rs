@@ -9,6 +9,7 @@
 //! inertias are the model's (as the balance filter uses), joints keep the model's limits,
 //! and the gains and torque limits are [`Gains::for_joint`]'s, stated in the report.
 
+pub mod choose;
 mod world;
 
 use crate::humanoid::{HumanoidError, Model, Motion};
