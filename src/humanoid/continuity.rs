@@ -8,7 +8,7 @@
 //! and taken off after), and the limb is solved again over those frames, held near the
 //! spread: its spare freedom (an arm's elbow swivel) then does the change while the hand
 //! stays near the capture. Spread in joint space alone, the pirouette's left hand was
-//! 120 mm off at the 95th percentile; solved again, 0.4 mm (13 mm before any of this,
+//! 123 mm off at the 95th percentile; solved again, 2.7 mm (13 mm before any of this,
 //! when the solve stuck at the limit until it jumped). The frames moved are reported.
 
 use super::ik::{IkSolver, IkTarget};
@@ -26,9 +26,10 @@ pub const JUMP_SPEED: f32 = 30.0;
 /// How fast a spread branch change turns its joints on top of the motion's own speed
 /// (radians per second): two turns a second, a dancer's fast arm. A slower spread keeps
 /// the limb longer between its branches, where even solved again it is off the capture:
-/// at one turn a second the pirouette's left hand was 1.1 mm off at the 95th percentile
-/// (0.4 mm at two), CMU 85_02's 52 mm (16 mm). A robot's joints may be slower still; the
-/// motion's own speeds are not limited here either.
+/// at one turn a second the pirouette's left hand was 6.4 mm off at the 95th percentile
+/// (2.7 mm at two), CMU 131_01's right hand 6.4 mm (2.2 mm), CMU 85_02's left hand 10.9 mm
+/// (2.6 mm). A robot's joints may be slower still; the motion's own speeds are not limited
+/// here either.
 pub const SPREAD_SPEED: f32 = 2.0 * std::f32::consts::TAU;
 
 /// One joint jump that was spread: mostly a branch change at a limit, sometimes a smaller
@@ -50,8 +51,9 @@ pub struct JointJump {
 
 /// How strongly a limb solved again over a spread stays on the spread (squared metres per
 /// squared radian): a radian off it costs as much as 3 cm of the hand or foot. Held more
-/// loosely (1 cm a radian) the solve falls back into the branch it left and the jump
-/// returns at the spread's end, to be spread again in joint space alone.
+/// loosely the solve falls back into the branch it left and the jump returns at the
+/// spread's end, to be spread again: at 1 cm a radian CMU 85_12's right hand was 63 mm off
+/// at most (35 mm here), mac_evart's left foot 139 mm (66 mm).
 const HOLD: f32 = 1e-3;
 
 /// The solver's largest step (radians): from the spread pose the limb moves a little, never

@@ -183,7 +183,7 @@ pub(super) fn level_soles(
 }
 
 /// Passes of spreading joint jumps and solving the spread limbs again: each solve can leave
-/// a smaller jump of its own. With three, CMU 85_12's right hand was 367 mm off the capture
+/// a smaller jump of its own. With three, CMU 85_12's right hand was 154 mm off the capture
 /// in a frame spread in joint space alone by the last pass; with six, 35 mm.
 const SPREAD_PASSES: usize = 6;
 
