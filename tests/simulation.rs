@@ -332,3 +332,53 @@ fn the_physics_judge_hands_over_the_motion_the_robot_stands_longest_with() {
         "{stood} vs {chosen:?}"
     );
 }
+
+/// What the report says of the feet, the joints and the waist is the robot's up to its
+/// fall. The second simulated after it (for `--out`) is a body going down, whose feet slide
+/// and whose joints are torn from their targets: counted in, mac_walk1's "feet slipped
+/// while planted" read 560 mm and its tracking 38.9° at most.
+#[test]
+fn slip_tracking_and_drift_are_the_robots_up_to_its_fall() {
+    let model = Model::builtin().unwrap();
+    let motion = real(&model, "tests/data/c3d/mac_walk1.c3d");
+    let (sim, r) = simulate(&model, &motion, &SimParams::default(), &|_, _| {}).unwrap();
+    let fall = r.fall.as_ref().expect("the captured walk falls");
+    println!(
+        "fell at {:.2} s; slip {:.1} mm, tracking {:.2}° RMS / {:.1}° max, waist {:.0} mm",
+        fall.time_s,
+        r.foot_slip_max_m * 1e3,
+        r.tracking_rms_deg,
+        r.tracking_max_deg,
+        r.waist_drift_m * 1e3
+    );
+    // The figures measured again here on the frames up to the fall (the frame the robot
+    // stood in when it was judged fallen included) must be the report's.
+    let up_to = fall.frame;
+    let mut worst = 0.0f64;
+    for (a, b) in sim.frames[r.start_frame..=up_to]
+        .iter()
+        .zip(&motion.frames[r.start_frame + 1..=up_to + 1])
+    {
+        for (x, y) in a.angles.iter().zip(&b.angles) {
+            worst = worst.max(((x - y) as f64).to_degrees().abs());
+        }
+    }
+    assert!(
+        (worst - r.tracking_max_deg).abs() < 1e-6,
+        "tracking max {worst} up to the fall, report {}",
+        r.tracking_max_deg
+    );
+    let drift = (sim.frames[up_to].root_position - motion.frames[up_to + 1].root_position)
+        .truncate()
+        .length() as f64;
+    assert!(
+        (drift - r.waist_drift_m).abs() < 1e-6,
+        "{drift} vs {}",
+        r.waist_drift_m
+    );
+    assert!(
+        r.foot_slip_max_m < 0.3,
+        "slip {} m before a fall",
+        r.foot_slip_max_m
+    );
+}

@@ -72,14 +72,16 @@ pub fn run(a: SimulateArgs) -> anyhow::Result<()> {
         ),
     }
     eprintln!(
-        "  {:.0} physics steps/s, {:.1} s to simulate; joints tracked to {:.2}° RMS, {:.1}° at most ({}); feet slipped {:.1} mm at most while planted; waist {:.0} mm from the motion's at the end",
+        "  {:.0} physics steps/s, {:.1} s to simulate; {}joints tracked to {:.2}° RMS, {:.1}° at most ({}); feet slipped {:.1} mm at most while planted; waist {:.0} mm from the motion's {}",
         report.step_hz,
         report.seconds,
+        if report.fell { "up to the fall: " } else { "" },
         report.tracking_rms_deg,
         report.tracking_max_deg,
         report.tracking_worst_joint,
         1000.0 * report.foot_slip_max_m,
-        1000.0 * report.waist_drift_m
+        1000.0 * report.waist_drift_m,
+        if report.fell { "when it fell" } else { "at the end" }
     );
     if let Some(out) = &a.out {
         odori::pipeline::write_motion(&model, &sim, out)?;

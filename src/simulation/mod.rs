@@ -138,13 +138,16 @@ pub struct SimReport {
     pub floor_m: f64,
     /// Frames simulated (fewer than `frames` after a fall).
     pub simulated_frames: usize,
-    /// The largest horizontal drift of a foot while the motion has it planted (metres).
+    /// The largest horizontal drift of a foot while the motion has it planted (metres), up
+    /// to the fall: after it the robot is going down.
     pub foot_slip_max_m: f64,
-    /// Joint angle against the motion's, over all joints and simulated frames (degrees).
+    /// Joint angle against the motion's, over all joints and the frames up to the fall
+    /// (degrees).
     pub tracking_rms_deg: f64,
     pub tracking_max_deg: f64,
     pub tracking_worst_joint: String,
-    /// The waist's horizontal distance from where the motion has it at the end (metres).
+    /// The waist's horizontal distance from where the motion has it at the end, or when
+    /// the robot fell (metres).
     pub waist_drift_m: f64,
     pub seconds: f64,
 }
@@ -289,6 +292,8 @@ pub fn simulate(
     let mut anchor: [Option<glam::Vec2>; 2] = [None, None];
     let mut slip = 0.0f64;
     let mut stop_at = n;
+    // The last frame measured: the fall's, or the last.
+    let mut upright = start;
     for f in start..n {
         if f >= stop_at {
             break;
@@ -316,6 +321,12 @@ pub fn simulate(
         let t = model.fk(&pose)?;
         // The frame's pose is the one the motion asks for at the end of the frame.
         let wanted = next;
+        // Measured up to the fall: after it the robot is going down, and its feet slide.
+        if fall.is_some() {
+            out.push(pose);
+            continue;
+        }
+        upright = out.len() + start;
         for (j, (a, b)) in pose.angles.iter().zip(&wanted.angles).enumerate() {
             let d = ((a - b) as f64).to_degrees().abs();
             sq += d * d;
@@ -335,7 +346,7 @@ pub fn simulate(
                 (false, _) => anchor[i] = None,
             }
         }
-        if fall.is_none() {
+        {
             let rf = &reference[(f + 1).min(n - 1)];
             let height = pose.root_position.z - floor;
             let low = p.fall_height * standing.min(wanted.root_position.z - floor);
@@ -368,7 +379,7 @@ pub fn simulate(
     if let Some(first) = out.first().cloned() {
         out.splice(0..0, std::iter::repeat_n(first, start));
     }
-    let last = out.len().saturating_sub(1);
+    let last = upright.min(out.len().saturating_sub(1));
     let waist_drift = (out[last].root_position - motion.frames[(last + 1).min(n - 1)].root_position)
         .truncate()
         .length() as f64;
