@@ -158,7 +158,17 @@ impl Belt {
     ) -> anyhow::Result<odori::humanoid::Motion> {
         use odori::synthesis::belt::{belt_velocity, off_the_belt};
         let v = match belt {
-            None => return Ok(motion),
+            None => {
+                // A floor that moves under the standing feet is a treadmill's: played on a
+                // floor that stands, its feet slide back at walking speed.
+                if let Some(v) = belt_velocity(model, &motion)? {
+                    eprintln!(
+                        "odori: the standing feet move at {:.2} m/s, as on a treadmill; `--belt auto` plays the walk off its belt, on a floor that stands",
+                        v.length()
+                    );
+                }
+                return Ok(motion);
+            }
             Some(Belt::Velocity(v)) => Some(v),
             Some(Belt::Auto) => belt_velocity(model, &motion)?,
         };
