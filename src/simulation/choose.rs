@@ -55,6 +55,11 @@ pub fn balance_by_physics(
     sim: &SimParams,
     progress: &dyn Fn(&str),
 ) -> Result<Judged, SimulationError> {
+    // The second after a fall shows the robot going down; the judge needs only when.
+    let sim = &SimParams {
+        after_fall_s: 0.0,
+        ..*sim
+    };
     let mut trials = Vec::with_capacity(FILTERS.len());
     let mut results: Vec<(Motion, Option<BalanceReport>)> = Vec::with_capacity(FILTERS.len());
     for filter in FILTERS {
