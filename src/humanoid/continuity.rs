@@ -21,7 +21,7 @@ use serde::Serialize;
 /// A joint's step beyond its neighbours' in one frame that is taken for a jump (radians
 /// per second): 14° in one frame at 120 frames/s, 57° at 30. The branch changes on the
 /// real files are 100 to 600 rad/s at 120 frames/s; a smooth fast swing changes its step
-/// from frame to frame by far less (the unit test's 15 rad/s swing: under 1 rad/s).
+/// from frame to frame by far less (the unit test's 15 rad/s swing: under 4 rad/s).
 pub const JUMP_SPEED: f32 = 30.0;
 
 /// How fast a spread branch change turns its joints on top of the motion's own speed
