@@ -130,7 +130,11 @@ pub fn print_residuals(r: &odori::humanoid::retarget::RetargetReport) {
             s.max_m * 1e3
         );
     }
-    for c in &r.joint_jumps {
+    // The largest few; the report (`--report`) lists them all.
+    const SHOWN: usize = 5;
+    let mut jumps: Vec<_> = r.joint_jumps.iter().collect();
+    jumps.sort_by(|a, b| b.jump_deg.total_cmp(&a.jump_deg));
+    for c in jumps.iter().take(SHOWN) {
         eprintln!(
             "odori:   frame {}: {} jumped {:.0}° in one frame, spread over frames {}–{}",
             c.frame,
@@ -138,6 +142,12 @@ pub fn print_residuals(r: &odori::humanoid::retarget::RetargetReport) {
             c.jump_deg,
             c.spread.0,
             c.spread.1
+        );
+    }
+    if jumps.len() > SHOWN {
+        eprintln!(
+            "odori:   and {} smaller joint jumps spread (the report's joint_jumps lists them)",
+            jumps.len() - SHOWN
         );
     }
 }
