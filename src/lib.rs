@@ -4,6 +4,7 @@ pub mod analysis;
 pub mod archive;
 pub mod humanoid;
 pub mod live;
+pub mod minjerk;
 pub mod mocap;
 pub mod output;
 pub mod picture;

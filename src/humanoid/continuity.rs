@@ -16,6 +16,7 @@ use super::limb::SPLIT;
 use super::model::Model;
 use super::motion::Pose;
 use super::HumanoidError;
+use crate::minjerk;
 use serde::Serialize;
 
 /// A joint's step beyond its neighbours' in one frame that is taken for a jump (radians
@@ -64,14 +65,15 @@ const MAX_STEP: f32 = 0.1;
 /// Solves the spread frames of each limb again toward its own end target (the wrist, the
 /// ankle), from the spread pose and held near it: the limb's spare freedom (an arm's elbow
 /// swivel, a leg's hip yaw over a straight knee) then carries the branch change while the
-/// hand or foot stays near the capture. `targets[f][g]` are group `g`'s targets in frame
-/// `f` as the solve had them, the end target second; groups without targets are left.
+/// hand or foot stays near the capture. `targets[f][g]` are limb `g`'s targets in frame
+/// `f` as the solve had them (the legs, then the arms: the first four groups), the end
+/// target second; groups without targets (the trunk) are left.
 pub fn resolve_spread(
     model: &Model,
     frames: &mut [Pose],
     changes: &[JointJump],
     groups: &[&[usize]],
-    targets: &[Vec<Vec<IkTarget>>],
+    targets: &[[Vec<IkTarget>; 4]],
 ) -> Result<(), HumanoidError> {
     let solver = IkSolver {
         smoothness: HOLD,
@@ -121,16 +123,22 @@ pub fn spread_jumps(
     let original: Vec<Vec<f32>> = frames.iter().map(|p| p.angles.clone()).collect();
     let step = |j: usize, k: usize| original[k][j] - original[k - 1][j];
     // A step's excess over the motion's own speed there: the median of the three steps
-    // either side, which one jump among them does not move.
-    let excess = |j: usize, k: usize| {
-        let mut around: Vec<f32> = (k.saturating_sub(3).max(start + 1)..(k + 4).min(n))
+    // either side, which one jump among them does not move. Once per joint and frame.
+    let joints = model.joints.len();
+    let mut excess = vec![vec![0.0f32; joints]; n];
+    for (k, row) in excess.iter_mut().enumerate().skip((start + 1).max(1)) {
+        let around: Vec<usize> = (k.saturating_sub(3).max(start + 1)..(k + 4).min(n))
             .filter(|&i| i != k)
-            .map(|i| step(j, i))
             .collect();
-        around.sort_by(f32::total_cmp);
-        let own = around.get(around.len() / 2).copied().unwrap_or(0.0);
-        step(j, k) - own
-    };
+        let mut steps = Vec::with_capacity(around.len());
+        for (j, e) in row.iter_mut().enumerate() {
+            steps.clear();
+            steps.extend(around.iter().map(|&i| step(j, i)));
+            steps.sort_by(f32::total_cmp);
+            let own = steps.get(steps.len() / 2).copied().unwrap_or(0.0);
+            *e = step(j, k) - own;
+        }
+    }
     // Where the waist itself turns in one frame (a capture's glitch: CMU 135_02 at frame
     // 723), the joints' jump is what keeps the hands and feet in place; spread, the feet
     // came off the capture by 150 mm.
@@ -150,7 +158,7 @@ pub fn spread_jumps(
     };
     let mut offset = vec![vec![0.0f32; model.joints.len()]; n];
     let mut changes = Vec::new();
-    for k in (start + 1).max(1)..n {
+    for (k, ex) in excess.iter().enumerate().skip((start + 1).max(1)) {
         if waist_jumps(k) {
             continue;
         }
@@ -158,20 +166,21 @@ pub fn spread_jumps(
             let jumped: Vec<usize> = group
                 .iter()
                 .copied()
-                .filter(|&j| excess(j, k).abs() > JUMP_SPEED * dt)
+                .filter(|&j| ex[j].abs() > JUMP_SPEED * dt)
                 .collect();
             if jumped.is_empty() {
                 continue;
             }
-            let d: Vec<f32> = group.iter().map(|&j| excess(j, k)).collect();
+            let d: Vec<f32> = group.iter().map(|&j| ex[j]).collect();
             let largest = d.iter().fold(0.0f32, |m, x| m.max(x.abs()));
-            // A minimum-jerk ramp of height |d| over 2h frames peaks at 1.875·|d|/(2h·dt).
-            let h = ((1.875 * largest / (2.0 * dt * SPREAD_SPEED)).ceil() as usize).max(1);
+            // A minimum-jerk ramp of height |d| over 2h frames, at most SPREAD_SPEED fast.
+            let duration = minjerk::peak_speed(largest as f64, 1.0) / SPREAD_SPEED as f64;
+            let h = ((duration / (2.0 * dt as f64)).ceil() as usize).max(1);
             let (first, last) = (k.saturating_sub(h).max(start), (k + h - 1).min(n - 1));
             for (f, row) in offset.iter_mut().enumerate().take(last + 1).skip(first) {
                 // s runs 0 → 1 from frame k − h to k + h − 1; before the jump the frames
                 // take on s of it, from the jump on they give back 1 − s.
-                let s = minimum_jerk((f as f32 - (k as f32 - h as f32)) / (2 * h) as f32);
+                let s = minjerk::s((f as f64 - (k as f64 - h as f64)) / (2 * h) as f64) as f32;
                 let w = if f < k { s } else { s - 1.0 };
                 for (&j, dj) in group.iter().zip(&d) {
                     row[j] += w * dj;
@@ -198,12 +207,6 @@ pub fn spread_jumps(
         }
     }
     changes
-}
-
-/// 0 → 1 with zero velocity and acceleration at both ends.
-fn minimum_jerk(s: f32) -> f32 {
-    let s = s.clamp(0.0, 1.0);
-    s * s * s * (10.0 - 15.0 * s + 6.0 * s * s)
 }
 
 #[cfg(test)]

@@ -202,7 +202,7 @@ pub fn retarget(
     let mut limb_targets = Vec::with_capacity(track.frames.len());
     for (f, raw) in track.frames.iter().enumerate() {
         let solved = r.frame(raw, f)?;
-        limb_targets.push(solved.limb_targets.to_vec());
+        limb_targets.push(solved.limb_targets);
         frames.push(solved.pose);
         residuals.push(solved.residual);
         world.push(solved.world);

@@ -346,31 +346,29 @@ pub fn simulate(
                 (false, _) => anchor[i] = None,
             }
         }
-        {
-            let rf = &reference[(f + 1).min(n - 1)];
-            let height = pose.root_position.z - floor;
-            let low = p.fall_height * standing.min(wanted.root_position.z - floor);
-            let (lean, own) = (tilt(&t), tilt(rf));
-            let reason = if height < low {
-                Some(format!(
-                    "the waist is {height:.2} m above the floor (limit {low:.2} m)"
-                ))
-            } else if lean > p.fall_tilt_deg && lean > own + p.fall_extra_tilt_deg {
-                Some(format!(
-                    "the trunk leans {lean:.0}° from upright, the motion {own:.0}° (limits {}°, +{}°)",
-                    p.fall_tilt_deg, p.fall_extra_tilt_deg
-                ))
-            } else {
-                None
-            };
-            if let Some(reason) = reason {
-                fall = Some(Fall {
-                    time_s: (f + 1) as f64 / rate,
-                    frame: f,
-                    reason,
-                });
-                stop_at = (f + 1 + (p.after_fall_s * rate).round() as usize).min(n);
-            }
+        let rf = &reference[(f + 1).min(n - 1)];
+        let height = pose.root_position.z - floor;
+        let low = p.fall_height * standing.min(wanted.root_position.z - floor);
+        let (lean, own) = (tilt(&t), tilt(rf));
+        let reason = if height < low {
+            Some(format!(
+                "the waist is {height:.2} m above the floor (limit {low:.2} m)"
+            ))
+        } else if lean > p.fall_tilt_deg && lean > own + p.fall_extra_tilt_deg {
+            Some(format!(
+                "the trunk leans {lean:.0}° from upright, the motion {own:.0}° (limits {}°, +{}°)",
+                p.fall_tilt_deg, p.fall_extra_tilt_deg
+            ))
+        } else {
+            None
+        };
+        if let Some(reason) = reason {
+            fall = Some(Fall {
+                time_s: (f + 1) as f64 / rate,
+                frame: f,
+                reason,
+            });
+            stop_at = (f + 1 + (p.after_fall_s * rate).round() as usize).min(n);
         }
         out.push(pose);
     }

@@ -13,7 +13,9 @@ pub mod flat;
 pub mod join;
 pub mod kneel;
 pub mod legtask;
-pub mod minjerk;
+/// The minimum-jerk profiles live below every stage that smooths with them (retargeting
+/// spreads a joint jump with the same curve); here under their old name.
+pub use crate::minjerk;
 pub mod stats;
 pub mod support;
 pub mod touch;

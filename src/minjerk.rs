@@ -1,4 +1,4 @@
-//! The minimum-jerk profiles of SPEC §3. A point moved from rest to rest in time T with the
+//! The minimum-jerk profiles of SPEC §3 (and of the retargeting's spread joint jumps). A point moved from rest to rest in time T with the
 //! least integrated squared jerk follows `s(t) = 10t³ − 15t⁴ + 6t⁵`, whose speed is the
 //! bell the paper asks of the free foot. Where a quantity is already moving at a join
 //! (waist, arms), the same quintic with the boundary velocities matched keeps the velocity
