@@ -1,4 +1,5 @@
 use odori::humanoid::Model;
+use odori::simulation::track::{track, TrackParams};
 use odori::simulation::{simulate, SimParams};
 use std::path::PathBuf;
 
@@ -23,6 +24,22 @@ pub struct SimulateArgs {
     /// the belt's frame sees (an inertial frame: the same physics, on a floor that stands).
     #[arg(long, value_name = "auto|VX,VY")]
     pub belt: Option<super::args::Belt>,
+    /// Search offsets to the legs' and trunk's targets that keep this simulated robot on
+    /// its feet (sampled window by window against the physics), write the corrected
+    /// motion here (.bvh, .csv, .seq or .glb), and simulate that instead of the input.
+    #[arg(long, value_name = "MOTION")]
+    pub track: Option<PathBuf>,
+    /// Start the robot in this frame instead of finding the first whose planted soles fit
+    /// the floor (with --floor: how a tracked motion is replayed from where its search
+    /// started; `--track` prints both).
+    #[arg(long, requires = "floor")]
+    pub start_frame: Option<usize>,
+    /// The floor's height (metres, in the motion's frame), with --start-frame.
+    #[arg(long, requires = "start_frame", allow_negative_numbers = true)]
+    pub floor: Option<f32>,
+    /// Samples simulated per 0.1 s window of the search (with --track).
+    #[arg(long, default_value_t = 48)]
+    pub track_samples: usize,
 }
 
 pub fn run(a: SimulateArgs) -> anyhow::Result<()> {
@@ -38,11 +55,65 @@ pub fn run(a: SimulateArgs) -> anyhow::Result<()> {
     let model = Model::builtin()?;
     let mut loaded = a.input.load(&model)?;
     loaded.motion = super::args::Belt::apply(a.belt, &model, loaded.motion)?;
-    let p = SimParams {
+    if let Some(z) = a.floor {
+        if !(z.is_finite() && z.abs() < 10.0) {
+            anyhow::bail!("--floor {z}: must be a height within 10 m");
+        }
+    }
+    let mut p = SimParams {
         step_hz: a.step_hz,
         friction: a.friction,
+        start: a.start_frame.zip(a.floor),
         ..SimParams::default()
     };
+    let mut tracked_report = None;
+    if let Some(out) = &a.track {
+        odori::pipeline::check_motion_output(out)?;
+        let tp = TrackParams {
+            samples: a.track_samples.max(1),
+            ..TrackParams::default()
+        };
+        let bar = super::progress(loaded.motion.len() as u64, "frames searched");
+        let (tracked, t) = track(&model, &loaded.motion, &p, &tp, &|i, _| {
+            bar.set_position(i as u64)
+        })?;
+        bar.finish_and_clear();
+        eprintln!(
+            "odori: searched {} windows of {:.2} s ({} samples each) in {:.0} s: {}; legs and trunk changed by {:.2}° RMS, {:.1}° at most",
+            t.windows,
+            tp.window_s,
+            tp.samples,
+            t.seconds,
+            match t.stuck_at_s {
+                Some(s) => format!("every sample fell at {s:.2} s, the rest carries the last offsets"),
+                None => "reached the end".into(),
+            },
+            t.rms_change_deg,
+            t.max_change_deg
+        );
+        if t.kept_input {
+            eprintln!(
+                "odori: the tracked motion stood {:.2} s, the input {:.2} s: the input is kept",
+                t.tracked_stood_s, t.input_stood_s
+            );
+        } else {
+            eprintln!(
+                "odori: replayed from scratch the tracked motion stands {:.2} s, the input {:.2} s",
+                t.tracked_stood_s, t.input_stood_s
+            );
+        }
+        odori::pipeline::write_motion(&model, &tracked, out)?;
+        eprintln!(
+            "odori: wrote the tracked motion to {}; replay it from where the search started with `odori simulate {} --start-frame {} --floor {}`",
+            out.display(),
+            out.display(),
+            t.start_frame,
+            t.floor_m as f32
+        );
+        p.start = Some((t.start_frame, t.floor_m as f32));
+        loaded.motion = tracked;
+        tracked_report = Some(t);
+    }
     let bar = super::progress(loaded.motion.len() as u64, "frames");
     let (sim, report) = simulate(&model, &loaded.motion, &p, &|i, _| {
         bar.set_position(i as u64)
@@ -59,6 +130,14 @@ pub fn run(a: SimulateArgs) -> anyhow::Result<()> {
         eprintln!(
             "odori: the floor is at {:+.0} mm, under the planted soles at the start",
             1000.0 * report.floor_m
+        );
+    }
+    if report.settle.lean_deg > 2.0 || report.settle.moved_m > 0.02 {
+        eprintln!(
+            "odori: settling {:.1} s in the start pose the robot leaned {:.1}° and its waist moved {:.0} mm: a frame of a moving performer, not a pose a robot stands still in",
+            p.settle_s,
+            report.settle.lean_deg,
+            1000.0 * report.settle.moved_m
         );
     }
     match &report.fall {
@@ -88,7 +167,14 @@ pub fn run(a: SimulateArgs) -> anyhow::Result<()> {
         eprintln!("odori: wrote the simulated motion to {}", out.display());
     }
     if let Some(path) = &a.report {
-        odori::output::write_atomic(path, serde_json::to_string_pretty(&report)?.as_bytes())?;
+        // With --track the report holds the search's findings beside the simulation's.
+        let json = match &tracked_report {
+            Some(t) => serde_json::to_string_pretty(
+                &serde_json::json!({ "track": t, "simulation": &report }),
+            )?,
+            None => serde_json::to_string_pretty(&report)?,
+        };
+        odori::output::write_atomic(path, json.as_bytes())?;
         eprintln!("odori: wrote the report to {}", path.display());
     }
     Ok(())

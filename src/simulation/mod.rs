@@ -10,6 +10,7 @@
 //! and the gains and torque limits are [`Gains::for_joint`]'s, stated in the report.
 
 pub mod choose;
+pub mod track;
 mod world;
 
 use crate::humanoid::{HumanoidError, Model, Motion};
@@ -91,6 +92,10 @@ pub struct SimParams {
     pub fall_extra_tilt_deg: f32,
     /// After a fall the simulation goes on this long, then stops (seconds).
     pub after_fall_s: f64,
+    /// Start from this frame on a floor at this height (metres) instead of finding them
+    /// (see [`SimReport::start_frame`]): a tracked motion is replayed from where its
+    /// search started, which its own corrected feet might not choose.
+    pub start: Option<(usize, f32)>,
 }
 
 impl Default for SimParams {
@@ -103,6 +108,7 @@ impl Default for SimParams {
             fall_tilt_deg: 60.0,
             fall_extra_tilt_deg: 30.0,
             after_fall_s: 1.0,
+            start: None,
         }
     }
 }
@@ -136,6 +142,9 @@ pub struct SimReport {
     /// The floor's height (metres, in the motion's frame): under the planted soles at the
     /// start frame.
     pub floor_m: f64,
+    /// How far the robot leaned and moved while it settled in the start pose (zero where
+    /// it started moving).
+    pub settle: Settle,
     /// Frames simulated (fewer than `frames` after a fall).
     pub simulated_frames: usize,
     /// The largest horizontal drift of a foot while the motion has it planted (metres), up
@@ -210,6 +219,182 @@ fn joint_velocity(a: &crate::humanoid::Pose, b: &crate::humanoid::Pose, rate: f6
         .collect()
 }
 
+/// How far the robot went while it settled in the start pose: a frame of a performer who
+/// is moving can be a pose no one stands still in, and the robot then starts the motion
+/// already leaning (CMU 01_01's C3D: 5.5° and 100 mm in the half second).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
+pub struct Settle {
+    /// The waist's turn away from the start pose's (degrees).
+    pub lean_deg: f64,
+    /// The waist's horizontal move (metres).
+    pub moved_m: f64,
+}
+
+/// What a run knows before its first frame: the motion's own links, contacts, the frame the
+/// robot starts from and the floor it stands on. The tracking search stages the input once
+/// and plays corrected angles against it.
+pub(crate) struct Stage {
+    pub feet: Feet,
+    pub reference: Vec<crate::humanoid::LinkTransforms>,
+    pub planted: Vec<crate::synthesis::support::Contact>,
+    pub start: usize,
+    pub floor: f32,
+    /// The waist's height above the floor standing upright.
+    pub standing: f32,
+    pub rate: f64,
+    pub substeps: usize,
+    pub dt: f64,
+    chest: usize,
+}
+
+impl Stage {
+    pub fn new(model: &Model, motion: &Motion, p: &SimParams) -> Result<Stage, SimulationError> {
+        if motion.is_empty() {
+            return Err(SimulationError::EmptyMotion);
+        }
+        if !(motion.frame_rate.is_finite() && motion.frame_rate > 0.0) {
+            return Err(SimulationError::FrameRate(motion.frame_rate));
+        }
+        let feet = Feet::new(model)?;
+        let reference: Vec<_> = motion
+            .frames
+            .iter()
+            .map(|x| model.fk(x))
+            .collect::<Result<_, _>>()?;
+        let planted = filter_contacts(model, motion, &BalanceParams::default())?;
+        let start = match p.start {
+            Some((f, _)) => f.min(motion.len() - 1),
+            None => standing_start(
+                &feet,
+                &reference,
+                &planted,
+                motion.first_continuous_frame(),
+                motion.frame_rate as f64,
+            ),
+        };
+        // The floor is where the robot's planted soles are at the start, so it starts standing
+        // on it rather than dropping onto it or standing in it. Not the motion's usual floor
+        // (the 10th percentile of its lowest sole corners): a rigid sole's toes dip below the
+        // floor a human's bent toes stand on (kneeling, a push-off), and that floor lay 12 cm
+        // under test_mocapbank's standing feet, so the robot was dropped from 12 cm. A start
+        // with no foot planted takes the usual floor.
+        let floor = match p.start {
+            Some((_, z)) => z,
+            None => [Side::Left, Side::Right]
+                .into_iter()
+                .filter(|&s| planted[start].on(s))
+                .map(|s| feet.lowest(&reference[start], s))
+                .reduce(f32::min)
+                .unwrap_or_else(|| feet.floor(&reference)),
+        };
+        let rate = motion.frame_rate as f64;
+        let substeps = (p.step_hz / rate).round().max(1.0) as usize;
+        Ok(Stage {
+            feet,
+            reference,
+            planted,
+            start,
+            floor,
+            standing: model.links[0].offset.z,
+            rate,
+            substeps,
+            dt: 1.0 / (rate * substeps as f64),
+            chest: model.link_index("chest_roll").unwrap_or(0),
+        })
+    }
+
+    /// The robot in the start frame: settled on it where the motion starts at rest; a clip
+    /// cut mid-stride starts moving as the motion does (held still in a stride, the robot
+    /// stands on one leg with none of the walk's momentum, and falls over where the walker
+    /// would not).
+    pub fn robot(
+        &self,
+        model: &Model,
+        motion: &Motion,
+        p: &SimParams,
+    ) -> Result<(world::RobotWorld, Settle), SimulationError> {
+        let start = self.start;
+        let mut settle = Settle::default();
+        let rate = self.rate;
+        let mut w =
+            world::RobotWorld::new(model, &motion.frames[start], self.floor, p, self.dt as f32)?;
+        let hold = &motion.frames[start];
+        let still = vec![0.0; hold.angles.len()];
+        let after = &motion.frames[(start + 1).min(motion.len() - 1)];
+        let waist_speed = (after.root_position - hold.root_position) * rate as f32;
+        if waist_speed.length() > MOVING_START {
+            let joints = joint_velocity(hold, after, rate);
+            let turn = crate::synthesis::minjerk::angular_velocity(
+                hold.root_orientation,
+                after.root_orientation,
+                1.0 / rate,
+            );
+            w.set_velocities(waist_speed, turn, &joints);
+        } else {
+            for _ in 0..(p.settle_s / self.dt).round() as usize {
+                w.drive(&hold.angles, &still);
+                w.step();
+            }
+            let q = w.pose();
+            settle = Settle {
+                lean_deg: q
+                    .root_orientation
+                    .angle_between(hold.root_orientation)
+                    .to_degrees() as f64,
+                moved_m: (q.root_position - hold.root_position).truncate().length() as f64,
+            };
+        }
+        Ok((w, settle))
+    }
+
+    /// One motion frame on the robot: the targets move from `here` to `next` substep by
+    /// substep, at the frame's joint velocity.
+    pub fn play(&self, w: &mut world::RobotWorld, here: &[f32], next: &[f32]) {
+        w.renew();
+        let rate = self.rate as f32;
+        let velocity: Vec<f32> = here.iter().zip(next).map(|(x, y)| (y - x) * rate).collect();
+        let mut target = here.to_vec();
+        for k in 0..self.substeps {
+            let a = k as f32 / self.substeps as f32;
+            for ((t, x), y) in target.iter_mut().zip(here).zip(next) {
+                *t = x + (y - x) * a;
+            }
+            w.drive(&target, &velocity);
+            w.step();
+        }
+    }
+
+    /// Whether the robot, at links `t` with its waist `height` above the floor, has fallen
+    /// where the motion wants its waist at `wanted_z` and its links at `rf`.
+    pub fn fallen(
+        &self,
+        p: &SimParams,
+        t: &crate::humanoid::LinkTransforms,
+        height: f32,
+        wanted_z: f32,
+        rf: &crate::humanoid::LinkTransforms,
+    ) -> Option<String> {
+        let tilt = |t: &crate::humanoid::LinkTransforms| {
+            let up = t.0[self.chest].transform_vector3(glam::Vec3::Z);
+            up.z.clamp(-1.0, 1.0).acos().to_degrees()
+        };
+        let low = p.fall_height * self.standing.min(wanted_z - self.floor);
+        let (lean, own) = (tilt(t), tilt(rf));
+        if height < low {
+            Some(format!(
+                "the waist is {height:.2} m above the floor (limit {low:.2} m)"
+            ))
+        } else if lean > p.fall_tilt_deg && lean > own + p.fall_extra_tilt_deg {
+            Some(format!(
+                "the trunk leans {lean:.0}° from upright, the motion {own:.0}° (limits {}°, +{}°)",
+                p.fall_tilt_deg, p.fall_extra_tilt_deg
+            ))
+        } else {
+            None
+        }
+    }
+}
+
 /// Plays `motion` on the simulated humanoid; returns what it did (as a motion at the same
 /// frame rate, frames until the simulation stopped) and the report.
 pub fn simulate(
@@ -218,73 +403,11 @@ pub fn simulate(
     p: &SimParams,
     progress: &dyn Fn(usize, usize),
 ) -> Result<(Motion, SimReport), SimulationError> {
-    if motion.is_empty() {
-        return Err(SimulationError::EmptyMotion);
-    }
-    if !(motion.frame_rate.is_finite() && motion.frame_rate > 0.0) {
-        return Err(SimulationError::FrameRate(motion.frame_rate));
-    }
     let started = std::time::Instant::now();
-    let feet = Feet::new(model)?;
-    let reference: Vec<_> = motion
-        .frames
-        .iter()
-        .map(|x| model.fk(x))
-        .collect::<Result<_, _>>()?;
-    let planted = filter_contacts(model, motion, &BalanceParams::default())?;
-    let start = standing_start(
-        &feet,
-        &reference,
-        &planted,
-        motion.first_continuous_frame(),
-        motion.frame_rate as f64,
-    );
-    // The floor is where the robot's planted soles are at the start, so it starts standing
-    // on it rather than dropping onto it or standing in it. Not the motion's usual floor
-    // (the 10th percentile of its lowest sole corners): a rigid sole's toes dip below the
-    // floor a human's bent toes stand on (kneeling, a push-off), and that floor lay 12 cm
-    // under test_mocapbank's standing feet, so the robot was dropped from 12 cm. A start
-    // with no foot planted takes the usual floor.
-    let floor = [Side::Left, Side::Right]
-        .into_iter()
-        .filter(|&s| planted[start].on(s))
-        .map(|s| feet.lowest(&reference[start], s))
-        .reduce(f32::min)
-        .unwrap_or_else(|| feet.floor(&reference));
-    // The waist's height above the floor standing upright.
-    let standing = model.links[0].offset.z;
-    let rate = motion.frame_rate as f64;
-    let substeps = (p.step_hz / rate).round().max(1.0) as usize;
-    let dt = 1.0 / (rate * substeps as f64);
-    let mut w = world::RobotWorld::new(model, &motion.frames[start], floor, p, dt as f32)?;
-    let chest = model.link_index("chest_roll").unwrap_or(0);
-    let tilt = |t: &crate::humanoid::LinkTransforms| {
-        let up = t.0[chest].transform_vector3(glam::Vec3::Z);
-        up.z.clamp(-1.0, 1.0).acos().to_degrees()
-    };
-
-    // Settle on the first pose, where the motion starts at rest; a clip cut mid-stride
-    // starts moving as the motion does (held still in a stride, the robot stands on one
-    // leg with none of the walk's momentum, and falls over where the walker would not).
-    let hold = &motion.frames[start];
-    let still = vec![0.0; hold.angles.len()];
-    let after = &motion.frames[(start + 1).min(motion.len() - 1)];
-    let waist_speed = (after.root_position - hold.root_position) * rate as f32;
-    let moving = waist_speed.length() > MOVING_START;
-    if moving {
-        let joints = joint_velocity(hold, after, rate);
-        let turn = crate::synthesis::minjerk::angular_velocity(
-            hold.root_orientation,
-            after.root_orientation,
-            1.0 / rate,
-        );
-        w.set_velocities(waist_speed, turn, &joints);
-    } else {
-        for _ in 0..(p.settle_s / dt).round() as usize {
-            w.drive(&hold.angles, &still);
-            w.step();
-        }
-    }
+    let stage = Stage::new(model, motion, p)?;
+    let (mut w, settle) = stage.robot(model, motion, p)?;
+    let (start, floor, rate) = (stage.start, stage.floor, stage.rate);
+    let (feet, reference, planted) = (&stage.feet, &stage.reference, &stage.planted);
     let n = motion.len();
     let mut out = Vec::with_capacity(n);
     let mut fall: Option<Fall> = None;
@@ -300,18 +423,7 @@ pub fn simulate(
         }
         progress(f, n);
         let next = &motion.frames[(f + 1).min(n - 1)];
-        let here = &motion.frames[f];
-        // One frame's joint velocity; the targets move along it substep by substep.
-        let velocity = joint_velocity(here, next, rate);
-        let mut target = here.angles.clone();
-        for k in 0..substeps {
-            let a = k as f32 / substeps as f32;
-            for ((t, x), y) in target.iter_mut().zip(&here.angles).zip(&next.angles) {
-                *t = x + (y - x) * a;
-            }
-            w.drive(&target, &velocity);
-            w.step();
-        }
+        stage.play(&mut w, &motion.frames[f].angles, &next.angles);
         let pose = w.pose();
         if !pose.root_position.is_finite() || pose.angles.iter().any(|a| !a.is_finite()) {
             return Err(SimulationError::Unstable {
@@ -348,20 +460,7 @@ pub fn simulate(
         }
         let rf = &reference[(f + 1).min(n - 1)];
         let height = pose.root_position.z - floor;
-        let low = p.fall_height * standing.min(wanted.root_position.z - floor);
-        let (lean, own) = (tilt(&t), tilt(rf));
-        let reason = if height < low {
-            Some(format!(
-                "the waist is {height:.2} m above the floor (limit {low:.2} m)"
-            ))
-        } else if lean > p.fall_tilt_deg && lean > own + p.fall_extra_tilt_deg {
-            Some(format!(
-                "the trunk leans {lean:.0}° from upright, the motion {own:.0}° (limits {}°, +{}°)",
-                p.fall_tilt_deg, p.fall_extra_tilt_deg
-            ))
-        } else {
-            None
-        };
+        let reason = stage.fallen(p, &t, height, wanted.root_position.z, rf);
         if let Some(reason) = reason {
             fall = Some(Fall {
                 time_s: (f + 1) as f64 / rate,
@@ -381,7 +480,7 @@ pub fn simulate(
     let waist_drift = (out[last].root_position - motion.frames[(last + 1).min(n - 1)].root_position)
         .truncate()
         .length() as f64;
-    let step_hz = rate * substeps as f64;
+    let step_hz = rate * stage.substeps as f64;
     let report = SimReport {
         motion: motion.name.clone(),
         frames: n,
@@ -397,6 +496,7 @@ pub fn simulate(
         fall,
         start_frame: start,
         floor_m: floor as f64,
+        settle,
         simulated_frames: out.len() - start,
         foot_slip_max_m: slip,
         tracking_rms_deg: (sq / count.max(1) as f64).sqrt(),

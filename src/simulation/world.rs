@@ -49,6 +49,33 @@ pub struct RobotWorld {
     gains: Vec<Gains>,
 }
 
+impl Clone for RobotWorld {
+    /// The physics state, with a fresh workspace (rapier's pipelines are not `Clone`).
+    fn clone(&self) -> Self {
+        let w = &self.world;
+        RobotWorld {
+            world: PhysicsWorld {
+                gravity: w.gravity,
+                integration_parameters: w.integration_parameters,
+                physics_pipeline: PhysicsPipeline::new(),
+                collision_pipeline: CollisionPipeline::new(),
+                islands: w.islands.clone(),
+                broad_phase: w.broad_phase.clone(),
+                narrow_phase: w.narrow_phase.clone(),
+                bodies: w.bodies.clone(),
+                colliders: w.colliders.clone(),
+                impulse_joints: w.impulse_joints.clone(),
+                multibody_joints: w.multibody_joints.clone(),
+                soft_bodies: w.soft_bodies.clone(),
+                ccd_solver: CCDSolver::new(),
+            },
+            bodies: self.bodies.clone(),
+            joints: self.joints.clone(),
+            gains: self.gains.clone(),
+        }
+    }
+}
+
 impl RobotWorld {
     /// The robot standing in `pose`, on a floor at height `floor`, stepped by `dt` seconds.
     pub fn new(
@@ -207,6 +234,21 @@ impl RobotWorld {
 
     pub fn step(&mut self) {
         self.world.step();
+    }
+
+    /// Starts the solver's workspace afresh. Called at every frame, so that a world cloned
+    /// at a frame boundary (the tracking search's samples) steps exactly as the one it was
+    /// cloned from: the workspace is not state, but rapier memoises in it.
+    pub fn renew(&mut self) {
+        self.world.physics_pipeline = PhysicsPipeline::new();
+        self.world.collision_pipeline = CollisionPipeline::new();
+        self.world.ccd_solver = CCDSolver::new();
+    }
+
+    /// The waist's linear velocity (m/s).
+    pub fn waist_velocity(&self) -> glam::Vec3 {
+        let v = self.world.bodies[self.bodies[0]].linvel();
+        glam::Vec3::new(v.x, v.y, v.z)
     }
 
     /// The multibody link a joint moves.

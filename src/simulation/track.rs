@@ -1,0 +1,399 @@
+//! Every filter odori has corrects the human's angles through a model (the ZMP, flat soles,
+//! leg tasks), and a robot replaying the result open loop still falls: after a hop lands a
+//! few centimetres off, nothing brings it back. The field's answer for a position-controlled
+//! character is to search the corrections against the physics itself (sampling-based
+//! contact-rich control, Liu et al., SIGGRAPH 2010): the motion is cut into short windows;
+//! for each, offsets to the legs' and trunk's joint targets are sampled, every sample is
+//! simulated from the states kept so far, and the few whose robot ends the window closest
+//! to the motion (waist, centre of mass, feet, their velocity) are kept. What is handed
+//! over is the motion with the chosen offsets: the targets the robot follows, which
+//! `odori simulate` replays from scratch to the same result (the search and the replay
+//! step identically; see [`super::world::RobotWorld::renew`]).
+//!
+//! It is a proof for this simulated robot, not a controller: the offsets are fitted to
+//! this simulation's contacts and servos. The report says how far the search got, how
+//! much it changed the angles, and whether the replay stands.
+
+use super::{simulate, SimParams, SimulationError, Stage};
+use crate::humanoid::{Model, Motion};
+use crate::synthesis::feet::Side;
+use rayon::prelude::*;
+use serde::Serialize;
+
+/// The search's settings.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct TrackParams {
+    /// Length of one window between two knots of the offsets (seconds).
+    pub window_s: f64,
+    /// States kept from window to window.
+    pub beam: usize,
+    /// Samples simulated per window (shared among the kept states).
+    pub samples: usize,
+    /// Standard deviation of a sample's new offset on each joint searched (radians).
+    pub sigma_rad: f32,
+    /// A kept offset carried into the next window shrinks by this factor before the new
+    /// sample is added: offsets persist where the robot needs them and fade where not.
+    pub decay: f32,
+    pub seed: u64,
+}
+
+impl Default for TrackParams {
+    fn default() -> Self {
+        TrackParams {
+            window_s: 0.1,
+            beam: 10,
+            samples: 48,
+            sigma_rad: 0.1,
+            decay: 0.9,
+            seed: 1,
+        }
+    }
+}
+
+/// What the search found.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct TrackReport {
+    pub params: TrackParams,
+    /// The joints whose targets were searched.
+    pub joints: Vec<String>,
+    pub windows: usize,
+    /// Where every sample of a window fell (seconds into the motion): the search stopped
+    /// there and the rest of the motion carries the last offsets. `None`: it reached the
+    /// end.
+    pub stuck_at_s: Option<f64>,
+    /// The offsets over the frames searched (degrees).
+    pub rms_change_deg: f64,
+    pub max_change_deg: f64,
+    /// The kept robot's distance from the motion at the last window: centre of mass
+    /// horizontally and the waist's height (metres).
+    pub final_com_error_m: f64,
+    /// How long the motion as it was, and the tracked motion replayed from scratch, stood
+    /// on the robot (seconds; the whole motion where it did not fall).
+    pub input_stood_s: f64,
+    pub tracked_stood_s: f64,
+    /// The tracked motion fell sooner than the input: the input is handed back.
+    pub kept_input: bool,
+    /// Where the search started the robot, and the floor: the replay starts there
+    /// (`odori simulate --start-frame --floor`).
+    pub start_frame: usize,
+    pub floor_m: f64,
+    pub seconds: f64,
+}
+
+/// The joints a sample moves: the legs and the trunk, which carry the balance.
+fn searched(model: &Model) -> Vec<usize> {
+    model
+        .joints
+        .iter()
+        .filter(|j| {
+            ["hip", "knee", "ankle", "chest"]
+                .iter()
+                .any(|k| j.name.contains(k))
+        })
+        .map(|j| j.index)
+        .collect()
+}
+
+/// A small deterministic generator (splitmix64) with Gaussian draws: the search is
+/// reproducible from its seed.
+struct Rng(u64);
+
+impl Rng {
+    fn new(seed: u64, window: usize, sample: usize) -> Rng {
+        Rng(seed
+            ^ (window as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15)
+            ^ (sample as u64).wrapping_mul(0xD1B5_4A32_D192_ED03))
+    }
+
+    fn next(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+
+    fn uniform(&mut self) -> f64 {
+        ((self.next() >> 11) as f64 + 0.5) / (1u64 << 53) as f64
+    }
+
+    fn gauss(&mut self) -> f32 {
+        let (u, v) = (self.uniform(), self.uniform());
+        ((-2.0 * u.ln()).sqrt() * (std::f64::consts::TAU * v).cos()) as f32
+    }
+}
+
+/// One kept state: the robot at a knot, the offsets there, and every knot before it.
+#[derive(Clone)]
+struct Node {
+    world: super::world::RobotWorld,
+    knots: Vec<Vec<f32>>,
+    cost: f64,
+    com_error: f64,
+}
+
+/// The offset at frame `f` on the knots `k` placed every `w` frames from `s0`.
+fn offset_at(knots: &[Vec<f32>], s0: usize, w: usize, f: usize, out: &mut [f32]) {
+    if f < s0 || knots.is_empty() {
+        out.fill(0.0);
+        return;
+    }
+    let i = (f - s0) / w;
+    let a = &knots[i.min(knots.len() - 1)];
+    let Some(b) = knots.get(i + 1) else {
+        out.copy_from_slice(a);
+        return;
+    };
+    let t = ((f - s0) - i * w) as f32 / w as f32;
+    for ((o, x), y) in out.iter_mut().zip(a).zip(b) {
+        *o = x + (y - x) * t;
+    }
+}
+
+/// The motion's angles at frame `f` with the offsets added.
+fn corrected(motion: &Motion, knots: &[Vec<f32>], s0: usize, w: usize, f: usize) -> Vec<f32> {
+    let mut d = vec![0.0; motion.frames[f].angles.len()];
+    offset_at(knots, s0, w, f, &mut d);
+    motion.frames[f]
+        .angles
+        .iter()
+        .zip(&d)
+        .map(|(a, d)| a + d)
+        .collect()
+}
+
+/// How far the robot at the end of frame `f - 1` is from the motion's frame `f`.
+fn cost(
+    model: &Model,
+    stage: &Stage,
+    motion: &Motion,
+    w: &super::world::RobotWorld,
+    f: usize,
+) -> Result<(f64, f64), SimulationError> {
+    let pose = w.pose();
+    let t = model.fk(&pose)?;
+    let r = &stage.reference[f];
+    let want = &motion.frames[f];
+    let (com, com_r) = (model.centre_of_mass(&t), model.centre_of_mass(r));
+    let turn = pose.root_orientation.angle_between(want.root_orientation);
+    // Balance is the centre of mass against the feet, not against the room: a robot that
+    // landed a hop 20 cm off cannot be pulled back to the motion's spot, only kept over
+    // its own feet.
+    let (mut feet, mut mid, mut mid_r) = (0.0, glam::Vec3::ZERO, glam::Vec3::ZERO);
+    for side in [Side::Left, Side::Right] {
+        let (x, y) = (
+            stage.feet.sole_centre(&t, side),
+            stage.feet.sole_centre(r, side),
+        );
+        feet += ((x - com) - (y - com_r)).length_squared();
+        mid += 0.5 * x;
+        mid_r += 0.5 * y;
+    }
+    let over = ((com - mid) - (com_r - mid_r)).truncate().length();
+    let before = &motion.frames[f.saturating_sub(1)];
+    let speed = (want.root_position - before.root_position) * stage.rate as f32;
+    let dv = (w.waist_velocity() - speed).length();
+    let horizontal = (com - com_r).truncate().length() as f64;
+    let c = (over as f64 / 0.03).powi(2)
+        + (horizontal / 0.3).powi(2)
+        + ((com.z - com_r.z) as f64 / 0.05).powi(2)
+        + (turn as f64 / 0.1).powi(2)
+        + feet as f64 / 0.05f64.powi(2)
+        + (dv as f64 / 0.5).powi(2);
+    Ok((c, horizontal))
+}
+
+/// Searches offsets to `motion`'s leg and trunk targets that keep the simulated robot on
+/// its feet; returns the motion with them and the report. `progress` gets (frame, frames).
+pub fn track(
+    model: &Model,
+    motion: &Motion,
+    sim: &SimParams,
+    tp: &TrackParams,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<(Motion, TrackReport), SimulationError> {
+    let started = std::time::Instant::now();
+    let stage = Stage::new(model, motion, sim)?;
+    let n = motion.len();
+    let dims = searched(model);
+    let joints = motion.frames[0].angles.len();
+    let w = ((tp.window_s * stage.rate).round() as usize).max(1);
+    // The first knot is the frame after the start: the start frame's step is the one whose
+    // velocity a moving start takes from the motion, and the replay must see the same.
+    let s0 = (stage.start + 1).min(n - 1);
+    let (mut first, _) = stage.robot(model, motion, sim)?;
+    if s0 > stage.start {
+        stage.play(
+            &mut first,
+            &motion.frames[stage.start].angles,
+            &motion.frames[s0].angles,
+        );
+    }
+    let mut beam = vec![Node {
+        world: first,
+        knots: vec![vec![0.0; joints]],
+        cost: 0.0,
+        com_error: 0.0,
+    }];
+    let mut stuck_at = None;
+    let mut windows = 0usize;
+    let mut a = s0;
+    while a + 1 < n {
+        let b = (a + w).min(n - 1);
+        progress(a, n);
+        let window = windows;
+        let sample = |i: usize| -> Result<Option<Node>, SimulationError> {
+            let parent = &beam[i % beam.len()];
+            let mut rng = Rng::new(tp.seed, window, i);
+            let last = parent
+                .knots
+                .last()
+                .cloned()
+                .unwrap_or_else(|| vec![0.0; joints]);
+            let mut knot: Vec<f32> = last.iter().map(|x| x * tp.decay).collect();
+            // The first sample of each kept state is its offsets carried on unperturbed.
+            if i >= beam.len() {
+                for &j in &dims {
+                    knot[j] += tp.sigma_rad * rng.gauss();
+                }
+            }
+            let mut knots = parent.knots.clone();
+            knots.push(knot);
+            let mut world = parent.world.clone();
+            let mut here = corrected(motion, &knots, s0, w, a);
+            for f in a..b {
+                let next = corrected(motion, &knots, s0, w, f + 1);
+                stage.play(&mut world, &here, &next);
+                let pose = world.pose();
+                if !pose.root_position.is_finite() || pose.angles.iter().any(|x| !x.is_finite()) {
+                    return Ok(None);
+                }
+                let t = model.fk(&pose)?;
+                let mut wanted = motion.frames[f + 1].clone();
+                wanted.angles = next.clone();
+                let rf = model.fk(&wanted)?;
+                let height = pose.root_position.z - stage.floor;
+                if stage
+                    .fallen(sim, &t, height, wanted.root_position.z, &rf)
+                    .is_some()
+                {
+                    return Ok(None);
+                }
+                here = next;
+            }
+            let (c, com_error) = cost(model, &stage, motion, &world, b)?;
+            Ok(Some(Node {
+                world,
+                knots,
+                cost: c,
+                com_error,
+            }))
+        };
+        let results: Vec<Result<Option<Node>, SimulationError>> = (0..tp.samples.max(beam.len()))
+            .into_par_iter()
+            .map(sample)
+            .collect();
+        let mut next: Vec<Node> = Vec::new();
+        for r in results {
+            if let Some(node) = r? {
+                next.push(node);
+            }
+        }
+        windows += 1;
+        if next.is_empty() {
+            stuck_at = Some(a as f64 / stage.rate);
+            break;
+        }
+        next.sort_by(|x, y| x.cost.total_cmp(&y.cost));
+        next.truncate(tp.beam.max(1));
+        beam = next;
+        a = b;
+    }
+    progress(n, n);
+    let best = &beam[0];
+    let mut out = motion.clone();
+    let (mut sq, mut count, mut worst) = (0.0f64, 0usize, 0.0f64);
+    let mut d = vec![0.0; joints];
+    for f in s0..n {
+        offset_at(&best.knots, s0, w, f, &mut d);
+        for (x, dx) in out.frames[f].angles.iter_mut().zip(&d) {
+            *x += dx;
+        }
+        for &j in &dims {
+            let deg = (d[j] as f64).to_degrees();
+            sq += deg * deg;
+            count += 1;
+            worst = worst.max(deg.abs());
+        }
+    }
+    out.name = format!("{} (tracked)", motion.name);
+    // The replay is the proof, and the input is the floor of what is handed over: where
+    // the tracked motion falls sooner than the motion as it was, the motion is kept.
+    let judge = SimParams {
+        after_fall_s: 0.0,
+        start: Some((stage.start, stage.floor)),
+        ..*sim
+    };
+    let stood = |m: &Motion| -> Result<f64, SimulationError> {
+        let (_, r) = simulate(model, m, &judge, &|_, _| {})?;
+        Ok(r.fall.map_or(r.duration_s, |f| f.time_s))
+    };
+    let (input_stood, tracked_stood) = (stood(motion)?, stood(&out)?);
+    let kept_input = tracked_stood < input_stood;
+    if kept_input {
+        out = motion.clone();
+    }
+    let report = TrackReport {
+        params: *tp,
+        joints: dims.iter().map(|&j| model.joints[j].name.clone()).collect(),
+        windows,
+        stuck_at_s: stuck_at,
+        rms_change_deg: (sq / count.max(1) as f64).sqrt(),
+        max_change_deg: worst,
+        final_com_error_m: best.com_error,
+        input_stood_s: input_stood,
+        tracked_stood_s: tracked_stood,
+        kept_input,
+        start_frame: stage.start,
+        floor_m: stage.floor as f64,
+        seconds: started.elapsed().as_secs_f64(),
+    };
+    Ok((out, report))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn offsets_run_linearly_between_knots_and_hold_after_the_last() {
+        let knots = vec![vec![0.0, 1.0], vec![1.0, 3.0], vec![2.0, 3.0]];
+        let mut d = [0.0; 2];
+        let at = |f: usize, d: &mut [f32; 2]| {
+            offset_at(&knots, 5, 4, f, d);
+            *d
+        };
+        assert_eq!(at(4, &mut d), [0.0, 0.0], "before the first knot: none");
+        assert_eq!(at(5, &mut d), [0.0, 1.0]);
+        assert_eq!(at(7, &mut d), [0.5, 2.0]);
+        assert_eq!(at(9, &mut d), [1.0, 3.0]);
+        assert_eq!(at(11, &mut d), [1.5, 3.0]);
+        assert_eq!(at(13, &mut d), [2.0, 3.0]);
+        assert_eq!(at(40, &mut d), [2.0, 3.0], "after the last: held");
+    }
+
+    #[test]
+    fn the_draws_are_reproducible_and_standard_normal() {
+        let draw = |s| {
+            let mut r = Rng::new(7, 3, s);
+            (0..20000).map(|_| r.gauss() as f64).collect::<Vec<_>>()
+        };
+        assert_eq!(draw(1), draw(1));
+        assert_ne!(draw(1), draw(2));
+        let x = draw(1);
+        let mean = x.iter().sum::<f64>() / x.len() as f64;
+        let var = x.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / x.len() as f64;
+        assert!(mean.abs() < 0.03, "{mean}");
+        assert!((var - 1.0).abs() < 0.05, "{var}");
+    }
+}
