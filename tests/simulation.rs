@@ -449,6 +449,15 @@ fn tracking_keeps_a_held_out_walk_up_longer_and_its_file_replays_it_exactly() {
     let (b, rb) = simulate(&model, &read, &replay, &|_, _| {}).unwrap();
     assert_eq!(fell_at(&ra), report.tracked_stood_s);
     assert_eq!(fell_at(&rb), report.tracked_stood_s);
+    // The replay from scratch is the search's own robot: it stands as long, to within the
+    // window the search stopped in.
+    assert!(
+        (report.tracked_stood_s - report.searched_to_s).abs()
+            <= tp.window_s + 2.0 / input.frame_rate as f64,
+        "replayed {:.3} s, searched to {:.3} s",
+        report.tracked_stood_s,
+        report.searched_to_s
+    );
     assert_eq!(a.frames.len(), b.frames.len());
     for (x, y) in a.frames.iter().zip(&b.frames) {
         assert!((x.root_position - y.root_position).length() < 1e-4);

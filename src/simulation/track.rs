@@ -61,6 +61,10 @@ pub struct TrackReport {
     /// there and the rest of the motion carries the last offsets. `None`: it reached the
     /// end.
     pub stuck_at_s: Option<f64>,
+    /// Up to when the search's own robot stood (seconds): where it got stuck, or the
+    /// whole motion. The replay from scratch stands as long, give or take the window the
+    /// search stopped in.
+    pub searched_to_s: f64,
     /// The offsets over the frames searched (degrees).
     pub rms_change_deg: f64,
     pub max_change_deg: f64,
@@ -348,6 +352,7 @@ pub fn track(
         joints: dims.iter().map(|&j| model.joints[j].name.clone()).collect(),
         windows,
         stuck_at_s: stuck_at,
+        searched_to_s: stuck_at.unwrap_or(n as f64 / stage.rate),
         rms_change_deg: (sq / count.max(1) as f64).sqrt(),
         max_change_deg: worst,
         final_com_error_m: best.com_error,
