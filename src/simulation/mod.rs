@@ -210,11 +210,10 @@ fn standing_start(
         .map_or(first, |x| x.0)
 }
 
-/// Each joint's velocity from pose `a` to the next frame's `b` at `rate` frames/s.
-fn joint_velocity(a: &crate::humanoid::Pose, b: &crate::humanoid::Pose, rate: f64) -> Vec<f32> {
-    a.angles
-        .iter()
-        .zip(&b.angles)
+/// Each joint's velocity from angles `a` to the next frame's `b` at `rate` frames/s.
+fn joint_velocity(a: &[f32], b: &[f32], rate: f64) -> Vec<f32> {
+    a.iter()
+        .zip(b)
         .map(|(x, y)| (y - x) * rate as f32)
         .collect()
 }
@@ -323,7 +322,7 @@ impl Stage {
         let after = &motion.frames[(start + 1).min(motion.len() - 1)];
         let waist_speed = (after.root_position - hold.root_position) * rate as f32;
         if waist_speed.length() > MOVING_START {
-            let joints = joint_velocity(hold, after, rate);
+            let joints = joint_velocity(&hold.angles, &after.angles, rate);
             let turn = crate::synthesis::minjerk::angular_velocity(
                 hold.root_orientation,
                 after.root_orientation,
@@ -351,8 +350,7 @@ impl Stage {
     /// substep, at the frame's joint velocity.
     pub fn play(&self, w: &mut world::RobotWorld, here: &[f32], next: &[f32]) {
         w.renew();
-        let rate = self.rate as f32;
-        let velocity: Vec<f32> = here.iter().zip(next).map(|(x, y)| (y - x) * rate).collect();
+        let velocity = joint_velocity(here, next, self.rate);
         let mut target = here.to_vec();
         for k in 0..self.substeps {
             let a = k as f32 / self.substeps as f32;
