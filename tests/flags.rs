@@ -200,6 +200,12 @@ fn values_that_make_no_sense_are_refused_before_any_work() {
         "--leg-tasks",
     );
     refused(&["simulate", &hops, "--step-hz", "NaN"], "step-hz");
+    // A replay's start needs its floor, and the floor a finite height.
+    refused(&["simulate", &hops, "--start-frame", "3"], "--floor");
+    refused(
+        &["simulate", &hops, "--start-frame", "3", "--floor", "NaN"],
+        "--floor",
+    );
     for rate in ["NaN", "-5", "0"] {
         let args = [
             "stream",

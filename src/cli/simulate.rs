@@ -121,15 +121,25 @@ pub fn run(a: SimulateArgs) -> anyhow::Result<()> {
     bar.finish_and_clear();
     if report.start_frame > 0 {
         eprintln!(
-            "odori: the robot starts standing at frame {} ({:.2} s in), the first whose planted soles fit the floor",
+            "odori: the robot starts standing at frame {} ({:.2} s in), {}",
             report.start_frame,
-            report.start_frame as f64 / loaded.motion.frame_rate as f64
+            report.start_frame as f64 / loaded.motion.frame_rate as f64,
+            if p.start.is_some() {
+                "where the search started (--start-frame)"
+            } else {
+                "the first whose planted soles fit the floor"
+            }
         );
     }
     if report.floor_m.abs() > 0.005 {
         eprintln!(
-            "odori: the floor is at {:+.0} mm, under the planted soles at the start",
-            1000.0 * report.floor_m
+            "odori: the floor is at {:+.0} mm, {}",
+            1000.0 * report.floor_m,
+            if p.start.is_some() {
+                "as given (--floor)"
+            } else {
+                "under the planted soles at the start"
+            }
         );
     }
     if report.settle.lean_deg > 2.0 || report.settle.moved_m > 0.02 {
