@@ -206,6 +206,17 @@ fn values_that_make_no_sense_are_refused_before_any_work() {
         &["simulate", &hops, "--start-frame", "3", "--floor", "NaN"],
         "--floor",
     );
+    refused(
+        &[
+            "simulate",
+            &hops,
+            "--track",
+            "t.csv",
+            "--track-lookahead",
+            "11",
+        ],
+        "--track-lookahead",
+    );
     for rate in ["NaN", "-5", "0"] {
         let args = [
             "stream",

@@ -265,6 +265,29 @@ fn humanoid_bvh_and_csv_round_trip() {
     assert!((back.frame_rate - motion.frame_rate).abs() < 1e-2);
 }
 
+/// A tracked motion is only evidence if its file replays the robot the search saw, and the
+/// physics amplifies a last bit: the CSV must give back every number as it was.
+#[test]
+fn a_real_motion_reads_back_from_csv_bit_for_bit() {
+    let model = Model::builtin().unwrap();
+    let path = data("cmu_131_01_walk.bvh");
+    let motion = odori::pipeline::load_motion(&model, &path, None)
+        .unwrap()
+        .motion;
+    let csv = export::to_csv(&model, &motion);
+    let back = export::from_csv(&model, &csv, Path::new("walk.csv")).unwrap();
+    assert_eq!(back.frame_rate.to_bits(), motion.frame_rate.to_bits());
+    assert_eq!(back.frames.len(), motion.frames.len());
+    for (i, (x, y)) in motion.frames.iter().zip(&back.frames).enumerate() {
+        assert!(
+            x.root_position == y.root_position
+                && x.root_orientation == y.root_orientation
+                && x.angles == y.angles,
+            "frame {i}: {x:?} read back as {y:?}"
+        );
+    }
+}
+
 #[test]
 fn an_unknown_skeleton_lists_what_is_missing_and_a_mapping_file_fixes_it() {
     let text = std::fs::read_to_string(data("test_mocapbank.bvh")).unwrap();

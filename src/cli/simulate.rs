@@ -40,11 +40,21 @@ pub struct SimulateArgs {
     /// Samples simulated per 0.1 s window of the search (with --track).
     #[arg(long, default_value_t = 48)]
     pub track_samples: usize,
+    /// Windows each sample is played on past its own before it is judged (with --track;
+    /// 0: judged where its window ends).
+    #[arg(long, default_value_t = 1)]
+    pub track_lookahead: usize,
 }
 
 pub fn run(a: SimulateArgs) -> anyhow::Result<()> {
     if !(a.step_hz.is_finite() && (100.0..=20000.0).contains(&a.step_hz)) {
         anyhow::bail!("--step-hz {}: must be between 100 and 20000", a.step_hz);
+    }
+    if a.track_lookahead > 10 {
+        anyhow::bail!(
+            "--track-lookahead {}: at most 10 windows",
+            a.track_lookahead
+        );
     }
     if !(a.friction.is_finite() && a.friction > 0.0) {
         anyhow::bail!("--friction {}: must be a positive number", a.friction);
@@ -71,6 +81,7 @@ pub fn run(a: SimulateArgs) -> anyhow::Result<()> {
         odori::pipeline::check_motion_output(out)?;
         let tp = TrackParams {
             samples: a.track_samples.max(1),
+            lookahead: a.track_lookahead,
             ..TrackParams::default()
         };
         let bar = super::progress(loaded.motion.len() as u64, "frames searched");

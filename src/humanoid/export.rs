@@ -253,17 +253,27 @@ pub fn from_csv(model: &Model, text: &str, file: &Path) -> Result<Motion, Humano
                 format!("{} finite values expected, found {}", cols.len(), v.len()),
             ));
         }
-        times.push(v[0]);
+        // The time as written (f64), so the rate reads back to its last bit; see below.
+        let time = l.split(',').next().unwrap_or("").trim().parse::<f64>();
+        times.push(time.map_err(|e| bad(i + 1, format!("not a number: {e}")))?);
+        // A unit quaternion is kept as written: normalising it again can move its last
+        // bit, and a simulation replaying the file amplifies that.
+        let q = Quat::from_xyzw(v[5], v[6], v[7], v[4]);
         frames.push(Pose {
             root_position: Vec3::new(v[1], v[2], v[3]),
-            root_orientation: Quat::from_xyzw(v[5], v[6], v[7], v[4]).normalize(),
+            root_orientation: if (q.length_squared() - 1.0).abs() < 1e-5 {
+                q
+            } else {
+                q.normalize()
+            },
             angles: v[8..].to_vec(),
         });
     }
     if frames.len() < 2 {
         return Err(bad(1, "at least two frames are needed".into()));
     }
-    let rate = (frames.len() - 1) as f32 / (times[times.len() - 1] - times[0]);
+    // In f64, then rounded: the times are i / rate, so this gives back the f32 rate written.
+    let rate = ((frames.len() - 1) as f64 / (times[times.len() - 1] - times[0])) as f32;
     if !rate.is_finite() || rate <= 0.0 {
         return Err(bad(1, "time does not increase".into()));
     }

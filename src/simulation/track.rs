@@ -4,8 +4,11 @@
 //! character is to search the corrections against the physics itself (sampling-based
 //! contact-rich control, Liu et al., SIGGRAPH 2010): the motion is cut into short windows;
 //! for each, offsets to the legs' and trunk's joint targets are sampled, every sample is
-//! simulated from the states kept so far, and the few whose robot ends the window closest
-//! to the motion (waist, centre of mass, feet, their velocity) are kept. What is handed
+//! simulated from the states kept so far, and the few whose robot is closest to the motion
+//! (waist, centre of mass, feet, their velocity) are kept. Closest is judged a window later
+//! than the sample's own, played on with its offsets fading: the state nearest the motion
+//! now can be one that no sample holds through the next step (a greedy search got stuck
+//! that way in a kneel the untracked robot got through). What is handed
 //! over is the motion with the chosen offsets: the targets the robot follows, which
 //! `odori simulate` replays from scratch to the same result (the search and the replay
 //! step identically; see [`super::world::RobotWorld::renew`]).
@@ -34,6 +37,9 @@ pub struct TrackParams {
     /// A kept offset carried into the next window shrinks by this factor before the new
     /// sample is added: offsets persist where the robot needs them and fade where not.
     pub decay: f32,
+    /// Windows a sample is played on past its own (its offsets fading) before it is
+    /// judged: 0 judges it where its window ends (greedy).
+    pub lookahead: usize,
     pub seed: u64,
 }
 
@@ -45,6 +51,7 @@ impl Default for TrackParams {
             samples: 48,
             sigma_rad: 0.1,
             decay: 0.9,
+            lookahead: 1,
             seed: 1,
         }
     }
@@ -126,6 +133,10 @@ impl Rng {
         ((-2.0 * u.ln()).sqrt() * (std::f64::consts::TAU * v).cos()) as f32
     }
 }
+
+/// The cost of a state whose look ahead fell, per frame it fell short: above any state's
+/// that stood.
+const LOOKED_FELL: f64 = 1e9;
 
 /// One kept state: the robot at a knot, the offsets there, and every knot before it.
 #[derive(Clone)]
@@ -239,6 +250,35 @@ pub fn track(
         cost: 0.0,
         com_error: 0.0,
     }];
+    // Plays frames `a..b` on the offsets `knots`; the frame the robot fell in, if it did.
+    let play_on = |world: &mut super::world::RobotWorld,
+                   knots: &[Vec<f32>],
+                   a: usize,
+                   b: usize|
+     -> Result<Option<usize>, SimulationError> {
+        let mut here = corrected(motion, knots, s0, w, a);
+        for f in a..b {
+            let next = corrected(motion, knots, s0, w, f + 1);
+            stage.play(world, &here, &next);
+            let pose = world.pose();
+            if !pose.root_position.is_finite() || pose.angles.iter().any(|x| !x.is_finite()) {
+                return Ok(Some(f + 1));
+            }
+            let t = model.fk(&pose)?;
+            let mut wanted = motion.frames[f + 1].clone();
+            wanted.angles = next.clone();
+            let rf = model.fk(&wanted)?;
+            let height = pose.root_position.z - stage.floor;
+            if stage
+                .fallen(sim, &t, height, wanted.root_position.z, &rf)
+                .is_some()
+            {
+                return Ok(Some(f + 1));
+            }
+            here = next;
+        }
+        Ok(None)
+    };
     let mut stuck_at = None;
     let mut windows = 0usize;
     let mut a = s0;
@@ -264,28 +304,29 @@ pub fn track(
             let mut knots = parent.knots.clone();
             knots.push(knot);
             let mut world = parent.world.clone();
-            let mut here = corrected(motion, &knots, s0, w, a);
-            for f in a..b {
-                let next = corrected(motion, &knots, s0, w, f + 1);
-                stage.play(&mut world, &here, &next);
-                let pose = world.pose();
-                if !pose.root_position.is_finite() || pose.angles.iter().any(|x| !x.is_finite()) {
-                    return Ok(None);
-                }
-                let t = model.fk(&pose)?;
-                let mut wanted = motion.frames[f + 1].clone();
-                wanted.angles = next.clone();
-                let rf = model.fk(&wanted)?;
-                let height = pose.root_position.z - stage.floor;
-                if stage
-                    .fallen(sim, &t, height, wanted.root_position.z, &rf)
-                    .is_some()
-                {
-                    return Ok(None);
-                }
-                here = next;
+            if play_on(&mut world, &knots, a, b)?.is_some() {
+                return Ok(None);
             }
-            let (c, com_error) = cost(model, &stage, motion, &world, b)?;
+            // The state is judged where it leads, not only where it is: played on past the
+            // window with its offsets fading, a state that is closest now but cannot hold the
+            // next step loses to one that can.
+            let c_end = (b + tp.lookahead * w).min(n - 1);
+            let (here_cost, com_error) = cost(model, &stage, motion, &world, b)?;
+            let c = if c_end > b {
+                let mut ahead = world.clone();
+                let mut k = knots.clone();
+                for _ in 0..tp.lookahead {
+                    let faded: Vec<f32> = k[k.len() - 1].iter().map(|x| x * tp.decay).collect();
+                    k.push(faded);
+                }
+                match play_on(&mut ahead, &k, b, c_end)? {
+                    // Fell ahead: ranked after every state that did not, later falls first.
+                    Some(fell) => LOOKED_FELL * (1.0 + (c_end - fell) as f64),
+                    None => cost(model, &stage, motion, &ahead, c_end)?.0,
+                }
+            } else {
+                here_cost
+            };
             Ok(Some(Node {
                 world,
                 knots,
