@@ -215,7 +215,7 @@ fn values_that_make_no_sense_are_refused_before_any_work() {
             "--track-lookahead",
             "11",
         ],
-        "--track-lookahead",
+        "--track-lookahead 11: at most 10",
     );
     for rate in ["NaN", "-5", "0"] {
         let args = [
