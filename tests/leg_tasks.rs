@@ -141,3 +141,85 @@ fn a_held_out_dance_on_leg_tasks_dances_through_its_kneel() {
     let fell_at = r.fall.as_ref().map_or(f64::INFINITY, |f| f.time_s);
     assert!(fell_at > 10.0, "fell at {fell_at} s");
 }
+
+#[test]
+fn a_foot_in_the_air_stays_above_the_floor_the_supports_stand_on() {
+    // CMU 05_02 (the pirouette): its supports stand on a floor 17 mm above z = 0, and the
+    // plan kept a foot in the air above z = 0, not above that floor. The free foot closing
+    // in after the turns swept up to 17 mm under the floor for 0.1 s, where the search on
+    // the physics got stuck (every sample fell at 3.13 s).
+    let model = Model::builtin().unwrap();
+    let input = real(&model, "tests/data/cmu_05_02_pirouette.bvh");
+    let feet = Feet::new(&model).unwrap();
+    let touching = filter_contacts(&model, &input, &leg_tasks()).unwrap();
+    let mut targets: Vec<[glam::Affine3A; 2]> = input
+        .frames
+        .iter()
+        .map(|x| {
+            let t = model.fk(x).unwrap();
+            [feet.pose(&t, Side::Left), feet.pose(&t, Side::Right)]
+        })
+        .collect();
+    let (_, tasks) =
+        odori::synthesis::legtask::plan(&feet, &mut targets, &touching, input.frame_rate);
+    let floor = tasks.floor_m as f32;
+    let (mut swinging, mut worst) = (0, f32::INFINITY);
+    for (f, pair) in targets.iter().enumerate() {
+        for side in [Side::Left, Side::Right] {
+            if touching[f].on(side) {
+                continue;
+            }
+            swinging += 1;
+            let i = side.index();
+            let low = feet.corners[i]
+                .iter()
+                .map(|&c| pair[i].transform_point3(c).z)
+                .fold(f32::INFINITY, f32::min);
+            worst = worst.min(low - floor);
+        }
+    }
+    println!(
+        "floor {:+.1} mm; {swinging} feet in the air, the lowest {:+.1} mm from it",
+        1000.0 * floor,
+        1000.0 * worst
+    );
+    assert!(floor > 0.01, "the floor this test is about: {floor} m");
+    assert!(swinging > 100);
+    assert!(worst > -1e-4, "{worst} m");
+}
+
+#[test]
+fn a_planted_foot_its_leg_cannot_lay_flat_stands_on_its_edge_not_in_the_floor() {
+    // CMU 05_02 (the pirouette): closing in behind after the turns, the right foot's ankle
+    // is at its limit and the leg cannot lay the foot flat on the floor. It was left tilted
+    // where the leg put it, its lowest corner up to 57 mm under the floor (the robot is
+    // thrown by the floor there). It is now lifted towards standing on that corner, as far
+    // as the leg reaches: 27 mm at the deepest. Only the deepest: 92 of 477 planted feet
+    // are still more than 5 mm under (91 before), where the leg cannot lift a foot kept at
+    // its tilt; tilting it further onto its toes is not tried.
+    let model = Model::builtin().unwrap();
+    let input = real(&model, "tests/data/cmu_05_02_pirouette.bvh");
+    let p = leg_tasks();
+    let (out, report) = balance(&model, &input, &p, &|_, _| {}).unwrap();
+    let floor = report.leg_tasks.as_ref().unwrap().floor_m as f32;
+    let planted = filter_contacts(&model, &input, &p).unwrap();
+    let feet = Feet::new(&model).unwrap();
+    let (mut standing, mut under, mut deepest) = (0, 0, 0.0f32);
+    for (pose, c) in out.frames.iter().zip(&planted) {
+        let t = model.fk(pose).unwrap();
+        for side in [Side::Left, Side::Right] {
+            if c.on(side) {
+                standing += 1;
+                let depth = floor - feet.lowest(&t, side);
+                under += usize::from(depth > 0.005);
+                deepest = deepest.max(depth);
+            }
+        }
+    }
+    println!(
+        "{standing} planted feet; {under} more than 5 mm under the floor, the deepest {:.1} mm",
+        1000.0 * deepest
+    );
+    assert!(standing > 300);
+    assert!(deepest < 0.03, "{deepest} m");
+}

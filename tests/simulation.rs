@@ -301,6 +301,43 @@ fn a_walk_cut_mid_stride_starts_walking() {
     assert!(worst < 0.05, "{worst} m");
 }
 
+#[test]
+fn a_walk_is_not_started_with_a_foot_in_the_floor() {
+    // The Motion Analysis EVaRT walk (held out): the first frame whose planted sole lay
+    // flat was frame 50, the right foot planted, the left heel landing 25 mm below it. The
+    // floor was the planted sole's, so the robot started with its left heel in the floor,
+    // was thrown up and over (the waist tilted 13.6° off the motion's within 0.1 s and
+    // rose 38 mm) and fell at 1.18 s; the search could not save it (stuck at 1.85 s). A foot below
+    // the planted ones now counts against a start frame.
+    let model = Model::builtin().unwrap();
+    let mut input = real(&model, "tests/data/c3d/mac_evart.c3d");
+    input.frames.truncate((1.5 * input.frame_rate) as usize);
+    let p = SimParams {
+        after_fall_s: 0.0,
+        ..SimParams::default()
+    };
+    let (out, r) = simulate(&model, &input, &p, &|_, _| {}).unwrap();
+    let s = r.start_frame;
+    let feet = odori::synthesis::feet::Feet::new(&model).unwrap();
+    let t = model.fk(&input.frames[s]).unwrap();
+    let low = |side| feet.lowest(&t, side) - r.floor_m as f32;
+    println!(
+        "started at frame {s}: the lowest sole corners {:+.1} mm (left), {:+.1} mm (right) from the floor",
+        1000.0 * low(Side::Left),
+        1000.0 * low(Side::Right)
+    );
+    assert!(low(Side::Left) > -0.002 && low(Side::Right) > -0.002);
+    let mut worst = 0.0f32;
+    for f in s..s + (0.1 * input.frame_rate).round() as usize {
+        let up = |q: glam::Quat| q * glam::Vec3::Z;
+        let want = up(input.frames[f + 1].root_orientation);
+        let tilt = up(out.frames[f].root_orientation).angle_between(want);
+        worst = worst.max(tilt.to_degrees());
+    }
+    println!("the waist tilted within {worst:.1}° of the motion's over the first 0.1 s");
+    assert!(worst < 4.0, "{worst}°");
+}
+
 /// `balance --physics` hands over what the robot does best with, and what it says it
 /// judged is what it hands over. On the first 3 s of CMU 01_01 as a C3D the robot falls at
 /// 1.75 s as captured and at 1.42 s after the default filter, while leg tasks carry it to
@@ -398,7 +435,7 @@ fn tracking_keeps_a_held_out_walk_up_longer_and_its_file_replays_it_exactly() {
     use odori::simulation::track::{track, TrackParams};
     let model = Model::builtin().unwrap();
     let mut input = real(&model, "tests/data/c3d/mac_evart.c3d");
-    // The first 1.6 s: the input falls at 1.18 s.
+    // The first 1.6 s: the input falls at 1.10 s.
     input.frames.truncate((1.6 * input.frame_rate) as usize);
     let sim = SimParams {
         after_fall_s: 0.0,
@@ -413,6 +450,11 @@ fn tracking_keeps_a_held_out_walk_up_longer_and_its_file_replays_it_exactly() {
     let (_, before) = simulate(&model, &input, &sim, &|_, _| {}).unwrap();
     let fell_at =
         |r: &odori::simulation::SimReport| r.fall.as_ref().map_or(r.duration_s, |f| f.time_s);
+    println!(
+        "mac_evart's first 1.6 s: the input fell at {:.2} s, tracked stood {:.2} s",
+        fell_at(&before),
+        report.tracked_stood_s
+    );
     assert!(before.fell, "the input should fall within 1.6 s");
     assert_eq!(report.input_stood_s, fell_at(&before));
     assert!(!report.kept_input, "{report:?}");

@@ -198,7 +198,14 @@ fn standing_start(
                 }
             }
         }
-        (hi - lo).is_finite().then_some(hi - lo)
+        // A foot not planted whose sole is below the planted ones starts inside the floor,
+        // and the floor throws the robot off it: it counts as spread.
+        let below = [Side::Left, Side::Right]
+            .into_iter()
+            .filter(|&s| !planted[f].on(s))
+            .map(|s| (lo - feet.lowest(&reference[f], s)).max(0.0))
+            .fold(0.0, f32::max);
+        (hi - lo).is_finite().then_some(hi - lo + below)
     };
     let spreads: Vec<(usize, f32)> = (first..last)
         .filter_map(|f| spread(f).map(|s| (f, s)))

@@ -275,6 +275,7 @@ impl Prepared {
                 &foot_targets,
                 &touching,
                 &kneeling,
+                tasks.as_ref().map_or(0.0, |t| t.floor_m as f32),
             )?;
             if let Some(t) = tasks.as_mut() {
                 for (a, b) in m.frames.iter().zip(&input.frames) {
@@ -490,6 +491,12 @@ fn balance_aiming(
                     let target = foot_targets[f][side.index()];
                     let e = feet.place(model, &mut pose, side, target, Some(&reference))?;
                     worst = worst.max(e);
+                    if let (Some(t), true) = (&tasks, e > 0.002) {
+                        let floor = t.floor_m as f32;
+                        super::legtask::lift_out_of_floor(
+                            model, feet, &mut pose, side, floor, &reference,
+                        )?;
+                    }
                 }
             }
             if worst >= 0.002f32.max(reached[f] + 0.001) {

@@ -259,13 +259,20 @@ pub fn plan(
                 }
                 None => corrected(feet, side, &original[f], leaving(&stands[stands.len() - 1])),
             };
-            // A foot in the air stays above the floor.
+            // A foot in the air stays above the floor the supports stand on, and no lower
+            // than the capture's floor (z = 0, where contact is judged) where that is
+            // higher. Kept above z = 0 alone, the pirouette's free foot swept 17 mm under its
+            // supports' floor after the turns (the search on the physics stuck there at
+            // 3.13 s); kept only above the supports' floor, test_mocapbank's swings (its
+            // supports 4.9 mm under z = 0) lost that much clearance and its robot fell at
+            // 6.13 s instead of 12.6 s.
             let low = feet.corners[i]
                 .iter()
                 .map(|&c| new.transform_point3(c).z)
                 .fold(f32::INFINITY, f32::min);
-            let new = if !touching[f].on(side) && low < 0.0 {
-                Affine3A::from_translation(Vec3::Z * -low) * new
+            let clear = floor.max(0.0);
+            let new = if !touching[f].on(side) && low < clear {
+                Affine3A::from_translation(Vec3::Z * (clear - low)) * new
             } else {
                 new
             };
@@ -300,6 +307,47 @@ pub fn place_swing(
         if feet.place_carefully(model, &mut trial, side, goal, Some(&reference))? <= SWING_MISS_M {
             *pose = trial;
             return Ok(());
+        }
+    }
+    Ok(())
+}
+
+/// A planted foot whose leg cannot lay it flat (CMU 05_02's free foot closing in behind
+/// after the turns: the ankle at its limit) is left tilted where the leg put it, and there
+/// its lowest corner went up to 57 mm into the floor, which throws a robot. It is lifted to
+/// stand on that corner, as a dancer's foot behind stands on its toes; the report still
+/// counts the miss of the flat pose.
+pub fn lift_out_of_floor(
+    model: &crate::humanoid::Model,
+    feet: &Feet,
+    pose: &mut crate::humanoid::Pose,
+    side: Side,
+    floor: f32,
+    reference: &[f32],
+) -> Result<(), crate::humanoid::HumanoidError> {
+    let i = side.index();
+    let lowest = |pose: &crate::humanoid::Pose| -> Result<(Affine3A, f32), _> {
+        let got = feet.pose(&model.fk(pose)?, side);
+        let low = feet.corners[i]
+            .iter()
+            .map(|&c| got.transform_point3(c).z)
+            .fold(f32::INFINITY, f32::min);
+        Ok::<_, crate::humanoid::HumanoidError>((got, low))
+    };
+    // The leg may not reach the foot lifted straight up (the ankle is at its limit): each
+    // try is kept where it brings the foot nearer the floor, and the next starts from it.
+    for _ in 0..3 {
+        let (got, low) = lowest(pose)?;
+        if low >= floor - 0.001 {
+            break;
+        }
+        let goal = Affine3A::from_translation(Vec3::Z * (floor - low)) * got;
+        let mut trial = pose.clone();
+        feet.place_carefully(model, &mut trial, side, goal, Some(reference))?;
+        if lowest(&trial)?.1 > low + 0.001 {
+            *pose = trial;
+        } else {
+            break;
         }
     }
     Ok(())
@@ -349,6 +397,7 @@ pub fn solve_legs(
     targets: &[[Affine3A; 2]],
     touching: &[Contact],
     kneeling: &[bool],
+    floor: f32,
 ) -> Result<(crate::humanoid::Motion, Vec<f32>), super::SynthesisError> {
     use crate::humanoid::Pose;
     use rayon::prelude::*;
@@ -386,6 +435,9 @@ pub fn solve_legs(
                 if touching[f].on(side) {
                     let e = feet.place(model, &mut pose, side, target, Some(&reference))?;
                     worst = worst.max(e);
+                    if e > 0.002 {
+                        lift_out_of_floor(model, feet, &mut pose, side, floor, &reference)?;
+                    }
                 } else if !planted_only {
                     let carried =
                         Affine3A::from_translation(Vec3::Z * dz) * captured[f][side.index()];
