@@ -11,7 +11,7 @@
 //! that way in a kneel the untracked robot got through). What is handed
 //! over is the motion with the chosen offsets: the targets the robot follows, which
 //! `odori simulate` replays from scratch to the same result (the search and the replay
-//! step identically; see [`super::world::RobotWorld::renew`]).
+//! step identically; see `RobotWorld::renew` in `world.rs`).
 //!
 //! It is a proof for this simulated robot, not a controller: the offsets are fitted to
 //! this simulation's contacts and servos. The report says how far the search got, how
