@@ -435,7 +435,8 @@ pub fn solve_legs(
                 if touching[f].on(side) {
                     let e = feet.place(model, &mut pose, side, target, Some(&reference))?;
                     worst = worst.max(e);
-                    if e > 0.002 {
+                    // Only in the pose kept: the waist's search reads the miss alone.
+                    if e > 0.002 && !planted_only {
                         lift_out_of_floor(model, feet, &mut pose, side, floor, &reference)?;
                     }
                 } else if !planted_only {
