@@ -223,3 +223,34 @@ fn a_planted_foot_its_leg_cannot_lay_flat_stands_on_its_edge_not_in_the_floor() 
     assert!(standing > 300);
     assert!(deepest < 0.03, "{deepest} m");
 }
+
+#[test]
+fn leg_tasks_leave_no_frame_further_out_on_what_touches_than_the_input() {
+    // The filter holds its worst frame to the input's (on what the input's soles touch):
+    // it did so on the flat soles it plans, but a foot whose leg cannot lay it flat (an
+    // ankle at its limit) still stands on an edge, and on the corners that really touch the
+    // pirouette's leg tasks were kept 417 mm out against the input's 413 mm, mac_walk1's
+    // 424 mm against 410 mm.
+    let model = Model::builtin().unwrap();
+    for file in [
+        "tests/data/c3d/mac_walk1.c3d",
+        "tests/data/cmu_05_02_pirouette.bvh",
+    ] {
+        let input = real(&model, file);
+        let (_, report) = balance(&model, &input, &leg_tasks(), &|_, _| {}).unwrap();
+        let (b, a) = (&report.before, &report.after);
+        let limit = b.worst_outside_touching_m.max(b.worst_outside_m) + 1e-6;
+        println!(
+            "{file}: worst on what touches {:.1} -> {:.1} mm, on the soles planned {:.1} -> {:.1} mm, inside (touching) {:.2} -> {:.2} %, input returned: {}",
+            1000.0 * b.worst_outside_touching_m,
+            1000.0 * a.worst_outside_touching_m,
+            1000.0 * b.worst_outside_m,
+            1000.0 * a.worst_outside_m,
+            100.0 * b.zmp_inside_touching_fraction,
+            100.0 * a.zmp_inside_touching_fraction,
+            report.returned_input
+        );
+        assert!(a.worst_outside_touching_m <= limit, "{file}");
+        assert!(a.worst_outside_m <= limit, "{file}");
+    }
+}

@@ -346,7 +346,12 @@ fn balance_aiming(
     // whose worst frame is no further outside than the input's worst is the answer. With
     // feet laid flat the input itself is not what the robot can stand in, so only passes
     // (whose legs are solved for the flat feet) count.
-    let score = |track: &super::ZmpTrack| {
+    // With feet laid flat, a foot its leg cannot lay flat (an ankle at its limit) still
+    // stands on an edge: the worst frame is also taken on the corners that really touch,
+    // so the report's "what touches" never exceeds the input's either (the pirouette's
+    // leg tasks were kept 417 mm out against the input's 413, mac_walk1's 424 against 410).
+    let supported_mask: Vec<bool> = polygons.iter().map(Option::is_some).collect();
+    let score = |motion: &Motion, track: &super::ZmpTrack| -> Result<_, SynthesisError> {
         let (mut inside, mut worst) = (0usize, 0.0f64);
         for (z, q) in track.frames.iter().zip(polygons) {
             if let Some(q) = q {
@@ -355,7 +360,19 @@ fn balance_aiming(
                 worst = worst.max(d);
             }
         }
-        (inside, worst)
+        if flat.any() {
+            let zmp: Vec<DVec2> = track.frames.iter().map(|f| f.zmp.truncate()).collect();
+            let (_, touching_worst) = super::touch::inside_touching(
+                model,
+                motion,
+                touching,
+                &supported_mask,
+                &zmp,
+                p.contact_speed,
+            )?;
+            worst = worst.max(touching_worst);
+        }
+        Ok((inside, worst))
     };
     // The worst frame is measured against what the input asks of a robot: on the whole
     // soles, or — with feet laid flat, where the input's own tilted soles are what the
@@ -377,7 +394,7 @@ fn balance_aiming(
     for pass in 0..=p.iterations {
         progress(pass, p.iterations);
         let mut track = zmp_smoothed(model, &motion, p.zmp_smoothing_s)?;
-        let (inside, worst) = score(&track);
+        let (inside, worst) = score(&motion, &track)?;
         let counts = pass > 0 || !flat.any() || p.leg_tasks;
         let better = best
             .as_ref()

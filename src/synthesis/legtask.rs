@@ -325,14 +325,9 @@ pub fn lift_out_of_floor(
     floor: f32,
     reference: &[f32],
 ) -> Result<(), crate::humanoid::HumanoidError> {
-    let i = side.index();
     let lowest = |pose: &crate::humanoid::Pose| -> Result<(Affine3A, f32), _> {
-        let got = feet.pose(&model.fk(pose)?, side);
-        let low = feet.corners[i]
-            .iter()
-            .map(|&c| got.transform_point3(c).z)
-            .fold(f32::INFINITY, f32::min);
-        Ok::<_, crate::humanoid::HumanoidError>((got, low))
+        let t = model.fk(pose)?;
+        Ok::<_, crate::humanoid::HumanoidError>((feet.pose(&t, side), feet.lowest(&t, side)))
     };
     // The leg may not reach the foot lifted straight up (the ankle is at its limit): each
     // try is kept where it brings the foot nearer the floor, and the next starts from it.
