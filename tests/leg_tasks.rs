@@ -3,17 +3,13 @@
 //! support flat and still on one floor, the ZMP inside the soles), what it leaves alone (a
 //! standing trial's legs), and what the physics says of it.
 
-use odori::humanoid::{Model, Motion};
+use odori::humanoid::Model;
 use odori::simulation::{simulate, SimParams};
 use odori::synthesis::balance::{balance, filter_contacts, BalanceParams};
 use odori::synthesis::feet::{Feet, Side};
 
-fn real(model: &Model, path: &str) -> Motion {
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(path);
-    odori::pipeline::load_motion(model, &path, None)
-        .unwrap()
-        .motion
-}
+mod common;
+use common::real;
 
 fn leg_tasks() -> BalanceParams {
     BalanceParams {

@@ -31,13 +31,8 @@ fn one_leg(model: &Model, seconds: f32) -> Motion {
     }
 }
 
-/// A real capture in the repository, as the humanoid's motion.
-fn real(model: &Model, path: &str) -> Motion {
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(path);
-    odori::pipeline::load_motion(model, &path, None)
-        .unwrap()
-        .motion
-}
+mod common;
+use common::real;
 
 #[test]
 fn an_unbalanced_stand_falls_and_the_balanced_one_stands() {
@@ -424,91 +419,4 @@ fn slip_tracking_and_drift_are_the_robots_up_to_its_fall() {
         "slip {} m before a fall",
         r.foot_slip_max_m
     );
-}
-
-/// The tracking search (`odori simulate --track`) on a held-out walk (Motion Analysis'
-/// EVaRT sample, never tuned on): the corrected motion stands longer than the input, the
-/// arms and neck are the input's, and the motion written as CSV and read back replays on
-/// the robot to the same frames as the search saw, from the start the search reports.
-#[test]
-fn tracking_keeps_a_held_out_walk_up_longer_and_its_file_replays_it_exactly() {
-    use odori::simulation::track::{track, TrackParams};
-    let model = Model::builtin().unwrap();
-    let mut input = real(&model, "tests/data/c3d/mac_evart.c3d");
-    // The first 1.6 s: the input falls at 1.10 s.
-    input.frames.truncate((1.6 * input.frame_rate) as usize);
-    let sim = SimParams {
-        after_fall_s: 0.0,
-        ..SimParams::default()
-    };
-    let tp = TrackParams {
-        samples: 8,
-        beam: 3,
-        ..TrackParams::default()
-    };
-    let (tracked, report) = track(&model, &input, &sim, &tp, &|_, _| {}).unwrap();
-    let (_, before) = simulate(&model, &input, &sim, &|_, _| {}).unwrap();
-    let fell_at =
-        |r: &odori::simulation::SimReport| r.fall.as_ref().map_or(r.duration_s, |f| f.time_s);
-    println!(
-        "mac_evart's first 1.6 s: the input fell at {:.2} s, tracked stood {:.2} s",
-        fell_at(&before),
-        report.tracked_stood_s
-    );
-    assert!(before.fell, "the input should fall within 1.6 s");
-    assert_eq!(report.input_stood_s, fell_at(&before));
-    assert!(!report.kept_input, "{report:?}");
-    assert!(
-        report.tracked_stood_s > report.input_stood_s + 0.2,
-        "tracked {:.2} s, input {:.2} s",
-        report.tracked_stood_s,
-        report.input_stood_s
-    );
-    // Only the legs and the trunk are searched.
-    for (a, b) in tracked.frames.iter().zip(&input.frames) {
-        assert_eq!(a.root_position, b.root_position);
-        for (j, joint) in model.joints.iter().enumerate() {
-            let searched = ["hip", "knee", "ankle", "chest"]
-                .iter()
-                .any(|k| joint.name.contains(k));
-            if !searched {
-                assert_eq!(a.angles[j], b.angles[j], "{}", joint.name);
-            }
-        }
-    }
-    // Written and read back, replayed from the reported start: the same robot.
-    let dir = tempfile_dir();
-    let path = dir.join("tracked.csv");
-    odori::pipeline::write_motion(&model, &tracked, &path).unwrap();
-    let read = odori::pipeline::load_motion(&model, &path, None)
-        .unwrap()
-        .motion;
-    let replay = SimParams {
-        start: Some((report.start_frame, report.floor_m as f32)),
-        ..sim
-    };
-    let (a, ra) = simulate(&model, &tracked, &replay, &|_, _| {}).unwrap();
-    let (b, rb) = simulate(&model, &read, &replay, &|_, _| {}).unwrap();
-    assert_eq!(fell_at(&ra), report.tracked_stood_s);
-    assert_eq!(fell_at(&rb), report.tracked_stood_s);
-    // The replay from scratch is the search's own robot: it stands as long, to within the
-    // window the search stopped in.
-    assert!(
-        (report.tracked_stood_s - report.searched_to_s).abs()
-            <= tp.window_s + 2.0 / input.frame_rate as f64,
-        "replayed {:.3} s, searched to {:.3} s",
-        report.tracked_stood_s,
-        report.searched_to_s
-    );
-    assert_eq!(a.frames.len(), b.frames.len());
-    for (x, y) in a.frames.iter().zip(&b.frames) {
-        assert!((x.root_position - y.root_position).length() < 1e-4);
-    }
-    let _ = std::fs::remove_dir_all(&dir);
-}
-
-fn tempfile_dir() -> std::path::PathBuf {
-    let d = std::env::temp_dir().join(format!("odori-track-{}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
-    d
 }

@@ -44,6 +44,10 @@ pub struct SimulateArgs {
     /// 0: judged where its window ends).
     #[arg(long, default_value_t = 1)]
     pub track_lookahead: usize,
+    /// Times the search goes back and samples again where every sample of a window fell,
+    /// for each place it gets stuck (with --track; 0: it stops at the first).
+    #[arg(long, default_value_t = 6)]
+    pub track_backtracks: usize,
 }
 
 pub fn run(a: SimulateArgs) -> anyhow::Result<()> {
@@ -54,6 +58,12 @@ pub fn run(a: SimulateArgs) -> anyhow::Result<()> {
         anyhow::bail!(
             "--track-lookahead {}: at most 10 windows",
             a.track_lookahead
+        );
+    }
+    if a.track_backtracks > 20 {
+        anyhow::bail!(
+            "--track-backtracks {}: at most 20 tries",
+            a.track_backtracks
         );
     }
     if !(a.friction.is_finite() && a.friction > 0.0) {
@@ -82,6 +92,7 @@ pub fn run(a: SimulateArgs) -> anyhow::Result<()> {
         let tp = TrackParams {
             samples: a.track_samples.max(1),
             lookahead: a.track_lookahead,
+            backtracks: a.track_backtracks,
             ..TrackParams::default()
         };
         let bar = super::progress(loaded.motion.len() as u64, "frames searched");
@@ -90,10 +101,11 @@ pub fn run(a: SimulateArgs) -> anyhow::Result<()> {
         })?;
         bar.finish_and_clear();
         eprintln!(
-            "odori: searched {} windows of {:.2} s ({} samples each) in {:.0} s: {}; legs and trunk changed by {:.2}° RMS, {:.1}° at most",
+            "odori: searched {} windows of {:.2} s ({} samples each, went back {} times) in {:.0} s: {}; legs and trunk changed by {:.2}° RMS, {:.1}° at most",
             t.windows,
             tp.window_s,
             tp.samples,
+            t.backtracked,
             t.seconds,
             match t.stuck_at_s {
                 Some(s) => format!("every sample fell at {s:.2} s, the rest carries the last offsets"),

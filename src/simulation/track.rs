@@ -40,6 +40,10 @@ pub struct TrackParams {
     /// Windows a sample is played on past its own (its offsets fading) before it is
     /// judged: 0 judges it where its window ends (greedy).
     pub lookahead: usize,
+    /// Where every sample of a window falls, the search goes back to the states it kept
+    /// a few windows earlier and samples again, wider and twice as many, up to this many
+    /// times for each place it gets stuck (0: it stops at the first).
+    pub backtracks: usize,
     pub seed: u64,
 }
 
@@ -52,6 +56,7 @@ impl Default for TrackParams {
             sigma_rad: 0.1,
             decay: 0.9,
             lookahead: 1,
+            backtracks: 6,
             seed: 1,
         }
     }
@@ -64,6 +69,8 @@ pub struct TrackReport {
     /// The joints whose targets were searched.
     pub joints: Vec<String>,
     pub windows: usize,
+    /// Times the search went back after every sample of a window fell.
+    pub backtracked: usize,
     /// Where every sample of a window fell (seconds into the motion): the search stopped
     /// there and the rest of the motion carries the last offsets. `None`: it reached the
     /// end.
@@ -218,6 +225,62 @@ fn cost(
     Ok((c, horizontal))
 }
 
+/// Where the search goes back to when a window leaves no sample standing: the furthest
+/// place it got stuck, how often it went back for it, and where the next try starts.
+struct Backtrack {
+    limit: usize,
+    /// The furthest window start where every sample fell, and the states kept there: if
+    /// no try gets past it, the search ends there, never sooner than it first did.
+    furthest: Option<(usize, Vec<Node>)>,
+    tries: usize,
+    /// Times gone back over the whole search (it also varies the draws of each try).
+    count: usize,
+}
+
+impl Backtrack {
+    fn new(limit: usize) -> Backtrack {
+        Backtrack {
+            limit,
+            furthest: None,
+            tries: 0,
+            count: 0,
+        }
+    }
+
+    /// A try is under way: sample wider and more until the search is past where it got
+    /// stuck.
+    fn retrying(&self, a: usize) -> bool {
+        self.tries > 0 && self.furthest.as_ref().is_some_and(|(f, _)| a <= *f)
+    }
+
+    /// The window starting at `a` left nothing standing (`kept`: the states at its start;
+    /// `earlier`: how many window starts before it are kept). Returns how many of those
+    /// to go back past before the state to restart from (the last `k` are dropped, the
+    /// one before them is the restart), or `None`: give up.
+    fn stuck(&mut self, a: usize, kept: Vec<Node>, earlier: usize) -> Option<usize> {
+        if self.furthest.as_ref().is_none_or(|(f, _)| a > *f) {
+            self.furthest = Some((a, kept));
+            self.tries = 0;
+        }
+        if self.tries >= self.limit || earlier == 0 {
+            return None;
+        }
+        self.tries += 1;
+        self.count += 1;
+        // Each try starts one window further back: the first two windows before.
+        let go = (self.tries + 1).min(earlier);
+        Some(go - 1)
+    }
+
+    /// The search got to `a`: past where it was stuck, the next stuck place starts afresh.
+    fn advanced(&mut self, a: usize) {
+        if self.furthest.as_ref().is_some_and(|(f, _)| a > *f) {
+            self.furthest = None;
+            self.tries = 0;
+        }
+    }
+}
+
 /// Searches offsets to `motion`'s leg and trunk targets that keep the simulated robot on
 /// its feet; returns the motion with them and the report. `progress` gets (frame, frames).
 pub fn track(
@@ -282,13 +345,29 @@ pub fn track(
     let mut stuck_at = None;
     let mut windows = 0usize;
     let mut a = s0;
+    // The beams kept at the start of the last windows: where a window leaves no sample
+    // standing, the fault is often a step or two earlier (a foot put down where no later
+    // correction can hold it), so the search goes back there rather than stop.
+    let mut history: std::collections::VecDeque<(usize, Vec<Node>)> = Default::default();
+    let mut back = Backtrack::new(tp.backtracks);
     while a + 1 < n {
         let b = (a + w).min(n - 1);
         progress(a, n);
-        let window = windows;
+        history.push_back((a, beam.clone()));
+        if history.len() > tp.backtracks + 2 {
+            history.pop_front();
+        }
+        let window = (a - s0) / w;
+        let retrying = back.retrying(a);
+        let (samples, sigma) = if retrying {
+            (2 * tp.samples, 1.5 * tp.sigma_rad)
+        } else {
+            (tp.samples, tp.sigma_rad)
+        };
+        let seed = tp.seed ^ (back.count as u64).wrapping_mul(0xA24B_AED4_963E_E407);
         let sample = |i: usize| -> Result<Option<Node>, SimulationError> {
             let parent = &beam[i % beam.len()];
-            let mut rng = Rng::new(tp.seed, window, i);
+            let mut rng = Rng::new(seed, window, i);
             let last = parent
                 .knots
                 .last()
@@ -298,7 +377,7 @@ pub fn track(
             // The first sample of each kept state is its offsets carried on unperturbed.
             if i >= beam.len() {
                 for &j in &dims {
-                    knot[j] += tp.sigma_rad * rng.gauss();
+                    knot[j] += sigma * rng.gauss();
                 }
             }
             let mut knots = parent.knots.clone();
@@ -334,7 +413,7 @@ pub fn track(
                 com_error,
             }))
         };
-        let results: Vec<Result<Option<Node>, SimulationError>> = (0..tp.samples.max(beam.len()))
+        let results: Vec<Result<Option<Node>, SimulationError>> = (0..samples.max(beam.len()))
             .into_par_iter()
             .map(sample)
             .collect();
@@ -346,13 +425,27 @@ pub fn track(
         }
         windows += 1;
         if next.is_empty() {
-            stuck_at = Some(a as f64 / stage.rate);
+            let here = history.pop_back().map(|(_, kept)| kept).unwrap_or_default();
+            if let Some(k) = back.stuck(a, here, history.len()) {
+                history.truncate(history.len() - k);
+                if let Some((at, kept)) = history.pop_back() {
+                    a = at;
+                    beam = kept;
+                    continue;
+                }
+            }
+            let (at, kept) = back.furthest.take().unwrap_or((a, Vec::new()));
+            stuck_at = Some(at as f64 / stage.rate);
+            if !kept.is_empty() {
+                beam = kept;
+            }
             break;
         }
         next.sort_by(|x, y| x.cost.total_cmp(&y.cost));
         next.truncate(tp.beam.max(1));
         beam = next;
         a = b;
+        back.advanced(a);
     }
     progress(n, n);
     let best = &beam[0];
@@ -392,6 +485,7 @@ pub fn track(
         params: *tp,
         joints: dims.iter().map(|&j| model.joints[j].name.clone()).collect(),
         windows,
+        backtracked: back.count,
         stuck_at_s: stuck_at,
         searched_to_s: stuck_at.unwrap_or(n as f64 / stage.rate),
         rms_change_deg: (sq / count.max(1) as f64).sqrt(),
@@ -410,6 +504,40 @@ pub fn track(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_stuck_search_goes_further_back_each_try_and_ends_where_it_got_furthest() {
+        let mut b = Backtrack::new(3);
+        // Stuck at frame 50 with 5 window starts kept before it: back two, then three...
+        assert_eq!(b.stuck(50, Vec::new(), 5), Some(1));
+        assert!(b.retrying(40) && b.retrying(50) && !b.retrying(51));
+        // ...stuck again sooner (at 40): the furthest place stays 50, one window further back.
+        assert_eq!(b.stuck(40, Vec::new(), 3), Some(2));
+        assert_eq!(b.stuck(50, Vec::new(), 5), Some(3));
+        assert_eq!(
+            b.stuck(50, Vec::new(), 5),
+            None,
+            "three tries, then it gives up"
+        );
+        assert_eq!(b.furthest.as_ref().map(|f| f.0), Some(50));
+        assert_eq!(b.count, 3);
+        // Past it, the next stuck place gets its own tries; never further back than kept.
+        let mut b = Backtrack::new(3);
+        b.stuck(50, Vec::new(), 5);
+        b.advanced(60);
+        assert!(b.furthest.is_none() && !b.retrying(55));
+        assert_eq!(
+            b.stuck(70, Vec::new(), 1),
+            Some(0),
+            "only the window before is kept"
+        );
+        assert_eq!(
+            b.stuck(70, Vec::new(), 0),
+            None,
+            "nothing kept before: give up"
+        );
+        assert_eq!(Backtrack::new(0).stuck(10, Vec::new(), 5), None);
+    }
 
     #[test]
     fn offsets_run_linearly_between_knots_and_hold_after_the_last() {

@@ -324,3 +324,11 @@ pub fn analyse_synthetic(
     )
     .unwrap()
 }
+
+/// A real capture in the repository (a path from its root), as the humanoid's motion.
+pub fn real(model: &Model, path: &str) -> odori::humanoid::Motion {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(path);
+    odori::pipeline::load_motion(model, &path, None)
+        .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+        .motion
+}
