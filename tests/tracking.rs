@@ -3,7 +3,7 @@
 //! stop. Both on a held-out walk (Motion Analysis' EVaRT sample, never tuned on).
 
 use odori::humanoid::Model;
-use odori::simulation::track::{track, TrackParams};
+use odori::simulation::track::{track, track_from, Resume, TrackParams};
 use odori::simulation::{simulate, SimParams};
 
 mod common;
@@ -59,7 +59,7 @@ fn tracking_keeps_a_held_out_walk_up_longer_and_its_file_replays_it_exactly() {
         }
     }
     // Written and read back, replayed from the reported start: the same robot.
-    let dir = tempfile_dir();
+    let dir = tempfile_dir("track");
     let path = dir.join("tracked.csv");
     odori::pipeline::write_motion(&model, &tracked, &path).unwrap();
     let read = odori::pipeline::load_motion(&model, &path, None)
@@ -89,8 +89,8 @@ fn tracking_keeps_a_held_out_walk_up_longer_and_its_file_replays_it_exactly() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
-fn tempfile_dir() -> std::path::PathBuf {
-    let d = std::env::temp_dir().join(format!("odori-track-{}", std::process::id()));
+fn tempfile_dir(test: &str) -> std::path::PathBuf {
+    let d = std::env::temp_dir().join(format!("odori-{test}-{}", std::process::id()));
     std::fs::create_dir_all(&d).unwrap();
     d
 }
@@ -145,4 +145,81 @@ fn a_stuck_search_goes_back_and_gets_through_a_held_out_walk() {
     };
     let (_, r) = simulate(&model, &tracked, &replay, &|_, _| {}).unwrap();
     assert!(r.fall.is_none(), "{:?}", r.fall);
+}
+
+/// A search stopped part way need not start again: going on from its file at 0.8 s, the
+/// frames up to there are the earlier file's exactly, the search gets past where the
+/// earlier one stopped, and the file replayed from scratch stands to the end. A file of
+/// another motion, or a time after the earlier file's robot fell, is refused.
+#[test]
+fn a_search_goes_on_from_an_earlier_searchs_file_where_it_is_told() {
+    let model = Model::builtin().unwrap();
+    let mut input = real(&model, "tests/data/c3d/mac_evart.c3d");
+    input.frames.truncate((1.6 * input.frame_rate) as usize);
+    let end = input.frames.len() as f64 / input.frame_rate as f64;
+    let sim = SimParams {
+        after_fall_s: 0.0,
+        ..SimParams::default()
+    };
+    let narrow = TrackParams {
+        samples: 4,
+        beam: 2,
+        lookahead: 0,
+        backtracks: 0,
+        ..TrackParams::default()
+    };
+    let (earlier, stopped) = track(&model, &input, &sim, &narrow, &|_, _| {}).unwrap();
+    assert!(stopped.stuck_at_s.is_some_and(|s| s < end - 0.2));
+    // Written and read back, as `--track-resume` reads it.
+    let dir = tempfile_dir("resume");
+    let path = dir.join("earlier.csv");
+    odori::pipeline::write_motion(&model, &earlier, &path).unwrap();
+    let earlier = odori::pipeline::load_motion(&model, &path, None)
+        .unwrap()
+        .motion;
+    let _ = std::fs::remove_dir_all(&dir);
+    let on = TrackParams {
+        backtracks: 6,
+        ..narrow
+    };
+    let go_on = |m: &odori::humanoid::Motion, at_s: f64| {
+        let resume = Resume { tracked: m, at_s };
+        track_from(&model, &input, &sim, &on, Some(resume), &|_, _| {})
+    };
+    let (tracked, report) = go_on(&earlier, 0.8).unwrap();
+    let at = report.resumed_at_s.expect("resumed");
+    println!(
+        "the earlier search stopped at {:?}; went on from {at:.3} s, went back {} times, stuck at {:?}, replay stood {:.2} s of {end:.2}",
+        stopped.stuck_at_s, report.backtracked, report.stuck_at_s, report.tracked_stood_s
+    );
+    assert!((at - 0.8).abs() <= on.window_s, "{at}");
+    let kept = (at * input.frame_rate as f64).round() as usize;
+    for f in 0..=kept {
+        assert_eq!(
+            tracked.frames[f].angles, earlier.frames[f].angles,
+            "frame {f}"
+        );
+    }
+    assert!(
+        tracked.frames[kept + 5..]
+            .iter()
+            .zip(&earlier.frames[kept + 5..])
+            .any(|(a, b)| a.angles != b.angles),
+        "the search went on with offsets of its own"
+    );
+    assert_eq!(report.stuck_at_s, None, "{report:?}");
+    assert_eq!(report.tracked_stood_s, end);
+    let replay = SimParams {
+        start: Some((report.start_frame, report.floor_m as f32)),
+        ..sim
+    };
+    let (_, r) = simulate(&model, &tracked, &replay, &|_, _| {}).unwrap();
+    assert!(r.fall.is_none(), "{:?}", r.fall);
+    // Refused: past where the earlier file's robot fell, and a file of another motion.
+    let late = go_on(&earlier, end - 0.05).unwrap_err();
+    assert!(late.to_string().contains("falls at"), "{late}");
+    let mut other = earlier.clone();
+    other.frames[10].root_position.x += 0.1;
+    let wrong = go_on(&other, 0.8).unwrap_err();
+    assert!(wrong.to_string().contains("frame 10"), "{wrong}");
 }

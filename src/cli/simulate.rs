@@ -1,6 +1,6 @@
 use odori::humanoid::Model;
-use odori::simulation::track::{track, TrackParams};
-use odori::simulation::{simulate, SimParams};
+use odori::simulation::track::{track_from, Resume, TrackParams};
+use odori::simulation::{simulate, SimParams, SimulationError};
 use std::path::PathBuf;
 
 #[derive(clap::Args, Debug)]
@@ -48,6 +48,13 @@ pub struct SimulateArgs {
     /// for each place it gets stuck (with --track; 0: it stops at the first).
     #[arg(long, default_value_t = 6)]
     pub track_backtracks: usize,
+    /// An earlier search's output (--track) for the same motion: keep its offsets up to
+    /// --track-resume-at and search on from there, instead of from the start.
+    #[arg(long, value_name = "TRACKED", requires_all = ["track", "track_resume_at"])]
+    pub track_resume: Option<PathBuf>,
+    /// Seconds into the motion where the search goes on from --track-resume's offsets.
+    #[arg(long, value_name = "SECONDS", requires = "track_resume")]
+    pub track_resume_at: Option<f64>,
 }
 
 pub fn run(a: SimulateArgs) -> anyhow::Result<()> {
@@ -65,6 +72,11 @@ pub fn run(a: SimulateArgs) -> anyhow::Result<()> {
             "--track-backtracks {}: at most 20 tries",
             a.track_backtracks
         );
+    }
+    if let Some(t) = a.track_resume_at {
+        if !(t.is_finite() && t >= 0.0) {
+            anyhow::bail!("--track-resume-at {t}: must be a time in seconds, 0 or more");
+        }
     }
     if !(a.friction.is_finite() && a.friction > 0.0) {
         anyhow::bail!("--friction {}: must be a positive number", a.friction);
@@ -95,10 +107,27 @@ pub fn run(a: SimulateArgs) -> anyhow::Result<()> {
             backtracks: a.track_backtracks,
             ..TrackParams::default()
         };
+        let earlier = match &a.track_resume {
+            Some(path) => Some(super::load(&model, path, None)?.motion),
+            None => None,
+        };
+        let resume = earlier
+            .as_ref()
+            .zip(a.track_resume_at)
+            .map(|(m, at_s)| Resume { tracked: m, at_s });
         let bar = super::progress(loaded.motion.len() as u64, "frames searched");
-        let (tracked, t) = track(&model, &loaded.motion, &p, &tp, &|i, _| {
+        let (tracked, t) = track_from(&model, &loaded.motion, &p, &tp, resume, &|i, _| {
             bar.set_position(i as u64)
+        })
+        .map_err(|e| match (&a.track_resume, &e) {
+            (Some(path), SimulationError::NotTracked(_) | SimulationError::ResumeFell { .. }) => {
+                anyhow::anyhow!("{}: {e}", path.display())
+            }
+            _ => e.into(),
         })?;
+        if let Some(s) = t.resumed_at_s {
+            eprintln!("odori: went on from the earlier search's offsets at {s:.2} s");
+        }
         bar.finish_and_clear();
         eprintln!(
             "odori: searched {} windows of {:.2} s ({} samples each, went back {} times) in {:.0} s: {}; legs and trunk changed by {:.2}° RMS, {:.1}° at most",

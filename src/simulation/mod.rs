@@ -31,6 +31,10 @@ pub enum SimulationError {
     Joint { link: String },
     #[error("the simulation became unstable (not a number) at {time_s:.3} s")]
     Unstable { time_s: f64 },
+    #[error("the earlier search's motion is not a tracked version of this one: {0}")]
+    NotTracked(String),
+    #[error("the earlier search's motion falls at {time_s:.2} s, before {at_s:.2} s where the search was to go on")]
+    ResumeFell { time_s: f64, at_s: f64 },
     #[error(transparent)]
     Humanoid(#[from] HumanoidError),
     #[error(transparent)]

@@ -62,6 +62,18 @@ impl Default for TrackParams {
     }
 }
 
+/// An earlier search's motion to go on from (`odori simulate --track-resume`): its offsets
+/// up to `at_s` are kept, and the search starts again there, with its own settings. A
+/// search that got stuck late (or was stopped) need not be run again from the start: a
+/// long capture costs this machine minutes per second of motion.
+#[derive(Debug, Clone, Copy)]
+pub struct Resume<'a> {
+    /// The earlier search's output (`--track`) for the same motion.
+    pub tracked: &'a Motion,
+    /// Seconds into the motion; the knot at or before it is where the search goes on.
+    pub at_s: f64,
+}
+
 /// What the search found.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct TrackReport {
@@ -69,6 +81,8 @@ pub struct TrackReport {
     /// The joints whose targets were searched.
     pub joints: Vec<String>,
     pub windows: usize,
+    /// Where the search went on from an earlier search's offsets (seconds), if it did.
+    pub resumed_at_s: Option<f64>,
     /// Times the search went back after every sample of a window fell.
     pub backtracked: usize,
     /// Where every sample of a window fell (seconds into the motion): the search stopped
@@ -290,6 +304,57 @@ pub fn track(
     tp: &TrackParams,
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<(Motion, TrackReport), SimulationError> {
+    track_from(model, motion, sim, tp, None, progress)
+}
+
+/// The offsets an earlier search added to `motion`, at its knots up to frame `upto`: the
+/// tracked angles less the motion's (the motion's root is untouched by a search, which
+/// tells a tracked version of this motion from another).
+fn earlier_knots(
+    motion: &Motion,
+    tracked: &Motion,
+    s0: usize,
+    w: usize,
+    upto: usize,
+) -> Result<Vec<Vec<f32>>, SimulationError> {
+    if tracked.len() != motion.len() {
+        return Err(SimulationError::NotTracked(format!(
+            "it has {} frames, this motion {}",
+            tracked.len(),
+            motion.len()
+        )));
+    }
+    for (f, (x, y)) in tracked.frames.iter().zip(&motion.frames).enumerate() {
+        let off = (x.root_position - y.root_position).length();
+        if off.is_nan() || off >= 1e-4 || x.angles.len() != y.angles.len() {
+            return Err(SimulationError::NotTracked(format!(
+                "frame {f}'s waist is {off:.4} m from this motion's"
+            )));
+        }
+    }
+    let knots = (0..=(upto.saturating_sub(s0) / w))
+        .map(|i| {
+            let f = s0 + i * w;
+            tracked.frames[f]
+                .angles
+                .iter()
+                .zip(&motion.frames[f].angles)
+                .map(|(x, y)| x - y)
+                .collect()
+        })
+        .collect();
+    Ok(knots)
+}
+
+/// [`track`], going on from an earlier search's offsets where `resume` says.
+pub fn track_from(
+    model: &Model,
+    motion: &Motion,
+    sim: &SimParams,
+    tp: &TrackParams,
+    resume: Option<Resume<'_>>,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<(Motion, TrackReport), SimulationError> {
     let started = std::time::Instant::now();
     let stage = Stage::new(model, motion, sim)?;
     let n = motion.len();
@@ -307,6 +372,26 @@ pub fn track(
             &motion.frames[s0].angles,
         );
     }
+    // Going on from an earlier search: up to its last knot kept, the targets are its
+    // motion's angles as they are (not rebuilt from the offsets, which rounds: the replay
+    // of a search at the edge of falling parts from its search on a last-bit change).
+    let earlier = match resume {
+        Some(r) => {
+            let upto = ((r.at_s * stage.rate).round().max(0.0) as usize).min(n - 1);
+            let knots = earlier_knots(motion, r.tracked, s0, w, upto)?;
+            Some((r.tracked, knots))
+        }
+        None => None,
+    };
+    let kept = earlier
+        .as_ref()
+        .map(|(tracked, k)| (*tracked, s0 + (k.len() - 1) * w));
+    let target = |knots: &[Vec<f32>], f: usize| -> Vec<f32> {
+        match kept {
+            Some((tracked, upto)) if f <= upto => tracked.frames[f].angles.clone(),
+            _ => corrected(motion, knots, s0, w, f),
+        }
+    };
     let mut beam = vec![Node {
         world: first,
         knots: vec![vec![0.0; joints]],
@@ -319,9 +404,9 @@ pub fn track(
                    a: usize,
                    b: usize|
      -> Result<Option<usize>, SimulationError> {
-        let mut here = corrected(motion, knots, s0, w, a);
+        let mut here = target(knots, a);
         for f in a..b {
-            let next = corrected(motion, knots, s0, w, f + 1);
+            let next = target(knots, f + 1);
             stage.play(world, &here, &next);
             let pose = world.pose();
             if !pose.root_position.is_finite() || pose.angles.iter().any(|x| !x.is_finite()) {
@@ -349,6 +434,30 @@ pub fn track(
     // standing, the fault is often a step or two earlier (a foot put down where no later
     // correction can hold it), so the search goes back there rather than stop.
     let mut history: std::collections::VecDeque<(usize, Vec<Node>)> = Default::default();
+    let mut resumed_at = None;
+    if let Some((_, knots)) = &earlier {
+        // The earlier offsets replayed window by window, as the earlier search played
+        // them: the states on the way are kept, so the search can go back into them.
+        let mut node = beam.remove(0);
+        for i in 1..knots.len() {
+            let b = s0 + i * w;
+            progress(a, n);
+            history.push_back((a, vec![node.clone()]));
+            if history.len() > tp.backtracks + 2 {
+                history.pop_front();
+            }
+            if let Some(f) = play_on(&mut node.world, &knots[..=i], a, b)? {
+                return Err(SimulationError::ResumeFell {
+                    time_s: f as f64 / stage.rate,
+                    at_s: b as f64 / stage.rate,
+                });
+            }
+            a = b;
+        }
+        node.knots = knots.clone();
+        beam = vec![node];
+        resumed_at = Some(a as f64 / stage.rate);
+    }
     let mut back = Backtrack::new(tp.backtracks);
     while a + 1 < n {
         let b = (a + w).min(n - 1);
@@ -454,9 +563,7 @@ pub fn track(
     let mut d = vec![0.0; joints];
     for f in s0..n {
         offset_at(&best.knots, s0, w, f, &mut d);
-        for (x, dx) in out.frames[f].angles.iter_mut().zip(&d) {
-            *x += dx;
-        }
+        out.frames[f].angles = target(&best.knots, f);
         for &j in &dims {
             let deg = (d[j] as f64).to_degrees();
             sq += deg * deg;
@@ -485,6 +592,7 @@ pub fn track(
         params: *tp,
         joints: dims.iter().map(|&j| model.joints[j].name.clone()).collect(),
         windows,
+        resumed_at_s: resumed_at,
         backtracked: back.count,
         stuck_at_s: stuck_at,
         searched_to_s: stuck_at.unwrap_or(n as f64 / stage.rate),
