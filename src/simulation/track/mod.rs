@@ -17,10 +17,18 @@
 //! this simulation's contacts and servos. The report says how far the search got, how
 //! much it changed the angles, and whether the replay stands.
 
+mod backtrack;
+mod draws;
+mod resume;
+
 use super::{simulate, SimParams, SimulationError, Stage};
 use crate::humanoid::{Model, Motion};
 use crate::synthesis::feet::Side;
+use backtrack::Backtrack;
+use draws::Rng;
 use rayon::prelude::*;
+use resume::earlier_knots;
+pub use resume::Resume;
 use serde::Serialize;
 
 /// The search's settings.
@@ -60,18 +68,6 @@ impl Default for TrackParams {
             seed: 1,
         }
     }
-}
-
-/// An earlier search's motion to go on from (`odori simulate --track-resume`): its offsets
-/// up to `at_s` are kept, and the search starts again there, with its own settings. A
-/// search that got stuck late (or was stopped) need not be run again from the start: a
-/// long capture costs this machine minutes per second of motion.
-#[derive(Debug, Clone, Copy)]
-pub struct Resume<'a> {
-    /// The earlier search's output (`--track`) for the same motion.
-    pub tracked: &'a Motion,
-    /// Seconds into the motion; the knot at or before it is where the search goes on.
-    pub at_s: f64,
 }
 
 /// What the search found.
@@ -124,35 +120,6 @@ fn searched(model: &Model) -> Vec<usize> {
         })
         .map(|j| j.index)
         .collect()
-}
-
-/// A small deterministic generator (splitmix64) with Gaussian draws: the search is
-/// reproducible from its seed.
-struct Rng(u64);
-
-impl Rng {
-    fn new(seed: u64, window: usize, sample: usize) -> Rng {
-        Rng(seed
-            ^ (window as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15)
-            ^ (sample as u64).wrapping_mul(0xD1B5_4A32_D192_ED03))
-    }
-
-    fn next(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-
-    fn uniform(&mut self) -> f64 {
-        ((self.next() >> 11) as f64 + 0.5) / (1u64 << 53) as f64
-    }
-
-    fn gauss(&mut self) -> f32 {
-        let (u, v) = (self.uniform(), self.uniform());
-        ((-2.0 * u.ln()).sqrt() * (std::f64::consts::TAU * v).cos()) as f32
-    }
 }
 
 /// The cost of a state whose look ahead fell, per frame it fell short: above any state's
@@ -239,62 +206,6 @@ fn cost(
     Ok((c, horizontal))
 }
 
-/// Where the search goes back to when a window leaves no sample standing: the furthest
-/// place it got stuck, how often it went back for it, and where the next try starts.
-struct Backtrack {
-    limit: usize,
-    /// The furthest window start where every sample fell, and the states kept there: if
-    /// no try gets past it, the search ends there, never sooner than it first did.
-    furthest: Option<(usize, Vec<Node>)>,
-    tries: usize,
-    /// Times gone back over the whole search (it also varies the draws of each try).
-    count: usize,
-}
-
-impl Backtrack {
-    fn new(limit: usize) -> Backtrack {
-        Backtrack {
-            limit,
-            furthest: None,
-            tries: 0,
-            count: 0,
-        }
-    }
-
-    /// A try is under way: sample wider and more until the search is past where it got
-    /// stuck.
-    fn retrying(&self, a: usize) -> bool {
-        self.tries > 0 && self.furthest.as_ref().is_some_and(|(f, _)| a <= *f)
-    }
-
-    /// The window starting at `a` left nothing standing (`kept`: the states at its start;
-    /// `earlier`: how many window starts before it are kept). Returns how many of those
-    /// to go back past before the state to restart from (the last `k` are dropped, the
-    /// one before them is the restart), or `None`: give up.
-    fn stuck(&mut self, a: usize, kept: Vec<Node>, earlier: usize) -> Option<usize> {
-        if self.furthest.as_ref().is_none_or(|(f, _)| a > *f) {
-            self.furthest = Some((a, kept));
-            self.tries = 0;
-        }
-        if self.tries >= self.limit || earlier == 0 {
-            return None;
-        }
-        self.tries += 1;
-        self.count += 1;
-        // Each try starts one window further back: the first two windows before.
-        let go = (self.tries + 1).min(earlier);
-        Some(go - 1)
-    }
-
-    /// The search got to `a`: past where it was stuck, the next stuck place starts afresh.
-    fn advanced(&mut self, a: usize) {
-        if self.furthest.as_ref().is_some_and(|(f, _)| a > *f) {
-            self.furthest = None;
-            self.tries = 0;
-        }
-    }
-}
-
 /// Searches offsets to `motion`'s leg and trunk targets that keep the simulated robot on
 /// its feet; returns the motion with them and the report. `progress` gets (frame, frames).
 pub fn track(
@@ -305,45 +216,6 @@ pub fn track(
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<(Motion, TrackReport), SimulationError> {
     track_from(model, motion, sim, tp, None, progress)
-}
-
-/// The offsets an earlier search added to `motion`, at its knots up to frame `upto`: the
-/// tracked angles less the motion's (the motion's root is untouched by a search, which
-/// tells a tracked version of this motion from another).
-fn earlier_knots(
-    motion: &Motion,
-    tracked: &Motion,
-    s0: usize,
-    w: usize,
-    upto: usize,
-) -> Result<Vec<Vec<f32>>, SimulationError> {
-    if tracked.len() != motion.len() {
-        return Err(SimulationError::NotTracked(format!(
-            "it has {} frames, this motion {}",
-            tracked.len(),
-            motion.len()
-        )));
-    }
-    for (f, (x, y)) in tracked.frames.iter().zip(&motion.frames).enumerate() {
-        let off = (x.root_position - y.root_position).length();
-        if off.is_nan() || off >= 1e-4 || x.angles.len() != y.angles.len() {
-            return Err(SimulationError::NotTracked(format!(
-                "frame {f}'s waist is {off:.4} m from this motion's"
-            )));
-        }
-    }
-    let knots = (0..=(upto.saturating_sub(s0) / w))
-        .map(|i| {
-            let f = s0 + i * w;
-            tracked.frames[f]
-                .angles
-                .iter()
-                .zip(&motion.frames[f].angles)
-                .map(|(x, y)| x - y)
-                .collect()
-        })
-        .collect();
-    Ok(knots)
 }
 
 /// [`track`], going on from an earlier search's offsets where `resume` says.
@@ -614,40 +486,6 @@ mod tests {
     use super::*;
 
     #[test]
-    fn a_stuck_search_goes_further_back_each_try_and_ends_where_it_got_furthest() {
-        let mut b = Backtrack::new(3);
-        // Stuck at frame 50 with 5 window starts kept before it: back two, then three...
-        assert_eq!(b.stuck(50, Vec::new(), 5), Some(1));
-        assert!(b.retrying(40) && b.retrying(50) && !b.retrying(51));
-        // ...stuck again sooner (at 40): the furthest place stays 50, one window further back.
-        assert_eq!(b.stuck(40, Vec::new(), 3), Some(2));
-        assert_eq!(b.stuck(50, Vec::new(), 5), Some(3));
-        assert_eq!(
-            b.stuck(50, Vec::new(), 5),
-            None,
-            "three tries, then it gives up"
-        );
-        assert_eq!(b.furthest.as_ref().map(|f| f.0), Some(50));
-        assert_eq!(b.count, 3);
-        // Past it, the next stuck place gets its own tries; never further back than kept.
-        let mut b = Backtrack::new(3);
-        b.stuck(50, Vec::new(), 5);
-        b.advanced(60);
-        assert!(b.furthest.is_none() && !b.retrying(55));
-        assert_eq!(
-            b.stuck(70, Vec::new(), 1),
-            Some(0),
-            "only the window before is kept"
-        );
-        assert_eq!(
-            b.stuck(70, Vec::new(), 0),
-            None,
-            "nothing kept before: give up"
-        );
-        assert_eq!(Backtrack::new(0).stuck(10, Vec::new(), 5), None);
-    }
-
-    #[test]
     fn offsets_run_linearly_between_knots_and_hold_after_the_last() {
         let knots = vec![vec![0.0, 1.0], vec![1.0, 3.0], vec![2.0, 3.0]];
         let mut d = [0.0; 2];
@@ -662,20 +500,5 @@ mod tests {
         assert_eq!(at(11, &mut d), [1.5, 3.0]);
         assert_eq!(at(13, &mut d), [2.0, 3.0]);
         assert_eq!(at(40, &mut d), [2.0, 3.0], "after the last: held");
-    }
-
-    #[test]
-    fn the_draws_are_reproducible_and_standard_normal() {
-        let draw = |s| {
-            let mut r = Rng::new(7, 3, s);
-            (0..20000).map(|_| r.gauss() as f64).collect::<Vec<_>>()
-        };
-        assert_eq!(draw(1), draw(1));
-        assert_ne!(draw(1), draw(2));
-        let x = draw(1);
-        let mean = x.iter().sum::<f64>() / x.len() as f64;
-        let var = x.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / x.len() as f64;
-        assert!(mean.abs() < 0.03, "{mean}");
-        assert!((var - 1.0).abs() < 0.05, "{var}");
     }
 }
