@@ -95,14 +95,13 @@ fn tempfile_dir(test: &str) -> std::path::PathBuf {
     d
 }
 
-/// A search too narrow for the walk (4 samples, 2 states kept, judged where each window
-/// ends) stops where every sample falls; going back two windows and more, sampling wider,
-/// it gets through the same motion to the end, and the file it hands over stands there
-/// when replayed from scratch. Failed before backtracking: the search stopped at 1.22 s.
-#[test]
-fn a_stuck_search_goes_back_and_gets_through_a_held_out_walk() {
-    let model = Model::builtin().unwrap();
-    let mut input = real(&model, "tests/data/c3d/mac_evart.c3d");
+/// The EVaRT walk's first 1.6 s (held out), its length, the judge, and a search too narrow
+/// for it (4 samples, 2 states kept, judged where each window ends, never going back):
+/// the case the going-back and going-on tests start from.
+fn narrow_search_of_the_evart_walk(
+    model: &Model,
+) -> (odori::humanoid::Motion, f64, SimParams, TrackParams) {
+    let mut input = real(model, "tests/data/c3d/mac_evart.c3d");
     input.frames.truncate((1.6 * input.frame_rate) as usize);
     let end = input.frames.len() as f64 / input.frame_rate as f64;
     let sim = SimParams {
@@ -116,6 +115,17 @@ fn a_stuck_search_goes_back_and_gets_through_a_held_out_walk() {
         backtracks: 0,
         ..TrackParams::default()
     };
+    (input, end, sim, narrow)
+}
+
+/// A search too narrow for the walk (4 samples, 2 states kept, judged where each window
+/// ends) stops where every sample falls; going back two windows and more, sampling wider,
+/// it gets through the same motion to the end, and the file it hands over stands there
+/// when replayed from scratch. Failed before backtracking: the search stopped at 1.22 s.
+#[test]
+fn a_stuck_search_goes_back_and_gets_through_a_held_out_walk() {
+    let model = Model::builtin().unwrap();
+    let (input, end, sim, narrow) = narrow_search_of_the_evart_walk(&model);
     let (_, stopped) = track(&model, &input, &sim, &narrow, &|_, _| {}).unwrap();
     let going_back = TrackParams {
         backtracks: 6,
@@ -154,20 +164,7 @@ fn a_stuck_search_goes_back_and_gets_through_a_held_out_walk() {
 #[test]
 fn a_search_goes_on_from_an_earlier_searchs_file_where_it_is_told() {
     let model = Model::builtin().unwrap();
-    let mut input = real(&model, "tests/data/c3d/mac_evart.c3d");
-    input.frames.truncate((1.6 * input.frame_rate) as usize);
-    let end = input.frames.len() as f64 / input.frame_rate as f64;
-    let sim = SimParams {
-        after_fall_s: 0.0,
-        ..SimParams::default()
-    };
-    let narrow = TrackParams {
-        samples: 4,
-        beam: 2,
-        lookahead: 0,
-        backtracks: 0,
-        ..TrackParams::default()
-    };
+    let (input, end, sim, narrow) = narrow_search_of_the_evart_walk(&model);
     let (earlier, stopped) = track(&model, &input, &sim, &narrow, &|_, _| {}).unwrap();
     assert!(stopped.stuck_at_s.is_some_and(|s| s < end - 0.2));
     // Written and read back, as `--track-resume` reads it.
