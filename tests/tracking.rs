@@ -220,3 +220,54 @@ fn a_search_goes_on_from_an_earlier_searchs_file_where_it_is_told() {
     let wrong = go_on(&other, 0.8).unwrap_err();
     assert!(wrong.to_string().contains("frame 10"), "{wrong}");
 }
+
+/// Gone on from just before where the earlier search stopped, the search goes back into
+/// the kept part: the states kept there carry the earlier knots, so the file handed over
+/// replays as the search saw it. Failed before: the kept states had lost their knots, and
+/// a search that reached the end handed over a file that fell.
+#[test]
+fn going_back_into_the_kept_part_keeps_its_offsets() {
+    let model = Model::builtin().unwrap();
+    let (input, end, sim, narrow) = narrow_search_of_the_evart_walk(&model);
+    let (earlier, stopped) = track(&model, &input, &sim, &narrow, &|_, _| {}).unwrap();
+    let stuck = stopped.stuck_at_s.unwrap();
+    let on = TrackParams {
+        backtracks: 6,
+        ..narrow
+    };
+    let resume = Resume {
+        tracked: &earlier,
+        at_s: stuck - 0.05,
+    };
+    let (tracked, report) =
+        track_from(&model, &input, &sim, &on, Some(resume), &|_, _| {}).unwrap();
+    println!("{report:?}");
+    assert!(report.backtracked > 0, "it went back");
+    // Past the kept part the offsets move from knot to knot (lost knots held the last one).
+    let w = (on.window_s * input.frame_rate as f64).round() as usize;
+    let from = (report.resumed_at_s.unwrap() * input.frame_rate as f64).round() as usize;
+    let offset = |f: usize| -> Vec<f32> {
+        tracked.frames[f]
+            .angles
+            .iter()
+            .zip(&input.frames[f].angles)
+            .map(|(a, b)| a - b)
+            .collect()
+    };
+    assert_ne!(
+        offset(from + w),
+        offset(from + 3 * w),
+        "offsets held past frame {from}"
+    );
+    let replay = SimParams {
+        start: Some((report.start_frame, report.floor_m as f32)),
+        ..sim
+    };
+    let (_, r) = simulate(&model, &tracked, &replay, &|_, _| {}).unwrap();
+    let stood = r.fall.as_ref().map_or(r.duration_s, |f| f.time_s);
+    assert!(
+        (stood - report.searched_to_s).abs() <= on.window_s + 2.0 / input.frame_rate as f64,
+        "replayed {stood:.3} s, searched to {:.3} s of {end:.2}",
+        report.searched_to_s
+    );
+}

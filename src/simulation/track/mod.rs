@@ -314,6 +314,9 @@ pub fn track_from(
         for i in 1..knots.len() {
             let b = s0 + i * w;
             progress(a, n);
+            // A state kept on the way carries the knots up to its own, as a searched
+            // state does: going back to it must not drop the offsets before it.
+            node.knots = knots[..i].to_vec();
             history.push_back((a, vec![node.clone()]));
             if history.len() > tp.backtracks + 2 {
                 history.pop_front();
