@@ -221,10 +221,13 @@ fn a_search_goes_on_from_an_earlier_searchs_file_where_it_is_told() {
     assert!(wrong.to_string().contains("frame 10"), "{wrong}");
 }
 
-/// Gone on from just before where the earlier search stopped, the search goes back into
-/// the kept part: the states kept there carry the earlier knots, so the file handed over
-/// replays as the search saw it. Failed before: the kept states had lost their knots, and
-/// a search that reached the end handed over a file that fell.
+/// Gone on from just before where the earlier search stopped, so that going back may
+/// reach into the kept part: the file handed over replays as far as the search got, and
+/// its offsets move from knot to knot past the kept part. The case it guards: a resumed
+/// search of CMU 85_02 reached its end and handed over a file that fell at 5.09 s, and the
+/// states kept on the way through the kept part had no knots. This test passes on the code
+/// before that fix too (where this search gets stuck, going back need not reach that far):
+/// it does not prove the fix; a test that does is still to be found.
 #[test]
 fn going_back_into_the_kept_part_keeps_its_offsets() {
     let model = Model::builtin().unwrap();
