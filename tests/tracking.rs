@@ -155,6 +155,34 @@ fn a_stuck_search_goes_back_and_gets_through_a_held_out_walk() {
     };
     let (_, r) = simulate(&model, &tracked, &replay, &|_, _| {}).unwrap();
     assert!(r.fall.is_none(), "{:?}", r.fall);
+    // The file that got through is a floor for a search going on from it: a search of
+    // one sample a window (the offsets carried on, fading), gone on from it at 0.4 s,
+    // gets stuck, and the file it hands over is the one it went on from, not its own.
+    // Failed before the earlier file was a floor: its own file, which falls, was handed
+    // over.
+    let resume = Resume {
+        tracked: &tracked,
+        at_s: 0.4,
+    };
+    let carried = TrackParams {
+        samples: 1,
+        beam: 1,
+        ..narrow
+    };
+    let (again, worse) =
+        track_from(&model, &input, &sim, &carried, Some(resume), &|_, _| {}).unwrap();
+    println!(
+        "gone on from it with one sample at 0.4 s: stuck at {:?}, its own file stood {:.2} s, the earlier {:?}",
+        worse.stuck_at_s, worse.tracked_stood_s, worse.earlier_stood_s
+    );
+    assert!(worse.stuck_at_s.is_some(), "{worse:?}");
+    assert_eq!(worse.earlier_stood_s, Some(end));
+    assert!(worse.tracked_stood_s < end, "{worse:?}");
+    assert!(worse.kept_earlier && !worse.kept_input, "{worse:?}");
+    assert_eq!(again.frames.len(), tracked.frames.len());
+    for (f, (x, y)) in again.frames.iter().zip(&tracked.frames).enumerate() {
+        assert_eq!(x.angles, y.angles, "frame {f}");
+    }
 }
 
 /// A search stopped part way need not start again: going on from its file at 0.8 s, the
@@ -221,13 +249,13 @@ fn a_search_goes_on_from_an_earlier_searchs_file_where_it_is_told() {
     assert!(wrong.to_string().contains("frame 10"), "{wrong}");
 }
 
-/// Gone on from just before where the earlier search stopped, so that going back may
-/// reach into the kept part: the file handed over replays as far as the search got, and
-/// its offsets move from knot to knot past the kept part. The case it guards: a resumed
-/// search of CMU 85_02 reached its end and handed over a file that fell at 5.09 s, and the
-/// states kept on the way through the kept part had no knots. This test passes on the code
-/// before that fix too (where this search gets stuck, going back need not reach that far):
-/// it does not prove the fix; a test that does is still to be found.
+/// Gone on from 0.15 s before where the earlier search stopped, going back reaches into
+/// the kept part (to 0.72 s, before the 1.02 s it went on from) and the search then gets
+/// past where it first got stuck: the file handed over replays as far as the search got,
+/// and its offsets move from knot to knot past the kept part. Failed before the states
+/// kept on the way through the kept part carried their knots: the search got to 1.52 s
+/// and its file fell at 1.28 s (and a resumed search of CMU 85_02 reached its end and
+/// handed over a file that fell at 5.09 s).
 #[test]
 fn going_back_into_the_kept_part_keeps_its_offsets() {
     let model = Model::builtin().unwrap();
@@ -240,12 +268,20 @@ fn going_back_into_the_kept_part_keeps_its_offsets() {
     };
     let resume = Resume {
         tracked: &earlier,
-        at_s: stuck - 0.05,
+        at_s: stuck - 0.15,
     };
     let (tracked, report) =
         track_from(&model, &input, &sim, &on, Some(resume), &|_, _| {}).unwrap();
     println!("{report:?}");
-    assert!(report.backtracked > 0, "it went back");
+    let resumed = report.resumed_at_s.unwrap();
+    assert!(
+        report.went_back_to_s.is_some_and(|s| s < resumed),
+        "it went back into the kept part: {report:?}"
+    );
+    assert!(
+        report.searched_to_s > stuck + on.window_s / 2.0,
+        "it got past where the earlier search stopped: {report:?}"
+    );
     // Past the kept part the offsets move from knot to knot (lost knots held the last one).
     let w = (on.window_s * input.frame_rate as f64).round() as usize;
     let from = (report.resumed_at_s.unwrap() * input.frame_rate as f64).round() as usize;

@@ -143,7 +143,13 @@ pub fn run(a: SimulateArgs) -> anyhow::Result<()> {
             t.rms_change_deg,
             t.max_change_deg
         );
-        if t.kept_input {
+        if t.kept_earlier {
+            eprintln!(
+                "odori: the tracked motion stood {:.2} s, the earlier search's file {:.2} s: the earlier file is kept",
+                t.tracked_stood_s,
+                t.earlier_stood_s.unwrap_or_default()
+            );
+        } else if t.kept_input {
             eprintln!(
                 "odori: the tracked motion stood {:.2} s, the input {:.2} s: the input is kept",
                 t.tracked_stood_s, t.input_stood_s

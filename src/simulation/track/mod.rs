@@ -81,6 +81,9 @@ pub struct TrackReport {
     pub resumed_at_s: Option<f64>,
     /// Times the search went back after every sample of a window fell.
     pub backtracked: usize,
+    /// The earliest window start it went back to (seconds), if it went back: before
+    /// `resumed_at_s`, it went back into the earlier search's kept part.
+    pub went_back_to_s: Option<f64>,
     /// Where every sample of a window fell (seconds into the motion): the search stopped
     /// there and the rest of the motion carries the last offsets. `None`: it reached the
     /// end.
@@ -101,6 +104,13 @@ pub struct TrackReport {
     pub tracked_stood_s: f64,
     /// The tracked motion fell sooner than the input: the input is handed back.
     pub kept_input: bool,
+    /// How long the earlier search's file stood, replayed from scratch (seconds), where
+    /// the search went on from one.
+    pub earlier_stood_s: Option<f64>,
+    /// The tracked motion fell sooner than the earlier search's file (and that stood at
+    /// least as long as the input): the earlier file is handed back, so going on from a
+    /// search never loses what it had found.
+    pub kept_earlier: bool,
     /// Where the search started the robot, and the floor: the replay starts there
     /// (`odori simulate --start-frame --floor`).
     pub start_frame: usize,
@@ -334,6 +344,7 @@ pub fn track_from(
         resumed_at = Some(a as f64 / stage.rate);
     }
     let mut back = Backtrack::new(tp.backtracks);
+    let mut went_back_to = None;
     while a + 1 < n {
         let b = (a + w).min(n - 1);
         progress(a, n);
@@ -413,6 +424,7 @@ pub fn track_from(
             if let Some(k) = back.stuck(a, here, history.len()) {
                 history.truncate(history.len() - k);
                 if let Some((at, kept)) = history.pop_back() {
+                    went_back_to = Some(went_back_to.map_or(at, |x: usize| x.min(at)));
                     a = at;
                     beam = kept;
                     continue;
@@ -459,8 +471,19 @@ pub fn track_from(
         Ok(r.fall.map_or(r.duration_s, |f| f.time_s))
     };
     let (input_stood, tracked_stood) = (stood(motion)?, stood(&out)?);
-    let kept_input = tracked_stood < input_stood;
-    if kept_input {
+    let earlier_stood = match &earlier {
+        Some((tracked, _)) => Some(stood(tracked)?),
+        None => None,
+    };
+    // The earlier file is a floor as the input is: the longest standing of the three is
+    // handed over, the search's own where it ties.
+    let kept_earlier = earlier_stood.is_some_and(|e| e > tracked_stood && e >= input_stood);
+    let kept_input = !kept_earlier && tracked_stood < input_stood;
+    if kept_earlier {
+        if let Some((tracked, _)) = &earlier {
+            out = (*tracked).clone();
+        }
+    } else if kept_input {
         out = motion.clone();
     }
     let report = TrackReport {
@@ -469,6 +492,7 @@ pub fn track_from(
         windows,
         resumed_at_s: resumed_at,
         backtracked: back.count,
+        went_back_to_s: went_back_to.map(|f| f as f64 / stage.rate),
         stuck_at_s: stuck_at,
         searched_to_s: stuck_at.unwrap_or(n as f64 / stage.rate),
         rms_change_deg: (sq / count.max(1) as f64).sqrt(),
@@ -477,6 +501,8 @@ pub fn track_from(
         input_stood_s: input_stood,
         tracked_stood_s: tracked_stood,
         kept_input,
+        earlier_stood_s: earlier_stood,
+        kept_earlier,
         start_frame: stage.start,
         floor_m: stage.floor as f64,
         seconds: started.elapsed().as_secs_f64(),
