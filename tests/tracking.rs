@@ -310,3 +310,65 @@ fn going_back_into_the_kept_part_keeps_its_offsets() {
         report.searched_to_s
     );
 }
+
+/// The proof for CMU 85_02 (held out: a dance that crouches while it spins), the file
+/// whose search took longest to get through: the motion `balance --physics` hands over
+/// falls on the robot at 1.65 s, and the search's file in the repository
+/// (`tests/data/tracked/`, made by the commands its README gives) is that motion with
+/// offsets on the legs and trunk alone, and stands all 6.75 s, replayed from the start
+/// frame and floor its search reported. It fails where the simulation, the model or the
+/// physics filter changes what the robot does: then the search is to be run again.
+#[test]
+fn the_searched_file_of_a_held_out_dance_stands_where_its_handed_over_motion_falls() {
+    use odori::simulation::choose::balance_by_physics;
+    use odori::synthesis::balance::BalanceParams;
+    let model = Model::builtin().unwrap();
+    let input = real(&model, "tests/data/c3d/cmu_85_02.c3d");
+    let sim = SimParams::default();
+    let handed = balance_by_physics(&model, &input, &BalanceParams::default(), &sim, &|_| {})
+        .unwrap()
+        .motion;
+    let tracked = real(&model, "tests/data/tracked/cmu_85_02_tracked.csv");
+    assert_eq!(tracked.frames.len(), handed.frames.len());
+    for (f, (t, h)) in tracked.frames.iter().zip(&handed.frames).enumerate() {
+        assert!(
+            (t.root_position - h.root_position).length() < 1e-4,
+            "frame {f}: the waist is not the handed-over motion's"
+        );
+        for (j, joint) in model.joints.iter().enumerate() {
+            let searched = ["hip", "knee", "ankle", "chest"]
+                .iter()
+                .any(|k| joint.name.contains(k));
+            if !searched {
+                assert!(
+                    (t.angles[j] - h.angles[j]).abs() < 1e-5,
+                    "frame {f}: {} is not the handed-over motion's",
+                    joint.name
+                );
+            }
+        }
+    }
+    // Where its search started the robot, and the floor (the report's start_frame,
+    // floor_m; the README of tests/data/tracked/).
+    let replay = SimParams {
+        start: Some((55, 0.008116454)),
+        after_fall_s: 0.0,
+        ..sim
+    };
+    let (_, before) = simulate(&model, &handed, &replay, &|_, _| {}).unwrap();
+    let (_, after) = simulate(&model, &tracked, &replay, &|_, _| {}).unwrap();
+    println!(
+        "CMU 85_02: handed over {:?}, tracked {:?} of {:.2} s, feet slipped {:.0} mm",
+        before.fall.as_ref().map(|f| f.time_s),
+        after.fall.as_ref().map(|f| f.time_s),
+        after.duration_s,
+        1000.0 * after.foot_slip_max_m
+    );
+    assert!(
+        before.fall.as_ref().is_some_and(|f| f.time_s < 2.0),
+        "{:?}",
+        before.fall
+    );
+    assert!(after.fall.is_none(), "{:?}", after.fall);
+    assert!(after.duration_s > 6.7, "{}", after.duration_s);
+}
