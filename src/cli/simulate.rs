@@ -130,11 +130,15 @@ pub fn run(a: SimulateArgs) -> anyhow::Result<()> {
         }
         bar.finish_and_clear();
         eprintln!(
-            "odori: searched {} windows of {:.2} s ({} samples each, went back {} times) in {:.0} s: {}; legs and trunk changed by {:.2}° RMS, {:.1}° at most",
+            "odori: searched {} windows of {:.2} s ({} samples each, went back {} times{}) in {:.0} s: {}; legs and trunk changed by {:.2}° RMS, {:.1}° at most",
             t.windows,
             tp.window_s,
             tp.samples,
             t.backtracked,
+            match t.went_back_to_s {
+                Some(s) => format!(", as far as {s:.2} s"),
+                None => String::new(),
+            },
             t.seconds,
             match t.stuck_at_s {
                 Some(s) => format!("every sample fell at {s:.2} s, the rest carries the last offsets"),
