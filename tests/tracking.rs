@@ -50,9 +50,7 @@ fn tracking_keeps_a_held_out_walk_up_longer_and_its_file_replays_it_exactly() {
     for (a, b) in tracked.frames.iter().zip(&input.frames) {
         assert_eq!(a.root_position, b.root_position);
         for (j, joint) in model.joints.iter().enumerate() {
-            let searched = ["hip", "knee", "ankle", "chest"]
-                .iter()
-                .any(|k| joint.name.contains(k));
+            let searched = searched(&joint.name);
             if !searched {
                 assert_eq!(a.angles[j], b.angles[j], "{}", joint.name);
             }
@@ -87,6 +85,13 @@ fn tracking_keeps_a_held_out_walk_up_longer_and_its_file_replays_it_exactly() {
         assert!((x.root_position - y.root_position).length() < 1e-4);
     }
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The joints the search moves (the legs and the trunk); the rest are the input's.
+fn searched(joint: &str) -> bool {
+    ["hip", "knee", "ankle", "chest"]
+        .iter()
+        .any(|k| joint.contains(k))
 }
 
 fn tempfile_dir(test: &str) -> std::path::PathBuf {
@@ -336,9 +341,7 @@ fn the_searched_file_of_a_held_out_dance_stands_where_its_handed_over_motion_fal
             "frame {f}: the waist is not the handed-over motion's"
         );
         for (j, joint) in model.joints.iter().enumerate() {
-            let searched = ["hip", "knee", "ankle", "chest"]
-                .iter()
-                .any(|k| joint.name.contains(k));
+            let searched = searched(&joint.name);
             if !searched {
                 assert!(
                     (t.angles[j] - h.angles[j]).abs() < 1e-5,

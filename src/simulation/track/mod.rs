@@ -109,7 +109,8 @@ pub struct TrackReport {
     pub earlier_stood_s: Option<f64>,
     /// The tracked motion fell sooner than the earlier search's file (and that stood at
     /// least as long as the input): the earlier file is handed back, so going on from a
-    /// search never loses what it had found.
+    /// search never loses what it had found. The offsets' figures above stay the
+    /// search's own.
     pub kept_earlier: bool,
     /// Where the search started the robot, and the floor: the replay starts there
     /// (`odori simulate --start-frame --floor`).
