@@ -477,6 +477,27 @@ fn balance_filter_on_the_real_treadmill_gait() {
 }
 
 #[test]
+fn local_steps_keep_a_held_out_gaits_correction_where_one_frame_goes_out() {
+    // Two held-out gaits whose passes each throw a frame or two past the input's worst:
+    // with one step for the whole motion the filter backs off everywhere (mac_evart keeps
+    // nothing, ezc3d's gait little); shortened only around those frames, the rest of the
+    // walk keeps its correction.
+    for name in ["c3d/mac_evart.c3d", "c3d/ezc3d_rewritten_gait.c3d"] {
+        let input = real(name);
+        let (_, one) = balance(model(), &input, &BalanceParams::default(), &|_, _| {}).unwrap();
+        let p = BalanceParams {
+            local_steps: true,
+            ..BalanceParams::default()
+        };
+        println!(
+            "{name}: one step for the motion: {:.4} inside",
+            one.after.zmp_inside_fraction
+        );
+        check_balanced(name, &input, p, one.after.zmp_inside_fraction + 0.2);
+    }
+}
+
+#[test]
 fn balance_filter_on_a_composed_dance() {
     let m = dance("P6 P10 P6 P11", ArmBlend::MinJerk).motion;
     check_balanced("P6 P10 P6 P11", &m, BalanceParams::default(), 0.99);

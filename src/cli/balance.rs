@@ -32,6 +32,11 @@ pub struct BalanceArgs {
     /// solved for those feet (it lays the feet flat itself: not with --flat-feet).
     #[arg(long, conflicts_with = "flat_feet")]
     pub leg_tasks: bool,
+    /// Where a pass throws some frame's ZMP further out than the input's worst, retry with
+    /// a shorter step only around that frame (tapered over 0.1 s), not over the whole
+    /// motion: a walk with one bad heel strike keeps its other strides' correction.
+    #[arg(long, conflicts_with = "physics")]
+    pub local_steps: bool,
     /// Let the physics simulation judge: run every filter (the default, --flat-feet,
     /// --leg-tasks), play each result and the input on the simulated robot (as `odori
     /// simulate` does), and write the one that stays up longest; the input itself where no
@@ -125,6 +130,7 @@ pub fn run(a: BalanceArgs) -> anyhow::Result<()> {
         contact_speed: a.contact_speed,
         flat_feet: a.flat_feet,
         leg_tasks: a.leg_tasks,
+        local_steps: a.local_steps,
         ..BalanceParams::default()
     };
     if a.physics {

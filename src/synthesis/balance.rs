@@ -48,6 +48,9 @@ pub struct BalanceParams {
     /// one support to the next (see [`super::legtask`]); the swing legs are solved for
     /// their feet too.
     pub leg_tasks: bool,
+    /// Shorten a pass's step only around the frames it threw out, not everywhere (see
+    /// [`super::steps`]).
+    pub local_steps: bool,
 }
 
 /// Over-relaxation of each pass's waist correction: the legs and arms carry part of the
@@ -69,6 +72,7 @@ impl Default for BalanceParams {
             contact_min_s: 0.05,
             flat_feet: false,
             leg_tasks: false,
+            local_steps: false,
         }
     }
 }
@@ -353,11 +357,13 @@ fn balance_aiming(
     let supported_mask: Vec<bool> = polygons.iter().map(Option::is_some).collect();
     let score = |motion: &Motion, track: &super::ZmpTrack| -> Result<_, SynthesisError> {
         let (mut inside, mut worst) = (0usize, 0.0f64);
-        for (z, q) in track.frames.iter().zip(polygons) {
+        let mut out = vec![f64::NEG_INFINITY; track.frames.len()];
+        for ((z, q), o) in track.frames.iter().zip(polygons).zip(&mut out) {
             if let Some(q) = q {
                 let d = q.signed_distance(DVec2::new(z.zmp.x, z.zmp.y));
                 inside += usize::from(d <= 0.0);
                 worst = worst.max(d);
+                *o = d;
             }
         }
         if flat.any() {
@@ -372,7 +378,7 @@ fn balance_aiming(
             )?;
             worst = worst.max(touching_worst);
         }
-        Ok((inside, worst))
+        Ok((inside, worst, out))
     };
     // The worst frame is measured against what the input asks of a robot: on the whole
     // soles, or — with feet laid flat, where the input's own tilted soles are what the
@@ -384,38 +390,41 @@ fn balance_aiming(
     } else {
         before.worst_outside_m
     } + 1e-9;
-    let mut best: Option<(usize, f64, Motion)> = None;
+    let mut best: Option<(usize, f64, Motion, Vec<f64>)> = None;
     let mut stale = 0;
     let supported = polygons.iter().filter(|q| q.is_some()).count();
     // A pass that does not improve on the best (fewer frames inside, or its worst frame past
     // the limit: the waist moved so fast that its own acceleration throws the ZMP out) is
-    // undone and the step halved: a backtracking line search on the waist correction.
-    let mut gain = GAIN;
+    // undone and the step halved (everywhere, or with `local_steps` around the frames that
+    // went wrong): a backtracking line search on the waist correction.
+    let rate = input.frame_rate as f64;
+    let mut steps = super::steps::Steps::new(motion.len(), GAIN, p.local_steps, rate);
     for pass in 0..=p.iterations {
         progress(pass, p.iterations);
         let mut track = zmp_smoothed(model, &motion, p.zmp_smoothing_s)?;
-        let (inside, worst) = score(&motion, &track)?;
+        let (inside, worst, out) = score(&motion, &track)?;
         let counts = pass > 0 || !flat.any() || p.leg_tasks;
         let better = best
             .as_ref()
             .is_none_or(|b| inside > b.0 || (inside == b.0 && worst < b.1));
         if counts && worst <= limit && better {
-            best = Some((inside, worst, motion.clone()));
+            best = Some((inside, worst, motion.clone(), out));
             stale = 0;
         } else {
             stale += 1;
             if counts {
                 if let Some(b) = &best {
+                    let wrong = super::steps::wrong_frames(&out, &b.3, worst, limit);
                     motion = b.2.clone();
                     track = zmp_smoothed(model, &motion, p.zmp_smoothing_s)?;
-                    gain *= 0.5;
+                    steps.shorten(&wrong);
                 }
             }
         }
         // Done when every supported frame is inside, or nothing improved for a while.
         if pass == p.iterations
             || stale >= 8
-            || gain < 0.05
+            || steps.longest() < 0.05
             || best.as_ref().is_some_and(|b| b.0 == supported)
         {
             break;
@@ -452,7 +461,7 @@ fn balance_aiming(
                 let mut shift = (current - base.frames[f].root_position)
                     .truncate()
                     .as_dvec2()
-                    + DVec2::new(sx[f], sy[f]) * gain;
+                    + DVec2::new(sx[f], sy[f]) * steps.at(f);
                 if shift.length() > p.max_shift {
                     shift *= p.max_shift / shift.length();
                 }

@@ -17,6 +17,7 @@ pub mod legtask;
 /// spreads a joint jump with the same curve); here under their old name.
 pub use crate::minjerk;
 pub mod stats;
+mod steps;
 pub mod support;
 pub mod touch;
 pub(crate) mod waist;
