@@ -478,11 +478,16 @@ fn balance_filter_on_the_real_treadmill_gait() {
 
 #[test]
 fn local_steps_keep_a_held_out_gaits_correction_where_one_frame_goes_out() {
-    // Two held-out gaits whose passes each throw a frame or two past the input's worst:
-    // with one step for the whole motion the filter backs off everywhere (mac_evart keeps
-    // nothing, ezc3d's gait little); shortened only around those frames, the rest of the
-    // walk keeps its correction.
-    for name in ["c3d/mac_evart.c3d", "c3d/ezc3d_rewritten_gait.c3d"] {
+    // Three held-out gaits whose passes each throw a frame or two past the input's worst:
+    // with one step for the whole motion the filter backs off everywhere (mac_evart and
+    // mac_walk1 keep nothing, ezc3d's gait little); shortened only around those frames, the
+    // rest of the walk keeps its correction. mac_walk1's are the take's first frames, where
+    // even solving the legs again throws the ZMP out: they keep their pose.
+    for name in [
+        "c3d/mac_evart.c3d",
+        "c3d/ezc3d_rewritten_gait.c3d",
+        "c3d/mac_walk1.c3d",
+    ] {
         let input = real(name);
         let (_, one) = balance(model(), &input, &BalanceParams::default(), &|_, _| {}).unwrap();
         let p = BalanceParams {

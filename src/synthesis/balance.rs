@@ -424,7 +424,7 @@ fn balance_aiming(
         // Done when every supported frame is inside, or nothing improved for a while.
         if pass == p.iterations
             || stale >= 8
-            || steps.longest() < 0.05
+            || steps.longest() < super::steps::SHORTEST
             || best.as_ref().is_some_and(|b| b.0 == supported)
         {
             break;
@@ -556,6 +556,9 @@ fn balance_aiming(
         let solved: Vec<crate::humanoid::Pose> = (0..motion.len())
             .into_par_iter()
             .map(|f| {
+                if steps.settled(f) {
+                    return Ok(motion.frames[f].clone());
+                }
                 let carried = if p.leg_tasks {
                     let t = model.fk(&motion.frames[f])?;
                     Some([feet.pose(&t, Side::Left), feet.pose(&t, Side::Right)])

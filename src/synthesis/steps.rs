@@ -11,6 +11,12 @@
 /// 0.1, 0.5 and 1 s were tried).
 pub(super) const TAPER_S: f64 = 0.3;
 
+/// A step shorter than this does nothing worth a pass: the filter stops when every step is,
+/// and with local steps a frame whose step is keeps its pose from the best pass (its legs
+/// are not solved again: that alone moved mac_walk1's second frame 9 mm further out than
+/// the input's worst, and the walk kept no correction anywhere).
+pub(super) const SHORTEST: f64 = 0.05;
+
 /// The step of every frame (a multiple of the pass's correction).
 #[derive(Debug, Clone)]
 pub(super) struct Steps {
@@ -37,6 +43,11 @@ impl Steps {
     /// The longest step left: the filter stops when it is too short to matter.
     pub fn longest(&self) -> f64 {
         self.gains.iter().copied().fold(0.0, f64::max)
+    }
+
+    /// With local steps: frame `f`'s step has been shortened to nothing.
+    pub fn settled(&self, f: usize) -> bool {
+        self.sigma.is_some() && self.gains[f] < SHORTEST
     }
 
     /// Halve the step around the frames marked `wrong`; every step where none is marked or
@@ -102,6 +113,12 @@ mod tests {
         for f in 1..400 {
             assert!((s.at(f) - s.at(f - 1)).abs() < 0.017, "{f}");
         }
+        // Five more halvings (1.6/64 = 0.025) and the wrong frame's step is spent.
+        assert!(!s.settled(100));
+        for _ in 0..5 {
+            s.shorten(&wrong);
+        }
+        assert!(s.settled(100) && !s.settled(300));
     }
 
     #[test]
@@ -111,6 +128,10 @@ mod tests {
         wrong[3] = true;
         s.shorten(&wrong);
         assert!((0..10).all(|f| (s.at(f) - 0.8).abs() < 1e-12));
+        for _ in 0..6 {
+            s.shorten(&wrong);
+        }
+        assert!((0..10).all(|f| !s.settled(f)));
         let mut l = Steps::new(10, 1.6, true, 100.0);
         l.shorten(&[false; 10]);
         assert!((0..10).all(|f| (l.at(f) - 0.8).abs() < 1e-12));
