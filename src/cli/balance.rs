@@ -33,8 +33,9 @@ pub struct BalanceArgs {
     #[arg(long, conflicts_with = "flat_feet")]
     pub leg_tasks: bool,
     /// Where a pass throws some frame's ZMP further out than the input's worst, retry with
-    /// a shorter step only around that frame (tapered over 0.1 s), not over the whole
-    /// motion: a walk with one bad heel strike keeps its other strides' correction.
+    /// a shorter step only around that frame (tapered over 0.3 s), not over the whole
+    /// motion, and keep the pose of a frame whose step is spent: a walk with one bad heel
+    /// strike, or a take that starts mid-stride, keeps its other strides' correction.
     #[arg(long, conflicts_with = "physics")]
     pub local_steps: bool,
     /// Let the physics simulation judge: run every filter (the default, --flat-feet,

@@ -48,8 +48,8 @@ pub struct BalanceParams {
     /// one support to the next (see [`super::legtask`]); the swing legs are solved for
     /// their feet too.
     pub leg_tasks: bool,
-    /// Shorten a pass's step only around the frames it threw out, not everywhere (see
-    /// [`super::steps`]).
+    /// Shorten a pass's step only around the frames it threw out, not everywhere, and keep
+    /// the pose of a frame whose step is spent (see [`super::steps`]).
     pub local_steps: bool,
 }
 
