@@ -371,6 +371,37 @@ fn the_physics_judge_hands_over_the_motion_the_robot_stands_longest_with() {
     );
 }
 
+/// `balance --physics --local-steps`: the judge runs its filters with local steps. On
+/// mac_walk1 the one-step judge hands the capture back (no filter kept it up longer); with
+/// local steps the walk laid flat stands longer than the capture, and is handed over.
+#[test]
+fn the_physics_judge_runs_its_filters_with_local_steps_when_asked() {
+    use odori::simulation::choose::balance_by_physics;
+    let model = Model::builtin().unwrap();
+    let input = real(&model, "tests/data/c3d/mac_walk1.c3d");
+    let local = BalanceParams {
+        local_steps: true,
+        ..BalanceParams::default()
+    };
+    let p = SimParams::default();
+    let judged = balance_by_physics(&model, &input, &local, &p, &|_| {}).unwrap();
+    for t in &judged.trials {
+        println!("{t:?}");
+    }
+    let (_, one) = balance(&model, &input, &BalanceParams::default(), &|_, _| {}).unwrap();
+    let (_, own) = balance(&model, &input, &local, &|_, _| {}).unwrap();
+    let default = judged.trials.iter().find(|t| t.filter == "default");
+    let default = default.expect("the default filter is judged");
+    assert_eq!(default.zmp_inside_fraction, own.after.zmp_inside_fraction);
+    assert!(default.zmp_inside_fraction > one.after.zmp_inside_fraction + 0.2);
+    let r = judged
+        .report
+        .as_ref()
+        .expect("a filter wins with local steps");
+    assert!(r.local_steps);
+    assert!(judged.trials[judged.chosen].stood_s > judged.trials[0].stood_s);
+}
+
 /// What the report says of the feet, the joints and the waist is the robot's up to its
 /// fall. The second simulated after it (for `--out`) is a body going down, whose feet slide
 /// and whose joints are torn from their targets: counted in, mac_walk1's "feet slipped

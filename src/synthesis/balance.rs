@@ -13,7 +13,7 @@
 
 use super::feet::{Feet, Side};
 use super::flat::{lay_flat, FlatSupport};
-pub use super::stats::{stats, BalanceStats, JointChange};
+pub use super::stats::{stats, BalanceReport, BalanceStats, JointChange};
 use super::support::{contacts, feet_corners, steady_contacts, support_polygon, Contact};
 use super::waist::{solve_compensation, Reach};
 use super::zmp::{zmp_smoothed, G};
@@ -21,7 +21,6 @@ use super::{SupportPolygon, SynthesisError};
 use crate::humanoid::{Model, Motion};
 use glam::{DVec2, Vec3};
 use rayon::prelude::*;
-use serde::Serialize;
 use std::collections::BTreeMap;
 
 /// The filter's settings.
@@ -75,31 +74,6 @@ impl Default for BalanceParams {
             local_steps: false,
         }
     }
-}
-
-/// What the filter did.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct BalanceReport {
-    pub motion: String,
-    pub margin_m: f64,
-    pub passes: usize,
-    pub seconds: f64,
-    /// The input's figures, on the support polygon of its own feet.
-    pub before: BalanceStats,
-    /// The output's, on the robot's support polygon (the flat soles where feet were laid
-    /// flat).
-    pub after: BalanceStats,
-    /// Where feet were laid flat for the robot.
-    pub flat_support: FlatSupport,
-    /// With leg tasks: the supports, the floor, and how the waist and feet changed.
-    pub leg_tasks: Option<super::legtask::LegTasks>,
-    /// Knees and hands on the floor, and in how many frames: their points are part of
-    /// those frames' support polygons (see [`super::kneel`]).
-    pub other_supports: BTreeMap<String, usize>,
-    /// True when no pass kept every frame's excursion within the input's worst (with feet
-    /// laid flat: its worst on the sole corners that touch), so the input is returned as
-    /// it was.
-    pub returned_input: bool,
 }
 
 /// The feet's contacts as the filter judges them (see [`steady_contacts`]).
@@ -597,6 +571,7 @@ fn balance_aiming(
             leg_tasks: if returned_input { None } else { tasks.clone() },
             other_supports: other_supports.clone(),
             returned_input,
+            local_steps: p.local_steps,
         },
     ))
 }

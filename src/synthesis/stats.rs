@@ -1,9 +1,11 @@
 //! How balanced a motion is, as the balance filter reports it before and after: the ZMP
 //! against the support polygon (the feet's whole soles, and the corners that touch), what
-//! the joints and the waist gave for it, and whether the planted feet stayed put.
+//! the joints and the waist gave for it, and whether the planted feet stayed put; and the
+//! report that carries both with what the filter did.
 
 use super::balance::BalanceParams;
 use super::feet::{Feet, Side};
+use super::flat::FlatSupport;
 use super::support::Contact;
 use super::zmp::zmp_smoothed;
 use super::{SupportPolygon, SynthesisError};
@@ -11,6 +13,33 @@ use crate::humanoid::{Model, Motion};
 use glam::DVec2;
 use serde::Serialize;
 use std::collections::BTreeMap;
+
+/// What the filter did.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct BalanceReport {
+    pub motion: String,
+    pub margin_m: f64,
+    pub passes: usize,
+    pub seconds: f64,
+    /// The input's figures, on the support polygon of its own feet.
+    pub before: BalanceStats,
+    /// The output's, on the robot's support polygon (the flat soles where feet were laid
+    /// flat).
+    pub after: BalanceStats,
+    /// Where feet were laid flat for the robot.
+    pub flat_support: FlatSupport,
+    /// With leg tasks: the supports, the floor, and how the waist and feet changed.
+    pub leg_tasks: Option<super::legtask::LegTasks>,
+    /// Knees and hands on the floor, and in how many frames: their points are part of
+    /// those frames' support polygons (see [`super::kneel`]).
+    pub other_supports: BTreeMap<String, usize>,
+    /// True when no pass kept every frame's excursion within the input's worst (with feet
+    /// laid flat: its worst on the sole corners that touch), so the input is returned as
+    /// it was.
+    pub returned_input: bool,
+    /// The step was shortened only where a pass went wrong (`--local-steps`).
+    pub local_steps: bool,
+}
 
 /// How balanced a motion is.
 #[derive(Debug, Clone, PartialEq, Serialize)]
