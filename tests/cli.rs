@@ -272,6 +272,7 @@ fn synth_then_balance_then_render_as_a_user_would() {
     assert!(ok, "{text}");
     let seq = d.join("dance.seq");
     let br = d.join("balance.json");
+    let table = d.join("frames.csv");
     let (ok, text) = odori(&[
         "balance",
         dance.to_str().unwrap(),
@@ -279,6 +280,8 @@ fn synth_then_balance_then_render_as_a_user_would() {
         seq.to_str().unwrap(),
         "--report",
         br.to_str().unwrap(),
+        "--frames",
+        table.to_str().unwrap(),
     ]);
     assert!(ok && text.contains("after"), "{text}");
     let r: serde_json::Value =
@@ -288,6 +291,31 @@ fn synth_then_balance_then_render_as_a_user_would() {
         assert!((0.0..=1.0).contains(&f), "{side}: {f}");
         assert!(r[side]["joint_change"]["left_knee_pitch"]["rms_deg"].is_number());
     }
+    // The frame table: a row per frame, and as many frames outside as the report counts.
+    let table = std::fs::read_to_string(&table).unwrap();
+    let rows: Vec<Vec<&str>> = table
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').collect())
+        .collect();
+    assert_eq!(rows.len() as u64, r["before"]["frames"].as_u64().unwrap());
+    assert!(table.starts_with("frame,time_s,left_on_floor,right_on_floor,"));
+    for (side, col) in [("before", 6), ("after", 9)] {
+        let outside = rows
+            .iter()
+            .filter(|row| row[col].parse::<f64>().is_ok_and(|d| d > 0.0))
+            .count();
+        let supported = rows.iter().filter(|row| !row[col].is_empty()).count();
+        assert_eq!(
+            outside as u64,
+            r[side]["outside"]["frames"].as_u64().unwrap()
+        );
+        assert_eq!(
+            supported as u64,
+            r[side]["supported_frames"].as_u64().unwrap()
+        );
+    }
+    assert!(r["thrown_out"]["frames"].is_u64());
     assert!(std::fs::read_to_string(&seq)
         .unwrap()
         .starts_with("# odori body motion"));

@@ -503,6 +503,54 @@ fn local_steps_keep_a_held_out_gaits_correction_where_one_frame_goes_out() {
 }
 
 #[test]
+fn what_the_filter_leaves_outside_on_a_held_out_kata_is_where_a_foot_lands_or_lifts() {
+    // CMU 135_02 (held out of all tuning): the default filter brings 83 % of the supported
+    // frames inside to 98.6 %. The frames it leaves out are not spread over the stances: they
+    // sit within 0.1 s of a foot landing or lifting off, where the polygon changes within a
+    // frame and the ZMP, smoothed over 40 ms, cannot follow (see BENCHMARKS.md).
+    let input = real("c3d/cmu_135_02_first20s.c3d");
+    let (_, r) = balance(model(), &input, &BalanceParams::default(), &|_, _| {}).unwrap();
+    let (a, b) = (&r.after, &r.before);
+    println!(
+        "135_02: outside before {:?}, after {:?}; thrown out {:?}",
+        b.outside, a.outside, r.thrown_out
+    );
+    for s in [a, b] {
+        let outside = s
+            .per_frame
+            .iter()
+            .filter(|z| z.outside_m.is_some_and(|d| d > 0.0));
+        assert_eq!(outside.count(), s.outside.frames);
+        let inside = s.supported_frames - s.outside.frames;
+        assert!((inside as f64 / s.supported_frames as f64 - s.zmp_inside_fraction).abs() < 1e-12);
+        assert_eq!(
+            s.outside.frames,
+            s.outside.near_contact_change
+                + s.outside.mid_stance_just_out
+                + s.outside.mid_stance_far
+        );
+    }
+    assert!(a.outside.frames > 0 && a.zmp_inside_fraction > 0.98);
+    assert!(
+        a.outside.near_contact_change as f64 >= 0.9 * a.outside.frames as f64,
+        "{:?}",
+        a.outside
+    );
+    // Not by chance: far fewer of all the supported frames are that close to a change.
+    assert!(
+        2 * a.outside.supported_near_contact_change < a.supported_frames,
+        "{:?}",
+        a.outside
+    );
+    // The input had a hundred frames out in mid-stance, the filter not a tenth of them.
+    let mid = |s: &odori::synthesis::balance::BalanceStats| {
+        s.outside.mid_stance_just_out + s.outside.mid_stance_far
+    };
+    assert!(mid(b) >= 100 && 10 * mid(a) <= mid(b), "{:?}", b.outside);
+    assert!(r.thrown_out.worst_m <= a.worst_outside_m && r.thrown_out.frames <= a.outside.frames);
+}
+
+#[test]
 fn balance_filter_on_a_composed_dance() {
     let m = dance("P6 P10 P6 P11", ArmBlend::MinJerk).motion;
     check_balanced("P6 P10 P6 P11", &m, BalanceParams::default(), 0.99);

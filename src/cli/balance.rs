@@ -14,6 +14,11 @@ pub struct BalanceArgs {
     /// Write the before/after figures (JSON) here.
     #[arg(long)]
     pub report: Option<PathBuf>,
+    /// Write the frame table (CSV) here: per frame, the feet on the floor, the ZMP and how
+    /// far outside the support polygon it is before and after (mm, negative inside), and
+    /// the time to the nearest foot landing or lifting off.
+    #[arg(long, value_name = "CSV", conflicts_with = "physics")]
+    pub frames: Option<PathBuf>,
     /// How far inside the support polygon the ZMP must stay, metres.
     #[arg(long, allow_negative_numbers = true, default_value_t = 0.01)]
     pub margin: f64,
@@ -88,6 +93,13 @@ fn describe(report: &BalanceReport) {
             report.flat_support.max_tilt_deg
         );
     }
+    if report.thrown_out.frames > 0 {
+        eprintln!(
+            "  {} frames the input had inside are outside after, up to {:.1} mm",
+            report.thrown_out.frames,
+            1000.0 * report.thrown_out.worst_m
+        );
+    }
     if report.returned_input {
         eprintln!(
             "  no pass kept every frame within the input's worst excursion: the motion is returned unchanged"
@@ -111,6 +123,19 @@ fn show(what: &str, s: &BalanceStats) {
         100.0 * s.zmp_inside_touching_fraction,
         1000.0 * s.worst_outside_touching_m
     );
+    let o = &s.outside;
+    if o.frames > 0 {
+        eprintln!(
+            "          of the {} frames outside: {} within {:.1} s of a foot landing or lifting off (as are {:.0}% of all supported frames), {} in mid-stance within {:.0} mm, {} in mid-stance further out",
+            o.frames,
+            o.near_contact_change,
+            odori::synthesis::frames::NEAR_CHANGE_S,
+            100.0 * o.supported_near_contact_change as f64 / s.supported_frames.max(1) as f64,
+            o.mid_stance_just_out,
+            1000.0 * odori::synthesis::frames::JUST_OUT_M,
+            o.mid_stance_far
+        );
+    }
 }
 
 pub fn run(a: BalanceArgs) -> anyhow::Result<()> {
@@ -156,6 +181,16 @@ pub fn run(a: BalanceArgs) -> anyhow::Result<()> {
     if let Some(path) = &a.report {
         odori::output::write_atomic(path, serde_json::to_string_pretty(&report)?.as_bytes())?;
         eprintln!("odori: wrote the report to {}", path.display());
+    }
+    if let Some(path) = &a.frames {
+        let table = odori::synthesis::frames::frames_csv(
+            &report.before.per_frame,
+            &report.after.per_frame,
+            &report.contacts,
+            motion.frame_rate as f64,
+        );
+        odori::output::write_atomic(path, table.as_bytes())?;
+        eprintln!("odori: wrote the frame table to {}", path.display());
     }
     Ok(())
 }

@@ -558,6 +558,7 @@ fn balance_aiming(
     };
     progress(p.iterations, p.iterations);
     let after = stats(model, input, &motion, polygons, touching, targets, p)?;
+    let thrown_out = super::frames::thrown_out(&before.per_frame, &after.per_frame);
     Ok((
         motion,
         BalanceReport {
@@ -572,6 +573,8 @@ fn balance_aiming(
             other_supports: other_supports.clone(),
             returned_input,
             local_steps: p.local_steps,
+            thrown_out,
+            contacts: touching.clone(),
         },
     ))
 }

@@ -10,6 +10,7 @@ pub mod compose;
 mod error;
 pub mod feet;
 pub mod flat;
+pub mod frames;
 pub mod join;
 pub mod kneel;
 pub mod legtask;

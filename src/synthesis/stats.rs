@@ -6,6 +6,7 @@
 use super::balance::BalanceParams;
 use super::feet::{Feet, Side};
 use super::flat::FlatSupport;
+use super::frames::{outside_frames, FrameZmp, OutsideFrames, ThrownOut};
 use super::support::Contact;
 use super::zmp::zmp_smoothed;
 use super::{SupportPolygon, SynthesisError};
@@ -39,6 +40,11 @@ pub struct BalanceReport {
     pub returned_input: bool,
     /// The step was shortened only where a pass went wrong (`--local-steps`).
     pub local_steps: bool,
+    /// Supported frames the input had inside and the output has outside, and how far.
+    pub thrown_out: ThrownOut,
+    /// The feet's contacts the filter judged (for the frame table; see [`super::frames`]).
+    #[serde(skip)]
+    pub contacts: Vec<Contact>,
 }
 
 /// How balanced a motion is.
@@ -49,6 +55,8 @@ pub struct BalanceStats {
     pub supported_frames: usize,
     /// Of the supported frames, the fraction whose ZMP is inside the support polygon.
     pub zmp_inside_fraction: f64,
+    /// The supported frames outside, by where they are (see [`super::frames`]).
+    pub outside: OutsideFrames,
     /// Of the supported frames, the fraction inside with the margin.
     pub zmp_inside_margin_fraction: f64,
     /// The largest distance of the ZMP outside the polygon (metres; 0 when always inside).
@@ -67,6 +75,9 @@ pub struct BalanceStats {
     pub waist_shift_max_m: f64,
     /// Largest distance of a planted foot's sole centre from where the input has it (metres).
     pub foot_slip_max_m: f64,
+    /// Each frame's ZMP and its distance outside the polygon (the frame table's columns).
+    #[serde(skip)]
+    pub per_frame: Vec<FrameZmp>,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -90,10 +101,13 @@ pub fn stats(
     let track = zmp_smoothed(model, motion, p.zmp_smoothing_s)?;
     let (mut supported, mut inside, mut inside_margin, mut worst) =
         (0usize, 0usize, 0usize, 0.0f64);
+    let mut per_frame = Vec::with_capacity(motion.len());
     for (f, poly) in track.frames.iter().zip(polygons) {
-        let Some(poly) = poly else { continue };
+        let zmp = DVec2::new(f.zmp.x, f.zmp.y);
+        let d = poly.as_ref().map(|q| q.signed_distance(zmp));
+        per_frame.push(FrameZmp { zmp, outside_m: d });
+        let Some(d) = d else { continue };
         supported += 1;
-        let d = poly.signed_distance(DVec2::new(f.zmp.x, f.zmp.y));
         if d <= 0.0 {
             inside += 1;
         }
@@ -165,6 +179,7 @@ pub fn stats(
         frames: motion.len(),
         supported_frames: supported,
         zmp_inside_fraction: inside as f64 / supported.max(1) as f64,
+        outside: outside_frames(&per_frame, touching, motion.frame_rate as f64),
         zmp_inside_margin_fraction: inside_margin as f64 / supported.max(1) as f64,
         worst_outside_m: worst.max(0.0),
         zmp_inside_touching_fraction: touch_inside,
@@ -175,5 +190,6 @@ pub fn stats(
         waist_shift_rms_m: (shift_sq / n).sqrt(),
         waist_shift_max_m: shift_max,
         foot_slip_max_m: slip,
+        per_frame,
     })
 }
