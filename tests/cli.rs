@@ -573,3 +573,36 @@ fn balance_takes_a_treadmill_walk_off_its_belt_and_names_a_bad_belt() {
         "{text}"
     );
 }
+
+#[test]
+fn the_physics_judge_writes_the_frame_table_of_what_it_hands_over() {
+    // mac_walk1 (held out): no one-step filter keeps the robot up longer than the capture
+    // (BENCHMARKS.md), so the input is handed over and its table has the same ZMP before
+    // and after; the frames outside are the capture's own.
+    let d = tmp("cli-physics-frames");
+    std::fs::create_dir_all(&d).unwrap();
+    let table = d.join("frames.csv");
+    let (ok, text) = odori(&[
+        "balance",
+        &data("c3d/mac_walk1.c3d"),
+        "--physics",
+        "--out",
+        d.join("w.csv").to_str().unwrap(),
+        "--frames",
+        table.to_str().unwrap(),
+    ]);
+    assert!(ok && text.contains("unchanged"), "{text}");
+    let table = std::fs::read_to_string(&table).unwrap();
+    let rows: Vec<Vec<&str>> = table
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').collect())
+        .collect();
+    assert_eq!(rows.len(), 151);
+    assert!(rows.iter().all(|r| r[4..7] == r[7..10]));
+    let outside = rows
+        .iter()
+        .filter(|r| r[6].parse::<f64>().is_ok_and(|d| d > 0.0))
+        .count();
+    assert!(outside > 100, "{outside} of 151 outside");
+}

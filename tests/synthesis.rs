@@ -551,6 +551,20 @@ fn what_the_filter_leaves_outside_on_a_held_out_kata_is_where_a_foot_lands_or_li
 }
 
 #[test]
+fn the_unfiltered_figures_are_the_filters_own_before() {
+    // What `balance --physics` reports per frame when it hands the input over is what the
+    // filter measures of its input (mac_walk1: held out, 151 frames).
+    let input = real("c3d/mac_walk1.c3d");
+    let p = BalanceParams::default();
+    let (_, r) = balance(model(), &input, &p, &|_, _| {}).unwrap();
+    let (s, contacts) = odori::synthesis::stats::unfiltered(model(), &input, &p).unwrap();
+    assert_eq!(contacts, r.contacts);
+    assert_eq!(s.per_frame, r.before.per_frame);
+    assert_eq!(s.outside, r.before.outside);
+    assert!(s.outside.frames > 100, "{:?}", s.outside);
+}
+
+#[test]
 fn balance_filter_on_a_composed_dance() {
     let m = dance("P6 P10 P6 P11", ArmBlend::MinJerk).motion;
     check_balanced("P6 P10 P6 P11", &m, BalanceParams::default(), 0.99);

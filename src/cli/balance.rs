@@ -16,8 +16,9 @@ pub struct BalanceArgs {
     pub report: Option<PathBuf>,
     /// Write the frame table (CSV) here: per frame, the feet on the floor, the ZMP and how
     /// far outside the support polygon it is before and after (mm, negative inside), and
-    /// the time to the nearest foot landing or lifting off.
-    #[arg(long, value_name = "CSV", conflicts_with = "physics")]
+    /// the time to the nearest foot landing or lifting off. With --physics: of what is
+    /// handed over (before and after alike when that is the input).
+    #[arg(long, value_name = "CSV")]
     pub frames: Option<PathBuf>,
     /// How far inside the support polygon the ZMP must stay, metres.
     #[arg(long, allow_negative_numbers = true, default_value_t = 0.01)]
@@ -183,15 +184,22 @@ pub fn run(a: BalanceArgs) -> anyhow::Result<()> {
         eprintln!("odori: wrote the report to {}", path.display());
     }
     if let Some(path) = &a.frames {
-        let table = odori::synthesis::frames::frames_csv(
-            &report.before.per_frame,
-            &report.after.per_frame,
-            &report.contacts,
-            motion.frame_rate as f64,
-        );
-        odori::output::write_atomic(path, table.as_bytes())?;
-        eprintln!("odori: wrote the frame table to {}", path.display());
+        let (b, a) = (&report.before.per_frame, &report.after.per_frame);
+        write_frames(path, b, a, &report.contacts, motion.frame_rate)?;
     }
+    Ok(())
+}
+
+fn write_frames(
+    path: &std::path::Path,
+    before: &[odori::synthesis::frames::FrameZmp],
+    after: &[odori::synthesis::frames::FrameZmp],
+    contacts: &[odori::synthesis::Contact],
+    rate: f32,
+) -> anyhow::Result<()> {
+    let table = odori::synthesis::frames::frames_csv(before, after, contacts, rate as f64);
+    odori::output::write_atomic(path, table.as_bytes())?;
+    eprintln!("odori: wrote the frame table to {}", path.display());
     Ok(())
 }
 
@@ -236,6 +244,22 @@ fn by_physics(
     );
     if let Some(r) = &judged.report {
         describe(r);
+    }
+    if let Some(path) = &a.frames {
+        match &judged.report {
+            Some(r) => write_frames(
+                path,
+                &r.before.per_frame,
+                &r.after.per_frame,
+                &r.contacts,
+                input.frame_rate,
+            )?,
+            None => {
+                let (s, contacts) = odori::synthesis::stats::unfiltered(model, input, p)?;
+                let f = &s.per_frame;
+                write_frames(path, f, f, &contacts, input.frame_rate)?;
+            }
+        }
     }
     if let Some(path) = &a.report {
         let json = serde_json::json!({

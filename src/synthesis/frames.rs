@@ -11,7 +11,7 @@ use serde::Serialize;
 use std::fmt::Write;
 
 /// A frame within this of a foot landing or lifting off counts as at a contact change
-/// (seconds): two frames of a 30 Hz capture, about the ZMP smoothing's reach (±2σ).
+/// (seconds): three frames of a 30 Hz capture, about the ZMP smoothing's reach (±2σ).
 pub const NEAR_CHANGE_S: f64 = 0.1;
 
 /// A frame this close outside the polygon counts as only just out (metres): under the

@@ -193,3 +193,26 @@ pub fn stats(
         per_frame,
     })
 }
+
+/// A motion's figures as the filter would measure it before changing it (its own feet, its
+/// own support), with the contacts it judged: what `balance --physics` reports per frame
+/// when it hands the input over unchanged.
+pub fn unfiltered(
+    model: &Model,
+    motion: &Motion,
+    p: &BalanceParams,
+) -> Result<(BalanceStats, Vec<Contact>), SynthesisError> {
+    let contacts = super::balance::filter_contacts(model, motion, p)?;
+    let polygons = super::balance::support_polygons(model, motion, &contacts, p)?;
+    let feet = Feet::new(model)?;
+    let targets = motion
+        .frames
+        .iter()
+        .map(|pose| {
+            let t = model.fk(pose)?;
+            Ok([feet.pose(&t, Side::Left), feet.pose(&t, Side::Right)])
+        })
+        .collect::<Result<Vec<_>, SynthesisError>>()?;
+    let s = stats(model, motion, motion, &polygons, &contacts, &targets, p)?;
+    Ok((s, contacts))
+}
