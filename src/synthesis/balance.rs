@@ -217,14 +217,7 @@ impl Prepared {
         let touching = filter_contacts(model, input, p)?;
         let feet = Feet::new(model)?;
         let reach = Reach::new(model, &feet)?;
-        let input_feet: Vec<[glam::Affine3A; 2]> = input
-            .frames
-            .iter()
-            .map(|pose| {
-                let t = model.fk(pose)?;
-                Ok([feet.pose(&t, Side::Left), feet.pose(&t, Side::Right)])
-            })
-            .collect::<Result<_, SynthesisError>>()?;
+        let input_feet = feet.poses(model, input)?;
         let mut human = target_polygons(&feet, &input_feet, &touching);
         // Knees and hands on the floor support too (the input's; the filter keeps them
         // there only as nearly as the waist's shift lets it).

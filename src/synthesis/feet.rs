@@ -114,6 +114,22 @@ impl Feet {
         t.0[self.link[side.index()]]
     }
 
+    /// Both feet's world transforms (left, right) in every frame of `motion`.
+    pub fn poses(
+        &self,
+        model: &Model,
+        motion: &crate::humanoid::Motion,
+    ) -> Result<Vec<[Affine3A; 2]>, HumanoidError> {
+        motion
+            .frames
+            .iter()
+            .map(|pose| {
+                let t = model.fk(pose)?;
+                Ok([self.pose(&t, Side::Left), self.pose(&t, Side::Right)])
+            })
+            .collect()
+    }
+
     /// The foot's heading: the turn about the vertical of its forward axis.
     pub fn heading(&self, t: &LinkTransforms, side: Side) -> f32 {
         crate::humanoid::heading::of_direction(self.pose(t, side).transform_vector3(Vec3::X))

@@ -67,6 +67,18 @@ pub fn thrown_out(before: &[FrameZmp], after: &[FrameZmp]) -> ThrownOut {
     t
 }
 
+/// How many frames `f` is from the nearest of the `sorted` frames (`None` when there are
+/// none).
+pub(super) fn to_nearest(sorted: &[usize], f: usize) -> Option<usize> {
+    let i = sorted.partition_point(|&c| c < f);
+    [i.checked_sub(1), Some(i)]
+        .into_iter()
+        .flatten()
+        .filter_map(|j| sorted.get(j))
+        .map(|&c| c.abs_diff(f))
+        .min()
+}
+
 /// Per frame: seconds to the nearest frame where either foot's contact changes (`None` when
 /// it never does).
 pub fn to_contact_change(contacts: &[Contact], rate: f64) -> Vec<Option<f64>> {
@@ -74,15 +86,7 @@ pub fn to_contact_change(contacts: &[Contact], rate: f64) -> Vec<Option<f64>> {
         .filter(|&f| contacts[f] != contacts[f - 1])
         .collect();
     (0..contacts.len())
-        .map(|f| {
-            let i = changes.partition_point(|&c| c < f);
-            [i.checked_sub(1), Some(i)]
-                .into_iter()
-                .flatten()
-                .filter_map(|j| changes.get(j))
-                .map(|&c| c.abs_diff(f) as f64 / rate)
-                .reduce(f64::min)
-        })
+        .map(|f| to_nearest(&changes, f).map(|d| d as f64 / rate))
         .collect()
 }
 

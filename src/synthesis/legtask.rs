@@ -409,14 +409,7 @@ pub fn solve_legs(
         })
         .collect();
     let drop = spread(&need, rate);
-    let captured: Vec<[Affine3A; 2]> = motion
-        .frames
-        .iter()
-        .map(|pose| {
-            let t = model.fk(pose)?;
-            Ok([feet.pose(&t, Side::Left), feet.pose(&t, Side::Right)])
-        })
-        .collect::<Result<_, crate::humanoid::HumanoidError>>()?;
+    let captured = feet.poses(model, motion)?;
     // The frame's pose with its waist `dz` up and the legs placed; the planted feet's
     // largest miss.
     let place =

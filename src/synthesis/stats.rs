@@ -204,15 +204,7 @@ pub fn unfiltered(
 ) -> Result<(BalanceStats, Vec<Contact>), SynthesisError> {
     let contacts = super::balance::filter_contacts(model, motion, p)?;
     let polygons = super::balance::support_polygons(model, motion, &contacts, p)?;
-    let feet = Feet::new(model)?;
-    let targets = motion
-        .frames
-        .iter()
-        .map(|pose| {
-            let t = model.fk(pose)?;
-            Ok([feet.pose(&t, Side::Left), feet.pose(&t, Side::Right)])
-        })
-        .collect::<Result<Vec<_>, SynthesisError>>()?;
+    let targets = Feet::new(model)?.poses(model, motion)?;
     let s = stats(model, motion, motion, &polygons, &contacts, &targets, p)?;
     Ok((s, contacts))
 }

@@ -61,14 +61,7 @@ impl Steps {
         // The nearest marked frame sets each frame's shortening (marked frames are sorted).
         let reach = (4.0 * sigma).ceil() as usize;
         for (f, g) in self.gains.iter_mut().enumerate() {
-            let i = marked.partition_point(|&m| m < f);
-            let near = [i.checked_sub(1), Some(i)]
-                .into_iter()
-                .flatten()
-                .filter_map(|j| marked.get(j))
-                .map(|&m| m.abs_diff(f))
-                .min()
-                .unwrap_or(usize::MAX);
+            let near = super::frames::to_nearest(&marked, f).unwrap_or(usize::MAX);
             if near <= reach {
                 let x = near as f64 / sigma;
                 *g *= 1.0 - 0.5 * (-0.5 * x * x).exp();
