@@ -250,3 +250,67 @@ fn leg_tasks_leave_no_frame_further_out_on_what_touches_than_the_input() {
         assert!(a.worst_outside_m <= limit, "{file}");
     }
 }
+
+#[test]
+fn a_held_out_walks_planted_feet_reach_their_flat_targets() {
+    // Motion Analysis' EVaRT walk (held out). Near the end of a leg's reach the undamped
+    // solver's step landed a planted foot at the other end of a joint's range and left it
+    // there: a planted foot 1.39 m from its flat target, which threw the plan's ZMP metres
+    // out. Where it misses, the careful solver tries from the same start.
+    let model = Model::builtin().unwrap();
+    let input = real(&model, "tests/data/c3d/mac_evart.c3d");
+    let p = leg_tasks();
+    let touching = filter_contacts(&model, &input, &p).unwrap();
+    let feet = Feet::new(&model).unwrap();
+    let mut targets = feet.poses(&model, &input).unwrap();
+    let (_, tasks) =
+        odori::synthesis::legtask::plan(&feet, &mut targets, &touching, input.frame_rate);
+    let (extra, _) =
+        odori::synthesis::kneel::other_supports(&model, &input, p.contact_speed).unwrap();
+    let kneeling: Vec<bool> = extra.iter().map(|x| !x.is_empty()).collect();
+    let (_, missed) = odori::synthesis::legtask::solve_legs(
+        &model,
+        &feet,
+        &input,
+        &targets,
+        &touching,
+        &kneeling,
+        tasks.floor_m as f32,
+    )
+    .unwrap();
+    let worst = missed.iter().copied().fold(0.0f32, f32::max);
+    let far = missed.iter().filter(|&&e| e > 0.1).count();
+    println!(
+        "EVaRT's plan: planted feet miss by {:.1} mm at most; {far} frames past 0.1 m",
+        1000.0 * worst
+    );
+    assert_eq!(far, 0, "a planted foot {worst} m from its target");
+}
+
+#[test]
+fn the_plans_of_held_out_walks_are_within_what_a_pass_is_held_to() {
+    // The plan (the legs solved for the flat supports, before any pass) is where every
+    // pass starts: where its own worst frame is past the input's, no pass is kept and the
+    // input comes back. EVaRT's plan was 1.97 m out (its limit 0.66 m) for a planted foot
+    // its leg solver threw off its target; CMU 131_01's 3.65 m (0.68 m) for a waist the
+    // plan lifted 0.2 m at a push-off and dropped again within 0.2 s.
+    let model = Model::builtin().unwrap();
+    for file in [
+        "tests/data/c3d/mac_evart.c3d",
+        "tests/data/cmu_131_01_walk.bvh",
+    ] {
+        let input = real(&model, file);
+        let (_, report) = balance(&model, &input, &leg_tasks(), &|_, _| {}).unwrap();
+        let plan = report.leg_task_plan.expect("the plan's figures");
+        println!(
+            "{file}: plan {:.2}% inside, worst {:.1} mm (limit {:.1}); after {:.2}%, input returned: {}",
+            100.0 * plan.zmp_inside_fraction,
+            1000.0 * plan.worst_outside_m,
+            1000.0 * plan.limit_m,
+            100.0 * report.after.zmp_inside_fraction,
+            report.returned_input
+        );
+        assert!(plan.worst_outside_m <= plan.limit_m, "{file}: {plan:?}");
+        assert!(!report.returned_input, "{file}");
+    }
+}

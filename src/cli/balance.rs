@@ -86,6 +86,14 @@ fn describe(report: &BalanceReport) {
             1000.0 * t.planted_miss_max_m
         );
     }
+    if let Some(plan) = &report.leg_task_plan {
+        eprintln!(
+            "  the leg-task plan before any pass: ZMP inside in {:.2}%, worst {:.1} mm outside (a pass is kept within {:.1} mm)",
+            100.0 * plan.zmp_inside_fraction,
+            1000.0 * plan.worst_outside_m,
+            1000.0 * plan.limit_m
+        );
+    }
     if report.flat_support.any() {
         eprintln!(
             "  feet laid flat for the robot in {} (left) and {} (right) frames, up to {:.0}° of tilt taken out",

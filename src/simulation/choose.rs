@@ -1,10 +1,11 @@
 //! The balance filter's figures come from the ZMP model, and the model can be wrong about
-//! the robot. Through the default filter CMU 85_02's robot fell at 1.14 s, where the capture
-//! as it was stood until 2.52 s, while the ZMP was inside more often (78 → 84 %). Leg tasks
-//! took 01_01 from 2.50 s to 3.80 s, and the same leg tasks returned the walks unchanged.
-//! No one filter is right for every motion. So `odori balance --physics` lets the simulation
-//! judge: every filter odori has runs, and each result and the input itself are played on
-//! the simulated robot. The one that stays up longest is handed over, and the input itself
+//! the robot. Through the default filter CMU 85_02's robot falls at 0.97 s, where the capture
+//! as it was stands until 1.65 s, while the ZMP is inside more often (77 → 88 %). Leg tasks
+//! take 01_01 from 2.50 s to 3.20 s, and CMU 131_01's walk from 1.25 s to 2.24 s, but fall
+//! sooner than the capture on the EVaRT walk (0.57 s against 1.10 s). No one filter is
+//! right for every motion. So `odori balance --physics` lets the simulation judge: every
+//! filter odori has runs, and each result and the input itself are played on the
+//! simulated robot. The one that stays up longest is handed over, and the input itself
 //! where no filter does better. A robot engineer does the same by hand before a motion goes
 //! to the robot.
 

@@ -20,7 +20,6 @@ use super::zmp::{zmp_smoothed, G};
 use super::{SupportPolygon, SynthesisError};
 use crate::humanoid::{Model, Motion};
 use glam::{DVec2, Vec3};
-use rayon::prelude::*;
 use std::collections::BTreeMap;
 
 /// The filter's settings.
@@ -366,10 +365,18 @@ fn balance_aiming(
     // went wrong): a backtracking line search on the waist correction.
     let rate = input.frame_rate as f64;
     let mut steps = super::steps::Steps::new(motion.len(), GAIN, p.local_steps, rate);
+    let mut plan = None;
     for pass in 0..=p.iterations {
         progress(pass, p.iterations);
         let mut track = zmp_smoothed(model, &motion, p.zmp_smoothing_s)?;
         let (inside, worst, out) = score(&motion, &track)?;
+        if pass == 0 && p.leg_tasks {
+            plan = Some(super::stats::PlanZmp {
+                zmp_inside_fraction: inside as f64 / supported.max(1) as f64,
+                worst_outside_m: worst,
+                limit_m: limit,
+            });
+        }
         let counts = pass > 0 || !flat.any() || p.leg_tasks;
         let better = best
             .as_ref()
@@ -482,7 +489,13 @@ fn balance_aiming(
             for side in [Side::Left, Side::Right] {
                 if c.on(side) {
                     let target = foot_targets[f][side.index()];
-                    let e = feet.place(model, &mut pose, side, target, Some(&reference))?;
+                    let e = if tasks.is_some() {
+                        super::legtask::place_planted(
+                            model, feet, &mut pose, side, target, &reference,
+                        )?
+                    } else {
+                        feet.place(model, &mut pose, side, target, Some(&reference))?
+                    };
                     worst = worst.max(e);
                     if let (Some(t), true) = (&tasks, e > 0.002) {
                         let floor = t.floor_m as f32;
@@ -520,28 +533,32 @@ fn balance_aiming(
         // Where a planted foot cannot be reached (the leg would have to stretch), the step
         // is halved until it can. (The jump this can leave in the waist path shows in the
         // next pass's ZMP; a pass that makes things worse is undone above.)
-        let solved: Vec<crate::humanoid::Pose> = (0..motion.len())
-            .into_par_iter()
-            .map(|f| {
+        let carried = |f: usize| -> Result<Option<[glam::Affine3A; 2]>, SynthesisError> {
+            if !p.leg_tasks {
+                return Ok(None);
+            }
+            let t = model.fk(&motion.frames[f])?;
+            Ok(Some([
+                feet.pose(&t, Side::Left),
+                feet.pose(&t, Side::Right),
+            ]))
+        };
+        // With leg tasks a frame whose planted foot cannot lie flat can take no share of a
+        // pass, and its neighbours are held back with it. Without, every frame is solved
+        // alone as before: the default filter's outputs, which the proofs in the repository
+        // were searched from, stay what they were.
+        let solved = super::steps::solve_shares(
+            motion.len(),
+            rate,
+            p.leg_tasks,
+            |f, s| {
                 if steps.settled(f) {
-                    return Ok(motion.frames[f].clone());
+                    return Ok(Some(motion.frames[f].clone()));
                 }
-                let carried = if p.leg_tasks {
-                    let t = model.fk(&motion.frames[f])?;
-                    Some([feet.pose(&t, Side::Left), feet.pose(&t, Side::Right)])
-                } else {
-                    None
-                };
-                let mut s = 1.0f32;
-                for _ in 0..4 {
-                    if let Some(pose) = at(f, s, carried.as_ref())? {
-                        return Ok(pose);
-                    }
-                    s *= 0.5;
-                }
-                Ok(motion.frames[f].clone())
-            })
-            .collect::<Result<_, SynthesisError>>()?;
+                at(f, s, carried(f)?.as_ref())
+            },
+            |f| motion.frames[f].clone(),
+        )?;
         motion.frames = solved;
     }
     let returned_input = best.is_none();
@@ -563,6 +580,7 @@ fn balance_aiming(
             after,
             flat_support: flat,
             leg_tasks: if returned_input { None } else { tasks.clone() },
+            leg_task_plan: plan,
             other_supports: other_supports.clone(),
             returned_input,
             local_steps: p.local_steps,

@@ -18,8 +18,11 @@
 //!
 //! The legs are then solved for those feet ([`solve_legs`]). Where a flat foot is out of a
 //! leg's reach, the waist moves (down for a stretched leg, up for an ankle at its limit in
-//! a crouch), spread over time so the change adds no jerk; a robot squats less deep on
-//! flat feet than a human does on rolling ones.
+//! a crouch), spread over time so the change adds no jerk, and the rise no faster than a
+//! quarter of gravity bends it (see `heights`); a robot squats less deep on flat feet than
+//! a human does on rolling ones. A planted leg is solved so that its foot reaches its
+//! support where it can ([`place_planted`]): what the plan's ZMP is measured on is where
+//! the feet are.
 
 use super::feet::{Feet, Side};
 use super::flat::{tilt_deg, FlatSupport};
@@ -348,6 +351,37 @@ pub fn lift_out_of_floor(
     Ok(())
 }
 
+/// Places a planted leg at `target`; where the undamped solver misses by more than
+/// [`PLANTED_MISS_M`], the careful one (bounded steps, best pose kept) tries from the same
+/// start and the nearer answer is kept. Near the end of a leg's reach the undamped step
+/// lands at the other end of a joint's range and stays there: in the plans of six held-out
+/// captures a planted foot ended 0.6–1.4 m from its target (a hip pitch 161° off in one
+/// frame), and those frames threw the plan's ZMP metres out.
+pub fn place_planted(
+    model: &crate::humanoid::Model,
+    feet: &Feet,
+    pose: &mut crate::humanoid::Pose,
+    side: Side,
+    target: Affine3A,
+    reference: &[f32],
+) -> Result<f32, crate::humanoid::HumanoidError> {
+    let start = pose.clone();
+    let e = feet.place(model, pose, side, target, Some(reference))?;
+    if e <= PLANTED_MISS_M {
+        return Ok(e);
+    }
+    let mut careful = start;
+    let c = feet.place_carefully(model, &mut careful, side, target, Some(reference))?;
+    if c < e {
+        *pose = careful;
+        return Ok(c);
+    }
+    Ok(e)
+}
+
+/// A planted foot this far from its target (metres) is one its leg did not reach.
+const PLANTED_MISS_M: f32 = 0.002;
+
 /// How far a foot in the air may miss its target before its leg aims nearer (metres).
 const SWING_MISS_M: f32 = 0.005;
 
@@ -359,24 +393,15 @@ const REACH: f32 = 0.998;
 /// The largest rise of the waist tried where a planted foot cannot lie flat (metres).
 const MAX_RISE_M: f32 = 0.2;
 
-/// Per frame the most of `need` within 0.1 s, smoothed over 0.05 s: a height change of the
-/// waist that comes and goes without a jerk of its own (as the balance filter lowers it).
-fn spread(need: &[f32], rate: f32) -> Vec<f32> {
-    let n = need.len();
-    let window = (0.1 * rate).round() as usize;
-    let held: Vec<glam::DVec3> = (0..n)
-        .map(|f| {
-            let lo = f.saturating_sub(window);
-            let hi = (f + window + 1).min(n);
-            let most = need[lo..hi].iter().copied().fold(0.0, f32::max);
-            glam::DVec3::new(most as f64, 0.0, 0.0)
-        })
-        .collect();
-    crate::analysis::smooth::gaussian(&held, 0.05, rate as f64)
-        .into_iter()
-        .map(|v| v.x as f32)
-        .collect()
-}
+/// How fast the waist's rise may bend (m/s²): about a quarter of gravity, so that the
+/// floor's push on the robot stays within a quarter of its weight of the weight itself.
+/// Spread over 0.1 s as the waist's drop is, the rise at a push-off (a heel the plan keeps
+/// flat, 0.2 m up and down again within 0.2 s) accelerated the waist down at twice
+/// gravity, and threw CMU 131_01's plan 3.7 m out. With the bound the plans of 131_01,
+/// 85_02 and 85_12 keep passes; the same bound on the waist's lowering was tried and kept
+/// fewer frames inside on four of those files (BENCHMARKS.md, "Leg tasks: the plan's feet
+/// and waist").
+const RISE_ACCEL: f32 = 2.5;
 
 /// The motion with its legs solved for the planned feet `targets`: the waist comes down
 /// where a planted leg could not reach its foot, and goes up where a planted foot could
@@ -408,7 +433,7 @@ pub fn solve_legs(
                 .fold(0.0, f32::max)
         })
         .collect();
-    let drop = spread(&need, rate);
+    let drop = super::heights::spread(&need, rate);
     let captured = feet.poses(model, motion)?;
     // The frame's pose with its waist `dz` up and the legs placed; the planted feet's
     // largest miss.
@@ -421,10 +446,10 @@ pub fn solve_legs(
             for side in [Side::Left, Side::Right] {
                 let target = targets[f][side.index()];
                 if touching[f].on(side) {
-                    let e = feet.place(model, &mut pose, side, target, Some(&reference))?;
+                    let e = place_planted(model, feet, &mut pose, side, target, &reference)?;
                     worst = worst.max(e);
                     // Only in the pose kept: the waist's search reads the miss alone.
-                    if e > 0.002 && !planted_only {
+                    if e > PLANTED_MISS_M && !planted_only {
                         lift_out_of_floor(model, feet, &mut pose, side, floor, &reference)?;
                     }
                 } else if !planted_only {
@@ -445,7 +470,7 @@ pub fn solve_legs(
                 return Ok(0.0);
             }
             let (_, first) = place(f, down, true)?;
-            if first <= 0.002 {
+            if first <= PLANTED_MISS_M {
                 return Ok(0.0);
             }
             let (mut best, mut at) = (first, 0.0);
@@ -455,7 +480,7 @@ pub fn solve_legs(
                 if e < best - 1e-4 {
                     (best, at) = (e, r);
                 }
-                if e <= 0.002 {
+                if e <= PLANTED_MISS_M {
                     break;
                 }
                 r += STEP;
@@ -463,7 +488,7 @@ pub fn solve_legs(
             Ok(at)
         })
         .collect::<Result<_, super::SynthesisError>>()?;
-    let rise = spread(&rise, rate);
+    let rise = super::heights::bounded(&rise, RISE_ACCEL, rate);
     // The rise is spread over time, into frames whose legs stretch (a hop's take-off after
     // its crouch): there the waist comes down again, so a planted leg still reaches.
     let need: Vec<f32> = (0..n)
@@ -477,7 +502,7 @@ pub fn solve_legs(
                 .fold(0.0, f32::max)
         })
         .collect();
-    let lower = spread(&need, rate);
+    let lower = super::heights::spread(&need, rate);
     let solved: Vec<(Pose, f32)> = (0..n)
         .into_par_iter()
         .map(|f| place(f, rise[f] - 1.02 * lower[f], false))

@@ -11,6 +11,7 @@ mod error;
 pub mod feet;
 pub mod flat;
 pub mod frames;
+mod heights;
 pub mod join;
 pub mod kneel;
 pub mod legtask;

@@ -31,6 +31,10 @@ pub struct BalanceReport {
     pub flat_support: FlatSupport,
     /// With leg tasks: the supports, the floor, and how the waist and feet changed.
     pub leg_tasks: Option<super::legtask::LegTasks>,
+    /// With leg tasks: how balanced the plan itself is (the legs solved for the flat
+    /// supports, before any pass), against the limit every pass is held to. A plan whose
+    /// worst frame is past the limit is why leg tasks can return the input.
+    pub leg_task_plan: Option<PlanZmp>,
     /// Knees and hands on the floor, and in how many frames: their points are part of
     /// those frames' support polygons (see [`super::kneel`]).
     pub other_supports: BTreeMap<String, usize>,
@@ -45,6 +49,15 @@ pub struct BalanceReport {
     /// The feet's contacts the filter judged (for the frame table; see [`super::frames`]).
     #[serde(skip)]
     pub contacts: Vec<Contact>,
+}
+
+/// The leg-task plan's ZMP on the robot's support, before any pass.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct PlanZmp {
+    pub zmp_inside_fraction: f64,
+    pub worst_outside_m: f64,
+    /// The worst excursion a pass may have to be kept: the input's (metres).
+    pub limit_m: f64,
 }
 
 /// How balanced a motion is.

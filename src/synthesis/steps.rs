@@ -87,9 +87,77 @@ pub(super) fn wrong_frames(out: &[f64], best: &[f64], worst: f64, limit: f64) ->
         .collect()
 }
 
+/// How many times a frame's share of a pass is halved before the frame keeps its pose.
+const HALVINGS: usize = 4;
+
+/// Solves every frame at the largest share of its pass (1, ½, ¼, ⅛) that `at` accepts,
+/// else keeps it (`keep`). With `together`, a frame held short holds its neighbours
+/// to its share too, less so further away (over [`TAPER_S`]): a frame kept while
+/// those beside it move is a step in the waist path, and at 120 frames/s a 10 mm step
+/// threw CMU 01_01's ZMP 430 mm out on leg tasks (a planted foot at the end of a support
+/// that its leg cannot lay flat held seven frames still).
+pub(super) fn solve_shares<P, E>(
+    frames: usize,
+    rate: f64,
+    together: bool,
+    at: impl Fn(usize, f32) -> Result<Option<P>, E> + Sync,
+    keep: impl Fn(usize) -> P + Sync,
+) -> Result<Vec<P>, E>
+where
+    P: Send,
+    E: Send,
+{
+    use rayon::prelude::*;
+    let largest = |f: usize, from: f32| -> Result<(f32, P), E> {
+        let mut s = from;
+        for _ in 0..HALVINGS {
+            if let Some(pose) = at(f, s)? {
+                return Ok((s, pose));
+            }
+            s *= 0.5;
+        }
+        Ok((0.0, keep(f)))
+    };
+    let first: Vec<(f32, P)> = (0..frames)
+        .into_par_iter()
+        .map(|f| largest(f, 1.0))
+        .collect::<Result<_, E>>()?;
+    if !together || first.iter().all(|x| x.0 >= 1.0) {
+        return Ok(first.into_iter().map(|x| x.1).collect());
+    }
+    // Each held frame's share rises back to the whole pass over TAPER_S by a smoothstep
+    // (its curvature bounded: a Gaussian over 0.05 s still threw that ZMP 240 mm out).
+    let reach = (TAPER_S * rate).max(1.0);
+    let span = reach.ceil() as usize;
+    let shares: Vec<f32> = (0..frames)
+        .map(|f| {
+            let lo = f.saturating_sub(span);
+            let hi = (f + span + 1).min(frames);
+            (lo..hi)
+                .map(|g| {
+                    let x = (f.abs_diff(g) as f64 / reach).min(1.0);
+                    let rise = (x * x * (3.0 - 2.0 * x)) as f32;
+                    first[g].0 + (1.0 - first[g].0) * rise
+                })
+                .fold(1.0, f32::min)
+        })
+        .collect();
+    first
+        .into_par_iter()
+        .enumerate()
+        .map(|(f, (s, pose))| {
+            let share = shares[f].min(s);
+            if share >= s - 1e-3 {
+                return Ok(pose);
+            }
+            Ok(largest(f, share)?.1)
+        })
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
-    use super::{wrong_frames, Steps};
+    use super::{solve_shares, wrong_frames, Steps, TAPER_S};
 
     #[test]
     fn a_local_shortening_halves_the_wrong_frame_and_leaves_far_frames_alone() {
@@ -137,5 +205,34 @@ mod tests {
         assert_eq!(past, [false, true, false, false]);
         let lost = wrong_frames(&[0.02, 0.1, -0.01, 0.1], &best, 0.1, 0.35);
         assert_eq!(lost, [true, false, false, false]);
+    }
+
+    #[test]
+    fn a_frame_held_still_holds_its_neighbours_back_smoothly() {
+        // 100 frames/s; frames 200..205 accept no share of the pass, the rest all of it.
+        let at = |f: usize, s: f32| -> Result<Option<f32>, ()> {
+            Ok((!(200..205).contains(&f)).then_some(s))
+        };
+        let alone = solve_shares(400, 100.0, false, at, |_| 0.0).unwrap();
+        assert!(alone[199] == 1.0 && alone[202] == 0.0);
+        let together = solve_shares(400, 100.0, true, at, |_| 0.0).unwrap();
+        assert!((200..205).all(|f| together[f] == 0.0));
+        let reach = (TAPER_S * 100.0) as usize;
+        assert_eq!(together[204 + reach + 1], 1.0);
+        assert_eq!(together[200 - reach - 1], 1.0);
+        // A neighbour's share is the smoothstep of its distance to the held frames, whose
+        // steepest slope is 1.5 / reach per frame.
+        for f in (170usize..200).chain(205..235) {
+            let d = f.abs_diff(if f < 200 { 200 } else { 204 }) as f32 / reach as f32;
+            let d = d.min(1.0);
+            let taper = d * d * (3.0 - 2.0 * d);
+            assert!(
+                (together[f] - taper).abs() < 1e-5,
+                "{f}: {} {taper}",
+                together[f]
+            );
+            assert!((together[f] - together[f - 1]).abs() <= 1.5 / reach as f32 + 1e-5);
+        }
+        assert!(together[190] < 1.0 && together[214] < 1.0);
     }
 }
