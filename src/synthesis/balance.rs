@@ -533,15 +533,22 @@ fn balance_aiming(
         // Where a planted foot cannot be reached (the leg would have to stretch), the step
         // is halved until it can. (The jump this can leave in the waist path shows in the
         // next pass's ZMP; a pass that makes things worse is undone above.)
-        let carried = |f: usize| -> Result<Option<[glam::Affine3A; 2]>, SynthesisError> {
-            if !p.leg_tasks {
-                return Ok(None);
-            }
-            let t = model.fk(&motion.frames[f])?;
-            Ok(Some([
-                feet.pose(&t, Side::Left),
-                feet.pose(&t, Side::Right),
-            ]))
+        // With leg tasks, where each frame's legs put the feet at the start of this pass.
+        let carried: Vec<Option<[glam::Affine3A; 2]>> = if p.leg_tasks {
+            use rayon::prelude::*;
+            motion
+                .frames
+                .par_iter()
+                .map(|pose| {
+                    let t = model.fk(pose)?;
+                    Ok(Some([
+                        feet.pose(&t, Side::Left),
+                        feet.pose(&t, Side::Right),
+                    ]))
+                })
+                .collect::<Result<_, SynthesisError>>()?
+        } else {
+            vec![None; motion.len()]
         };
         // With leg tasks a frame whose planted foot cannot lie flat can take no share of a
         // pass, and its neighbours are held back with it. Without, every frame is solved
@@ -555,7 +562,7 @@ fn balance_aiming(
                 if steps.settled(f) {
                     return Ok(Some(motion.frames[f].clone()));
                 }
-                at(f, s, carried(f)?.as_ref())
+                at(f, s, carried[f].as_ref())
             },
             |f| motion.frames[f].clone(),
         )?;
