@@ -253,7 +253,10 @@ impl Prepared {
                     t.waist_rise_max_m = t.waist_rise_max_m.max(dz);
                     t.waist_drop_max_m = t.waist_drop_max_m.max(-dz);
                 }
-                t.planted_missed_frames = e.iter().filter(|&&x| x > 0.002).count();
+                t.planted_missed_frames = e
+                    .iter()
+                    .filter(|&&x| x > super::legtask::PLANTED_MISS_M)
+                    .count();
                 t.planted_miss_max_m = e.iter().copied().fold(0.0f32, f32::max) as f64;
             }
             (Some(m), e)
@@ -497,7 +500,7 @@ fn balance_aiming(
                         feet.place(model, &mut pose, side, target, Some(&reference))?
                     };
                     worst = worst.max(e);
-                    if let (Some(t), true) = (&tasks, e > 0.002) {
+                    if let (Some(t), true) = (&tasks, e > super::legtask::PLANTED_MISS_M) {
                         let floor = t.floor_m as f32;
                         super::legtask::lift_out_of_floor(
                             model, feet, &mut pose, side, floor, &reference,

@@ -380,7 +380,7 @@ pub fn place_planted(
 }
 
 /// A planted foot this far from its target (metres) is one its leg did not reach.
-const PLANTED_MISS_M: f32 = 0.002;
+pub(super) const PLANTED_MISS_M: f32 = 0.002;
 
 /// How far a foot in the air may miss its target before its leg aims nearer (metres).
 const SWING_MISS_M: f32 = 0.005;
