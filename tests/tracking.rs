@@ -325,27 +325,53 @@ fn going_back_into_the_kept_part_keeps_its_offsets() {
 /// physics filter changes what the robot does: then the search is to be run again.
 #[test]
 fn the_searched_file_of_a_held_out_dance_stands_where_its_handed_over_motion_falls() {
+    proof_stands(
+        "tests/data/c3d/cmu_85_02.c3d",
+        "tests/data/tracked/cmu_85_02_tracked.csv",
+        (55, 0.008116454),
+        6.7,
+    );
+}
+
+/// The proof for the pirouette (CMU 05_02), the issue's own dance: `balance --physics`
+/// hands over leg tasks, which fall at 1.82 s; the search's file stands all 4.93 s of its
+/// nearly two turns. Its hand-over goes through the leg-task plan, so a change there that
+/// changes what the robot is handed fails here (the change of 2026-12-19 changed this and
+/// six other hand-overs, and no test said so).
+#[test]
+fn the_searched_file_of_the_pirouette_stands_where_its_handed_over_leg_tasks_fall() {
+    proof_stands(
+        "tests/data/cmu_05_02_pirouette.bvh",
+        "tests/data/tracked/cmu_05_02_pirouette_tracked.csv",
+        (39, 0.017299637),
+        4.9,
+    );
+}
+
+/// A kept proof holds: the file is the motion `balance --physics` hands over today with
+/// offsets on the legs and trunk alone; replayed from its search's start frame and floor,
+/// the handed-over motion falls within 2 s and the file stands at least `stands_s`.
+fn proof_stands(capture: &str, proof: &str, start: (usize, f32), stands_s: f64) {
     use odori::simulation::choose::balance_by_physics;
     use odori::synthesis::balance::BalanceParams;
     let model = Model::builtin().unwrap();
-    let input = real(&model, "tests/data/c3d/cmu_85_02.c3d");
+    let input = real(&model, capture);
     let sim = SimParams::default();
     let handed = balance_by_physics(&model, &input, &BalanceParams::default(), &sim, &|_| {})
         .unwrap()
         .motion;
-    let tracked = real(&model, "tests/data/tracked/cmu_85_02_tracked.csv");
+    let tracked = real(&model, proof);
     assert_eq!(tracked.frames.len(), handed.frames.len());
     for (f, (t, h)) in tracked.frames.iter().zip(&handed.frames).enumerate() {
         assert!(
             (t.root_position - h.root_position).length() < 1e-4,
-            "frame {f}: the waist is not the handed-over motion's"
+            "{proof} frame {f}: the waist is not the handed-over motion's"
         );
         for (j, joint) in model.joints.iter().enumerate() {
-            let searched = searched(&joint.name);
-            if !searched {
+            if !searched(&joint.name) {
                 assert!(
                     (t.angles[j] - h.angles[j]).abs() < 1e-5,
-                    "frame {f}: {} is not the handed-over motion's",
+                    "{proof} frame {f}: {} is not the handed-over motion's",
                     joint.name
                 );
             }
@@ -354,14 +380,14 @@ fn the_searched_file_of_a_held_out_dance_stands_where_its_handed_over_motion_fal
     // Where its search started the robot, and the floor (the report's start_frame,
     // floor_m; the README of tests/data/tracked/).
     let replay = SimParams {
-        start: Some((55, 0.008116454)),
+        start: Some(start),
         after_fall_s: 0.0,
         ..sim
     };
     let (_, before) = simulate(&model, &handed, &replay, &|_, _| {}).unwrap();
     let (_, after) = simulate(&model, &tracked, &replay, &|_, _| {}).unwrap();
     println!(
-        "CMU 85_02: handed over {:?}, tracked {:?} of {:.2} s, feet slipped {:.0} mm",
+        "{capture}: handed over {:?}, tracked {:?} of {:.2} s, feet slipped {:.0} mm",
         before.fall.as_ref().map(|f| f.time_s),
         after.fall.as_ref().map(|f| f.time_s),
         after.duration_s,
@@ -369,9 +395,9 @@ fn the_searched_file_of_a_held_out_dance_stands_where_its_handed_over_motion_fal
     );
     assert!(
         before.fall.as_ref().is_some_and(|f| f.time_s < 2.0),
-        "{:?}",
+        "{capture}: {:?}",
         before.fall
     );
-    assert!(after.fall.is_none(), "{:?}", after.fall);
-    assert!(after.duration_s > 6.7, "{}", after.duration_s);
+    assert!(after.fall.is_none(), "{proof}: {:?}", after.fall);
+    assert!(after.duration_s > stands_s, "{proof}: {}", after.duration_s);
 }
