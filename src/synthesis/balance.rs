@@ -14,7 +14,9 @@
 use super::feet::{Feet, Side};
 use super::flat::{lay_flat, FlatSupport};
 pub use super::stats::{stats, BalanceReport, BalanceStats, JointChange};
-use super::support::{contacts, feet_corners, steady_contacts, support_polygon, Contact};
+use super::support::{
+    contacts, feet_corners, steady_contacts, support_polygon, target_polygons, Contact,
+};
 use super::waist::{solve_compensation, Reach};
 use super::zmp::{zmp_smoothed, G};
 use super::{SupportPolygon, SynthesisError};
@@ -108,31 +110,6 @@ pub fn support_polygons(
     let (extra, _) = super::kneel::other_supports(model, motion, p.contact_speed)?;
     super::kneel::add_supports(&mut polygons, &extra);
     Ok(polygons)
-}
-
-/// Per frame: the support polygon of the feet `contacts` says touch, with the feet where
-/// `targets` (left, right foot poses) puts them.
-pub fn target_polygons(
-    feet: &Feet,
-    targets: &[[glam::Affine3A; 2]],
-    contacts: &[Contact],
-) -> Vec<Option<SupportPolygon>> {
-    targets
-        .iter()
-        .zip(contacts)
-        .map(|(t, &c)| {
-            if !c.left && !c.right {
-                return None;
-            }
-            let corners = |i: usize| -> Vec<Vec3> {
-                feet.corners[i]
-                    .iter()
-                    .map(|&p| t[i].transform_point3(p))
-                    .collect()
-            };
-            Some(support_polygon(c, &corners(0), &corners(1)))
-        })
-        .collect()
 }
 
 /// The balanced motion and what changed. The filter aims the ZMP `p.margin` inside the

@@ -311,3 +311,28 @@ pub fn steady_contacts(raw: &[Contact], rate: f32, min_s: f32) -> Vec<Contact> {
     }
     bridged
 }
+
+/// Per frame: the support polygon of the feet `contacts` says touch, with the feet where
+/// `targets` (left, right foot poses) puts them.
+pub fn target_polygons(
+    feet: &super::feet::Feet,
+    targets: &[[glam::Affine3A; 2]],
+    contacts: &[Contact],
+) -> Vec<Option<super::SupportPolygon>> {
+    targets
+        .iter()
+        .zip(contacts)
+        .map(|(t, &c)| {
+            if !c.left && !c.right {
+                return None;
+            }
+            let corners = |i: usize| -> Vec<Vec3> {
+                feet.corners[i]
+                    .iter()
+                    .map(|&p| t[i].transform_point3(p))
+                    .collect()
+            };
+            Some(support_polygon(c, &corners(0), &corners(1)))
+        })
+        .collect()
+}
