@@ -2,7 +2,7 @@
 //! its sole is within `contact_height` of the floor and moving slower than `contact_speed`;
 //! the polygon is the convex hull of the sole corners of the feet in contact.
 
-use super::feet::Side;
+use super::feet::{Feet, Side};
 use crate::humanoid::{HumanoidError, LinkTransforms, Model};
 use glam::{DVec2, Vec3};
 
@@ -315,10 +315,10 @@ pub fn steady_contacts(raw: &[Contact], rate: f32, min_s: f32) -> Vec<Contact> {
 /// Per frame: the support polygon of the feet `contacts` says touch, with the feet where
 /// `targets` (left, right foot poses) puts them.
 pub fn target_polygons(
-    feet: &super::feet::Feet,
+    feet: &Feet,
     targets: &[[glam::Affine3A; 2]],
     contacts: &[Contact],
-) -> Vec<Option<super::SupportPolygon>> {
+) -> Vec<Option<SupportPolygon>> {
     targets
         .iter()
         .zip(contacts)
