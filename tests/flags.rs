@@ -176,6 +176,12 @@ fn values_that_make_no_sense_are_refused_before_any_work() {
         &["balance", &hops, "--out", "b.bvh", "--contact-speed", "-1"],
         "contact-speed",
     );
+    for h in ["0", "0.5", "NaN"] {
+        refused(
+            &["balance", &hops, "--out", "b.bvh", "--contact-height", h],
+            "contact-height",
+        );
+    }
     refused(&["balance", &hops, "--out", "b.xyz"], "b.xyz");
     refused(
         &[

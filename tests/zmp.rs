@@ -414,3 +414,49 @@ fn a_leading_t_pose_frame_does_not_reach_into_the_take() {
         );
     }
 }
+
+#[test]
+fn still_feet_above_the_contact_height_are_counted_by_hand_and_on_a_real_capture() {
+    use odori::synthesis::feet::{Feet, Side};
+    use odori::synthesis::still::still_feet;
+    let m = model();
+    // The rest pose held still with both soles 40 mm above the floor.
+    let feet = Feet::new(&m).unwrap();
+    let mut pose = Pose::rest();
+    let t = m.fk(&pose).unwrap();
+    let low = feet
+        .lowest(&t, Side::Left)
+        .min(feet.lowest(&t, Side::Right));
+    pose.root_position.z += 0.04 - low;
+    let held = Motion {
+        name: "held".into(),
+        frame_rate: 100.0,
+        frames: vec![pose; 20],
+    };
+    let s = still_feet(&m, &held, 0.03).unwrap();
+    // Both feet in every frame but the two ends (no speed there).
+    assert_eq!((s.foot_frames, s.above_contact_height), (36, 36));
+    assert!((s.highest_m - 0.04).abs() < 1e-4, "{s:?}");
+    let s = still_feet(&m, &held, 0.05).unwrap();
+    assert_eq!(
+        (s.foot_frames, s.above_contact_height, s.highest_m),
+        (36, 0, 0.0)
+    );
+    // CMU 131_01 (held out of all tuning) stands its last second with the feet 0.86 m apart
+    // and the ZMP between them, its left foot 33–52 mm above the floor: about a fifth of its
+    // still feet stand above the 30 mm contact height. NexGen's standing trial has none.
+    let data = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data");
+    let load = |name: &str| {
+        odori::pipeline::load_motion(&m, &data.join(name), None)
+            .unwrap()
+            .motion
+    };
+    let walk = still_feet(&m, &load("cmu_131_01_walk.bvh"), 0.03).unwrap();
+    assert!(walk.above_fraction() > 0.15, "{walk:?}");
+    assert!((0.03..0.1).contains(&walk.highest_m), "{walk:?}");
+    let stand = still_feet(&m, &load("c3d/nexgen_pig_fullbody.c3d"), 0.03).unwrap();
+    assert!(
+        stand.foot_frames > 1000 && stand.above_contact_height == 0,
+        "{stand:?}"
+    );
+}

@@ -23,10 +23,19 @@ pub struct BalanceArgs {
     /// How far inside the support polygon the ZMP must stay, metres.
     #[arg(long, allow_negative_numbers = true, default_value_t = 0.01)]
     pub margin: f64,
-    /// A foot slower than this (m/s) and within 3 cm of the floor is on it. On a treadmill
-    /// the belt carries the standing foot back at walking speed: raise this above it.
+    /// A foot slower than this (m/s) and within --contact-height of the floor is on it. On a
+    /// treadmill the belt carries the standing foot back at walking speed: raise this above
+    /// it.
     #[arg(long, allow_negative_numbers = true, default_value_t = 0.6)]
     pub contact_speed: f32,
+    /// A foot whose lowest sole corner is within this of the floor (metres), and slower than
+    /// --contact-speed, is on it. A capture whose still feet stand higher (the output's
+    /// "still feet" line says how often) needs more; but a foot that passes this close in
+    /// a hop's flight or a slide then counts as support too. The default filter keeps the
+    /// feet where the capture put them (a foot 5 cm up stays up); --leg-tasks puts every
+    /// support on the floor.
+    #[arg(long, allow_negative_numbers = true, default_value_t = 0.03)]
+    pub contact_height: f32,
     /// Lay planted feet flat that stand on the ball or the toes (relevé, pointe) or are
     /// tilted a few degrees, as a flat-footed robot must stand; the support polygon is then
     /// the flat sole's, and the worst frame is held to the input's worst on the sole
@@ -109,6 +118,16 @@ fn describe(report: &BalanceReport) {
             1000.0 * report.thrown_out.worst_m
         );
     }
+    let still = &report.still_feet;
+    if still.above_fraction() > 0.05 {
+        eprintln!(
+            "  still feet: {} of {} foot-frames of a still foot near the floor ({:.1}%) stand above the contact height, up to {:.0} mm, and are called in the air; where they stand, the capture's floor is not where its feet are (--contact-height)",
+            still.above_contact_height,
+            still.foot_frames,
+            100.0 * still.above_fraction(),
+            1000.0 * still.highest_m
+        );
+    }
     if report.returned_input {
         eprintln!(
             "  no pass kept every frame within the input's worst excursion: the motion is returned unchanged"
@@ -161,9 +180,16 @@ pub fn run(a: BalanceArgs) -> anyhow::Result<()> {
             a.contact_speed
         );
     }
+    if !(a.contact_height.is_finite() && a.contact_height > 0.0 && a.contact_height <= 0.2) {
+        anyhow::bail!(
+            "--contact-height {}: must be more than 0 and at most 0.2 m",
+            a.contact_height
+        );
+    }
     let p = BalanceParams {
         margin: a.margin,
         contact_speed: a.contact_speed,
+        contact_height: a.contact_height,
         flat_feet: a.flat_feet,
         leg_tasks: a.leg_tasks,
         local_steps: a.local_steps,

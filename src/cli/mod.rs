@@ -10,6 +10,7 @@ mod export;
 mod info;
 mod model;
 mod play;
+mod progress;
 mod render;
 mod search;
 mod simulate;
@@ -171,16 +172,4 @@ pub fn rig_error(e: odori::stereo::StereoError) -> anyhow::Error {
     }
 }
 
-/// The one progress bar style of the commands: `len` steps of `unit` (images, passes,
-/// frames), hidden for a few steps where it would only flicker.
-pub fn progress(len: u64, unit: &str) -> indicatif::ProgressBar {
-    if len <= 3 {
-        return indicatif::ProgressBar::hidden();
-    }
-    let template = format!("{{bar:40}} {{pos}}/{{len}} {unit}, {{per_sec}}, eta {{eta}}");
-    let bar = indicatif::ProgressBar::new(len);
-    if let Ok(style) = indicatif::ProgressStyle::with_template(&template) {
-        bar.set_style(style);
-    }
-    bar
-}
+pub use progress::progress;

@@ -572,6 +572,7 @@ fn balance_aiming(
             returned_input,
             local_steps: p.local_steps,
             thrown_out,
+            still_feet: super::still::still_feet(model, input, p.contact_height)?,
             contacts: touching.clone(),
         },
     ))

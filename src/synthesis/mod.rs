@@ -20,6 +20,7 @@ pub mod legtask;
 pub use crate::minjerk;
 pub mod stats;
 mod steps;
+pub mod still;
 pub mod support;
 pub mod touch;
 pub(crate) mod waist;

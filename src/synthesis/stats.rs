@@ -46,6 +46,9 @@ pub struct BalanceReport {
     pub local_steps: bool,
     /// Supported frames the input had inside and the output has outside, and how far.
     pub thrown_out: ThrownOut,
+    /// The capture's still feet near the floor, and how many the contact height leaves in
+    /// the air (see [`super::still`]).
+    pub still_feet: super::still::StillFeet,
     /// The feet's contacts the filter judged (for the frame table; see [`super::frames`]).
     #[serde(skip)]
     pub contacts: Vec<Contact>,
