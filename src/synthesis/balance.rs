@@ -156,6 +156,7 @@ pub fn balance(
             }
         }
     }
+    best.1.still_feet = super::still::still_feet(model, input, p.contact_height)?;
     best.1.seconds = started.elapsed().as_secs_f64();
     Ok(best)
 }
@@ -572,7 +573,8 @@ fn balance_aiming(
             returned_input,
             local_steps: p.local_steps,
             thrown_out,
-            still_feet: super::still::still_feet(model, input, p.contact_height)?,
+            // Of the input, the same for every aim: counted once, in `balance`.
+            still_feet: Default::default(),
             contacts: touching.clone(),
         },
     ))
