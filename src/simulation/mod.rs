@@ -266,11 +266,7 @@ impl Stage {
             return Err(SimulationError::FrameRate(motion.frame_rate));
         }
         let feet = Feet::new(model)?;
-        let reference: Vec<_> = motion
-            .frames
-            .iter()
-            .map(|x| model.fk(x))
-            .collect::<Result<_, _>>()?;
+        let reference = model.fk_all(&motion.frames)?;
         let planted = filter_contacts(model, motion, &BalanceParams::default())?;
         let start = match p.start {
             Some((f, _)) => f.min(motion.len() - 1),

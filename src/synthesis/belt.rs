@@ -29,11 +29,7 @@ pub fn belt_velocity(model: &Model, motion: &Motion) -> Result<Option<Vec2>, Hum
         return Ok(None);
     }
     let feet = Feet::new(model)?;
-    let t: Vec<_> = motion
-        .frames
-        .iter()
-        .map(|p| model.fk(p))
-        .collect::<Result<_, _>>()?;
+    let t = model.fk_all(&motion.frames)?;
     let floor = feet.floor(&t);
     let rate = motion.frame_rate;
     let (mut vx, mut vy) = (Vec::new(), Vec::new());

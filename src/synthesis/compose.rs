@@ -88,11 +88,7 @@ pub fn compose(
     let rate = clips[0].frame_rate;
     let feet = Feet::new(model)?;
     // The floor the library's capture stood on, which every primitive keeps.
-    let all: Vec<_> = clips
-        .iter()
-        .flat_map(|c| c.frames.iter())
-        .map(|x| model.fk(x))
-        .collect::<Result<_, _>>()?;
+    let all = model.fk_all(clips.iter().flat_map(|c| c.frames.iter()))?;
     let floor = feet.floor(&all);
     drop(all);
     let window = seam_frames(rate);
@@ -104,8 +100,8 @@ pub fn compose(
             let a = &out[last.start..last.end];
             let head = &clip.frames[..clip.frames.len().min(window)];
             let tail = &a[a.len().saturating_sub(window)..];
-            let ta: Vec<_> = tail.iter().map(|x| model.fk(x)).collect::<Result<_, _>>()?;
-            let tb: Vec<_> = head.iter().map(|x| model.fk(x)).collect::<Result<_, _>>()?;
+            let ta = model.fk_all(tail)?;
+            let tb = model.fk_all(head)?;
             let (a_last, b_first) = (ta.last().expect("frames"), &tb[0]);
             let support = choose_support(&feet, &ta, &tb, rate, floor).ok_or_else(|| {
                 let h = seam_heights(&feet, a_last, b_first, floor);

@@ -191,8 +191,8 @@ pub fn transition(
     let (pa, pb) = (a.last().expect("frames"), &b[0]);
     let pa0 = if a.len() > 1 { &a[a.len() - 2] } else { pa };
     let pb1 = if b.len() > 1 { &b[1] } else { pb };
-    let ta_all: Vec<LinkTransforms> = a.iter().map(|x| model.fk(x)).collect::<Result<_, _>>()?;
-    let tb_all: Vec<LinkTransforms> = b.iter().map(|x| model.fk(x)).collect::<Result<_, _>>()?;
+    let ta_all: Vec<LinkTransforms> = model.fk_all(a)?;
+    let tb_all: Vec<LinkTransforms> = model.fk_all(b)?;
     let (ta, tb) = (&ta_all[a.len() - 1], &tb_all[0]);
     let (ta0, tb1) = (
         &ta_all[a.len().saturating_sub(2)],

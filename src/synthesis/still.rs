@@ -43,11 +43,7 @@ pub fn still_feet(
     contact_height: f32,
 ) -> Result<StillFeet, HumanoidError> {
     let feet = Feet::new(model)?;
-    let t: Vec<_> = motion
-        .frames
-        .iter()
-        .map(|p| model.fk(p))
-        .collect::<Result<_, _>>()?;
+    let t = model.fk_all(&motion.frames)?;
     let rate = motion.frame_rate;
     let mut out = StillFeet::default();
     for f in 1..t.len().saturating_sub(1) {
