@@ -460,3 +460,40 @@ fn still_feet_above_the_contact_height_are_counted_by_hand_and_on_a_real_capture
         "{stand:?}"
     );
 }
+
+#[test]
+fn the_filter_stops_where_it_converges_not_at_a_pass_count_it_is_still_gaining_at() {
+    use odori::synthesis::balance::{balance, BalanceParams};
+    // The last 5 s of CMU 85_12 (a held-out dance, 600 frames): cut off at 40 passes, the
+    // filter left 97.86 % of the supported frames inside, still gaining; let run, it stops
+    // by itself (every frame inside, or eight passes without a gain) at about 110.
+    let m = model();
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/data/c3d/cmu_85_12_first15s.c3d");
+    let mut input = odori::pipeline::load_motion(&m, &path, None)
+        .unwrap()
+        .motion;
+    input.frames.drain(..1200);
+    let p = BalanceParams::default();
+    let (_, r) = balance(&m, &input, &p, &|_, _| {}).unwrap();
+    println!(
+        "{} passes of at most {}: {:.2} % inside, worst {:.1} mm (input {:.2} %, {:.1} mm)",
+        r.passes,
+        p.iterations,
+        100.0 * r.after.zmp_inside_fraction,
+        1e3 * r.after.worst_outside_m,
+        100.0 * r.before.zmp_inside_fraction,
+        1e3 * r.before.worst_outside_m,
+    );
+    assert!(
+        r.passes < p.iterations,
+        "stopped by the cap at {}",
+        r.passes
+    );
+    assert!(
+        r.after.zmp_inside_fraction >= 0.99,
+        "{:?}",
+        r.after.zmp_inside_fraction
+    );
+    assert!(r.after.worst_outside_m <= r.before.worst_outside_m);
+}

@@ -33,7 +33,10 @@ pub struct BalanceParams {
     pub contact_height: f32,
     /// …and its sole centre is slower than this (m/s).
     pub contact_speed: f32,
-    /// Passes of ZMP → waist correction → legs.
+    /// The most passes of ZMP → waist correction → legs. The filter stops sooner where it
+    /// converges: every frame inside, eight passes without a gain, or its step spent. (At
+    /// 40, CMU 85_12 was cut off still gaining: 98.95 % inside at 40 passes, 99.30 % when
+    /// it stops by itself at 108.)
     pub iterations: usize,
     /// The largest total horizontal shift of the waist (metres).
     pub max_shift: f64,
@@ -66,7 +69,7 @@ impl Default for BalanceParams {
             margin: 0.01,
             contact_height: 0.03,
             contact_speed: 0.6,
-            iterations: 40,
+            iterations: 160,
             max_shift: 0.2,
             zmp_smoothing_s: ZMP_SMOOTHING_S,
             contact_min_s: 0.05,
