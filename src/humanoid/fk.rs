@@ -32,7 +32,6 @@ impl Model {
         Ok(out)
     }
 
-    /// As [`Model::fk`], writing into an existing buffer.
     /// The link transforms of every pose, in order: what each stage that looks at a whole
     /// motion's links (contacts, floors, seams, the simulation's reference) starts from.
     pub fn fk_all<'a>(
@@ -42,6 +41,7 @@ impl Model {
         poses.into_iter().map(|p| self.fk(p)).collect()
     }
 
+    /// As [`Model::fk`], writing into an existing buffer.
     pub fn fk_into(&self, pose: &Pose, out: &mut LinkTransforms) -> Result<(), HumanoidError> {
         self.check_count(&pose.angles)?;
         if !pose.root_position.is_finite() || !pose.root_orientation.is_finite() {
