@@ -497,3 +497,37 @@ fn the_filter_stops_where_it_converges_not_at_a_pass_count_it_is_still_gaining_a
     );
     assert!(r.after.worst_outside_m <= r.before.worst_outside_m);
 }
+
+#[test]
+fn with_local_steps_the_filter_also_aims_four_times_the_margin_inside() {
+    use odori::synthesis::balance::{balance, BalanceParams};
+    // mac_walk1 (held out): the best of the 1, 2 and 0.5 cm aims kept 76.82 % of its
+    // supported frames inside (aiming 2 cm); aiming 4 cm keeps more.
+    let m = model();
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/c3d/mac_walk1.c3d");
+    let input = odori::pipeline::load_motion(&m, &path, None)
+        .unwrap()
+        .motion;
+    let p = BalanceParams {
+        local_steps: true,
+        ..BalanceParams::default()
+    };
+    let (_, r) = balance(&m, &input, &p, &|_, _| {}).unwrap();
+    println!(
+        "aim {} m: {:.2} % inside, worst {:.1} mm",
+        r.margin_m,
+        100.0 * r.after.zmp_inside_fraction,
+        1e3 * r.after.worst_outside_m
+    );
+    assert!(
+        (r.margin_m - 4.0 * p.margin).abs() < 1e-12,
+        "{}",
+        r.margin_m
+    );
+    assert!(r.after.zmp_inside_fraction > 0.77);
+    assert!(r.after.worst_outside_m <= r.before.worst_outside_m);
+    // Without local steps the aims are the three the proofs were searched from.
+    let (_, one) = balance(&m, &input, &BalanceParams::default(), &|_, _| {}).unwrap();
+    assert!(one.margin_m <= 2.0 * p.margin, "{}", one.margin_m);
+}

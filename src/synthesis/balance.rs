@@ -117,7 +117,7 @@ pub fn support_polygons(
 
 /// The balanced motion and what changed. The filter aims the ZMP `p.margin` inside the
 /// polygon; where that leaves supported frames outside, it aims again at twice and at half
-/// the margin (up to [`MAX_AIM_M`]) and keeps the answer with the most frames inside, then
+/// the margin, with local steps also at four times (up to [`MAX_AIM_M`]), and keeps the answer with the most frames inside, then
 /// the smallest worst excursion, then the smallest joint change (`margin_m` in the report
 /// says which aim won). The aim is a means, not the goal: how far a pass overshoots depends
 /// on the motion (the treadmill gait: 98.84 % at 1 cm, 99.25 % at 0.5 cm; the composed
@@ -149,9 +149,20 @@ pub fn balance(
                 })
                 .transpose()
         };
-        let (wide, narrow) = rayon::join(|| aim(2.0 * p.margin), || aim(0.5 * p.margin));
+        // With local steps also at four times the margin (see [`WIDEST_AIM_WITH_LOCAL_STEPS`]).
+        let widest_aim = || {
+            if p.local_steps {
+                aim(WIDEST_AIM_WITH_LOCAL_STEPS * p.margin)
+            } else {
+                Ok(None)
+            }
+        };
+        let (wide, (narrow, widest)) = rayon::join(
+            || aim(2.0 * p.margin),
+            || rayon::join(|| aim(0.5 * p.margin), widest_aim),
+        );
         let key = |s: &BalanceStats| (-s.zmp_inside_fraction, s.worst_outside_m, s.rms_change_deg);
-        for other in [wide?, narrow?].into_iter().flatten() {
+        for other in [wide?, narrow?, widest?].into_iter().flatten() {
             if key(&other.1.after).partial_cmp(&key(&best.1.after))
                 == Some(std::cmp::Ordering::Less)
             {
@@ -163,6 +174,15 @@ pub fn balance(
     best.1.seconds = started.elapsed().as_secs_f64();
     Ok(best)
 }
+
+/// With `local_steps` the filter also aims at this many times the margin (within
+/// [`MAX_AIM_M`]). Aiming 4 cm inside where 1 cm was asked, CMU 135_02 (held out) keeps
+/// 99.32 % of its frames inside against 98.81 % at the best of the other three aims, and six
+/// other files gain 0.7–3 points (BENCHMARKS.md). Only with local steps: the one-step
+/// filters are what `--physics` judges and the proofs were searched from, and with this aim
+/// five of their hand-overs would change; local steps are where the filter improves until
+/// those proofs are searched again.
+pub const WIDEST_AIM_WITH_LOCAL_STEPS: f64 = 4.0;
 
 /// The largest margin the filter aims at when it tries again (metres).
 pub const MAX_AIM_M: f64 = 0.05;
