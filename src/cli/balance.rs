@@ -50,8 +50,9 @@ pub struct BalanceArgs {
     /// Where a pass throws some frame's ZMP further out than the input's worst, retry with
     /// a shorter step only around that frame (tapered over 0.3 s), not over the whole
     /// motion, and keep the pose of a frame whose step is spent: a walk with one bad heel
-    /// strike, or a take that starts mid-stride, keeps its other strides' correction. With
-    /// --physics: every filter the simulation judges runs with local steps.
+    /// strike, or a take that starts mid-stride, keeps its other strides' correction. Where
+    /// the margin leaves frames outside, also aim at four times it (besides twice and half).
+    /// With --physics: every filter the simulation judges runs with local steps.
     #[arg(long)]
     pub local_steps: bool,
     /// Let the physics simulation judge: run every filter (the default, --flat-feet,

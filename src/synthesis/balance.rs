@@ -52,7 +52,8 @@ pub struct BalanceParams {
     /// their feet too.
     pub leg_tasks: bool,
     /// Shorten a pass's step only around the frames it threw out, not everywhere, and keep
-    /// the pose of a frame whose step is spent (see [`super::steps`]).
+    /// the pose of a frame whose step is spent (see [`super::steps`]); aim also at
+    /// [`WIDEST_AIM_WITH_LOCAL_STEPS`] times the margin.
     pub local_steps: bool,
 }
 
