@@ -6,6 +6,9 @@ use odori::synthesis::support::{contacts, feet_corners, support_polygon};
 use odori::synthesis::zmp::{zmp, G};
 use odori::synthesis::SupportPolygon;
 
+mod common;
+use common::real;
+
 fn model() -> Model {
     Model::builtin().unwrap()
 }
@@ -468,11 +471,7 @@ fn the_filter_stops_where_it_converges_not_at_a_pass_count_it_is_still_gaining_a
     // filter left 97.86 % of the supported frames inside, still gaining; let run, it stops
     // by itself (every frame inside, or eight passes without a gain) at about 110.
     let m = model();
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("tests/data/c3d/cmu_85_12_first15s.c3d");
-    let mut input = odori::pipeline::load_motion(&m, &path, None)
-        .unwrap()
-        .motion;
+    let mut input = real(&m, "tests/data/c3d/cmu_85_12_first15s.c3d");
     input.frames.drain(..1200);
     let p = BalanceParams::default();
     let (_, r) = balance(&m, &input, &p, &|_, _| {}).unwrap();
@@ -504,11 +503,7 @@ fn with_local_steps_the_filter_also_aims_four_times_the_margin_inside() {
     // mac_walk1 (held out): the best of the 1, 2 and 0.5 cm aims kept 76.82 % of its
     // supported frames inside (aiming 2 cm); aiming 4 cm keeps more.
     let m = model();
-    let path =
-        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/c3d/mac_walk1.c3d");
-    let input = odori::pipeline::load_motion(&m, &path, None)
-        .unwrap()
-        .motion;
+    let input = real(&m, "tests/data/c3d/mac_walk1.c3d");
     let p = BalanceParams {
         local_steps: true,
         ..BalanceParams::default()

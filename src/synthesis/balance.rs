@@ -11,18 +11,16 @@
 //! Frames with no foot on the floor (a hop's flight) have no support polygon: they ask for
 //! no correction and are counted separately.
 
-use super::feet::{Feet, Side};
-use super::flat::{lay_flat, FlatSupport};
+use super::feet::Side;
+use super::flat::FlatSupport;
+use super::prepared::Prepared;
 pub use super::stats::{stats, BalanceReport, BalanceStats, JointChange};
-use super::support::{
-    contacts, feet_corners, steady_contacts, support_polygon, target_polygons, Contact,
-};
-use super::waist::{solve_compensation, Reach};
+use super::support::{contacts, feet_corners, steady_contacts, support_polygon, Contact};
+use super::waist::solve_compensation;
 use super::zmp::{zmp_smoothed, G};
 use super::{SupportPolygon, SynthesisError};
 use crate::humanoid::{Model, Motion};
 use glam::{DVec2, Vec3};
-use std::collections::BTreeMap;
 
 /// The filter's settings.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -187,100 +185,6 @@ pub const WIDEST_AIM_WITH_LOCAL_STEPS: f64 = 4.0;
 
 /// The largest margin the filter aims at when it tries again (metres).
 pub const MAX_AIM_M: f64 = 0.05;
-
-/// What every aim of the filter shares: the input's contacts, feet and support, and the
-/// robot's (its feet laid flat where asked), computed once.
-struct Prepared {
-    touching: Vec<Contact>,
-    feet: Feet,
-    reach: Reach,
-    input_feet: Vec<[glam::Affine3A; 2]>,
-    /// The input's own support, from the feet it already has.
-    human: Vec<Option<SupportPolygon>>,
-    other_supports: BTreeMap<String, usize>,
-    foot_targets: Vec<[glam::Affine3A; 2]>,
-    flat: FlatSupport,
-    /// The robot's support: its soles where the targets put them.
-    polygons: Vec<Option<SupportPolygon>>,
-    /// With leg tasks: the input with its legs solved for the planned feet, which the
-    /// passes start from.
-    base: Option<Motion>,
-    /// Per frame, how far the base's planted feet are from their targets (metres): where
-    /// the legs cannot lay a foot flat (an ankle at its limit in a deep kneel), a pass is
-    /// held to that, not to reaching it.
-    reached: Vec<f32>,
-    tasks: Option<super::legtask::LegTasks>,
-}
-
-impl Prepared {
-    fn new(model: &Model, input: &Motion, p: &BalanceParams) -> Result<Prepared, SynthesisError> {
-        // From the input, which the filter keeps the planted feet of.
-        let touching = filter_contacts(model, input, p)?;
-        let feet = Feet::new(model)?;
-        let reach = Reach::new(model, &feet)?;
-        let input_feet = feet.poses(model, input)?;
-        let mut human = target_polygons(&feet, &input_feet, &touching);
-        // Knees and hands on the floor support too (the input's; the filter keeps them
-        // there only as nearly as the waist's shift lets it).
-        let (extra, other_supports) = super::kneel::other_supports(model, input, p.contact_speed)?;
-        super::kneel::add_supports(&mut human, &extra);
-        let mut foot_targets = input_feet.clone();
-        let mut tasks = None;
-        let flat = if p.leg_tasks {
-            let (flat, t) =
-                super::legtask::plan(&feet, &mut foot_targets, &touching, input.frame_rate);
-            tasks = Some(t);
-            flat
-        } else if p.flat_feet {
-            lay_flat(&feet, &mut foot_targets, &touching, input.frame_rate)
-        } else {
-            FlatSupport::default()
-        };
-        let mut polygons = target_polygons(&feet, &foot_targets, &touching);
-        super::kneel::add_supports(&mut polygons, &extra);
-        let (base, reached) = if p.leg_tasks {
-            let kneeling: Vec<bool> = extra.iter().map(|x| !x.is_empty()).collect();
-            let (m, e) = super::legtask::solve_legs(
-                model,
-                &feet,
-                input,
-                &foot_targets,
-                &touching,
-                &kneeling,
-                tasks.as_ref().map_or(0.0, |t| t.floor_m as f32),
-            )?;
-            if let Some(t) = tasks.as_mut() {
-                for (a, b) in m.frames.iter().zip(&input.frames) {
-                    let dz = (a.root_position.z - b.root_position.z) as f64;
-                    t.waist_rise_max_m = t.waist_rise_max_m.max(dz);
-                    t.waist_drop_max_m = t.waist_drop_max_m.max(-dz);
-                }
-                t.planted_missed_frames = e
-                    .iter()
-                    .filter(|&&x| x > super::legtask::PLANTED_MISS_M)
-                    .count();
-                t.planted_miss_max_m = e.iter().copied().fold(0.0f32, f32::max) as f64;
-            }
-            (Some(m), e)
-        } else {
-            (None, vec![0.0; input.len()])
-        };
-        Ok(Prepared {
-            touching,
-            feet,
-            reach,
-            input_feet,
-            human,
-            other_supports,
-            foot_targets,
-            flat,
-            polygons,
-            base,
-            reached,
-            tasks,
-        })
-    }
-}
 
 /// One run of the filter, aiming `p.margin` inside.
 fn balance_aiming(
