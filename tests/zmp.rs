@@ -526,3 +526,32 @@ fn with_local_steps_the_filter_also_aims_four_times_the_margin_inside() {
     let (_, one) = balance(&m, &input, &BalanceParams::default(), &|_, _| {}).unwrap();
     assert!(one.margin_m <= 2.0 * p.margin, "{}", one.margin_m);
 }
+
+#[test]
+fn with_local_steps_a_straight_knee_bends_to_follow_the_pass() {
+    use odori::synthesis::balance::{balance, BalanceParams};
+    // ezc3d's gait: at a push-off (frames 90–93) the planted leg is straight, the solver
+    // missed its foot for every share of every pass, and those frames kept the input's
+    // pose while the waist beside them moved: 74.17 % inside, 846 mm out at worst.
+    let m = model();
+    let input = real(&m, "tests/data/c3d/ezc3d_rewritten_gait.c3d");
+    let p = BalanceParams {
+        local_steps: true,
+        ..BalanceParams::default()
+    };
+    let (out, r) = balance(&m, &input, &p, &|_, _| {}).unwrap();
+    println!(
+        "{:.2} % inside, worst {:.1} mm (input {:.2} %, {:.1} mm)",
+        100.0 * r.after.zmp_inside_fraction,
+        1e3 * r.after.worst_outside_m,
+        100.0 * r.before.zmp_inside_fraction,
+        1e3 * r.before.worst_outside_m
+    );
+    assert!(r.after.zmp_inside_fraction >= 0.99);
+    assert!(r.after.worst_outside_m <= r.before.worst_outside_m);
+    // The push-off frames moved with the rest.
+    for f in 90..94 {
+        let d = out.frames[f].root_position - input.frames[f].root_position;
+        assert!(d.length() > 0.005, "frame {f}: {d}");
+    }
+}

@@ -51,7 +51,9 @@ pub struct BalanceArgs {
     /// a shorter step only around that frame (tapered over 0.3 s), not over the whole
     /// motion, and keep the pose of a frame whose step is spent: a walk with one bad heel
     /// strike, or a take that starts mid-stride, keeps its other strides' correction. Where
-    /// the margin leaves frames outside, also aim at four times it (besides twice and half).
+    /// the margin leaves frames outside, also aim at four times it (besides twice and half),
+    /// and run every aim twice: once placing a planted leg the solver misses again from a
+    /// bent knee (a straight knee is where it misses), once as without local steps.
     /// With --physics: every filter the simulation judges runs with local steps.
     #[arg(long)]
     pub local_steps: bool,

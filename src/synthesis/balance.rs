@@ -116,9 +116,11 @@ pub fn support_polygons(
 
 /// The balanced motion and what changed. The filter aims the ZMP `p.margin` inside the
 /// polygon; where that leaves supported frames outside, it aims again at twice and at half
-/// the margin, with local steps also at four times (up to [`MAX_AIM_M`]), and keeps the answer with the most frames inside, then
-/// the smallest worst excursion, then the smallest joint change (`margin_m` in the report
-/// says which aim won). The aim is a means, not the goal: how far a pass overshoots depends
+/// the margin, with local steps also at four times (up to [`MAX_AIM_M`]) and every aim
+/// twice, with a missed planted leg placed again from a bent knee and without (see
+/// [`super::feet::UNBEND_KNEE`]); it keeps the answer with the most frames inside, then the
+/// smallest worst excursion, then the smallest joint change (`margin_m` and
+/// `knee_bent_first_rad` in the report say which won). The aim is a means, not the goal: how far a pass overshoots depends
 /// on the motion (the treadmill gait: 98.84 % at 1 cm, 99.25 % at 0.5 cm; the composed
 /// dance of BENCHMARKS.md: 94.2 % at 1 cm, 99.7 % at 2 cm).
 pub fn balance(
@@ -132,36 +134,40 @@ pub fn balance(
     }
     let started = std::time::Instant::now();
     let prep = Prepared::new(model, input, p)?;
-    let mut best = balance_aiming(model, input, &prep, p, progress)?;
+    // With local steps each aim runs with a planted leg the solver misses placed again
+    // from a bent knee, and as before (see [`super::feet::UNBEND_KNEE`]).
+    let bends: &[Option<f32>] = if p.local_steps {
+        &[Some(super::feet::UNBEND_KNEE), None]
+    } else {
+        &[None]
+    };
+    let run = |margin: f64, bend: Option<f32>| {
+        let q = BalanceParams { margin, ..*p };
+        balance_aiming(model, input, &prep, &q, bend, progress)
+    };
+    let mut best = run(p.margin, bends[0])?;
     if best.1.after.zmp_inside_fraction < 1.0 {
-        // The two other aims are independent: run side by side.
-        let aim = |margin: f64| {
-            (margin > 1e-4 && margin <= MAX_AIM_M)
-                .then(|| {
-                    balance_aiming(
-                        model,
-                        input,
-                        &prep,
-                        &BalanceParams { margin, ..*p },
-                        progress,
-                    )
-                })
-                .transpose()
+        // The other aims are independent: run side by side. With local steps also at four
+        // times the margin (see [`WIDEST_AIM_WITH_LOCAL_STEPS`]).
+        let widest = if p.local_steps {
+            WIDEST_AIM_WITH_LOCAL_STEPS
+        } else {
+            0.0
         };
-        // With local steps also at four times the margin (see [`WIDEST_AIM_WITH_LOCAL_STEPS`]).
-        let widest_aim = || {
-            if p.local_steps {
-                aim(WIDEST_AIM_WITH_LOCAL_STEPS * p.margin)
-            } else {
-                Ok(None)
-            }
-        };
-        let (wide, (narrow, widest)) = rayon::join(
-            || aim(2.0 * p.margin),
-            || rayon::join(|| aim(0.5 * p.margin), widest_aim),
-        );
+        let others: Vec<(f64, Option<f32>)> = bends
+            .iter()
+            .flat_map(|&b| [(1.0, b), (2.0, b), (0.5, b), (widest, b)])
+            .skip(1)
+            .map(|(k, b)| (k * p.margin, b))
+            .filter(|&(m, _)| m > 1e-4 && m <= MAX_AIM_M)
+            .collect();
+        use rayon::prelude::*;
+        let others: Vec<_> = others
+            .par_iter()
+            .map(|&(m, b)| run(m, b))
+            .collect::<Result<_, _>>()?;
         let key = |s: &BalanceStats| (-s.zmp_inside_fraction, s.worst_outside_m, s.rms_change_deg);
-        for other in [wide?, narrow?, widest?].into_iter().flatten() {
+        for other in others {
             if key(&other.1.after).partial_cmp(&key(&best.1.after))
                 == Some(std::cmp::Ordering::Less)
             {
@@ -186,12 +192,14 @@ pub const WIDEST_AIM_WITH_LOCAL_STEPS: f64 = 4.0;
 /// The largest margin the filter aims at when it tries again (metres).
 pub const MAX_AIM_M: f64 = 0.05;
 
-/// One run of the filter, aiming `p.margin` inside.
+/// One run of the filter, aiming `p.margin` inside; a planted leg the solver misses is
+/// placed again from the knee bent by `bend` (radians), if given.
 fn balance_aiming(
     model: &Model,
     input: &Motion,
     prep: &Prepared,
     p: &BalanceParams,
+    bend: Option<f32>,
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<(Motion, BalanceReport), SynthesisError> {
     let started = std::time::Instant::now();
@@ -399,9 +407,14 @@ fn balance_aiming(
                 if c.on(side) {
                     let target = foot_targets[f][side.index()];
                     let e = if tasks.is_some() {
+                        let bend = bend.unwrap_or(0.0);
                         super::legtask::place_planted(
-                            model, feet, &mut pose, side, target, &reference,
+                            model, feet, &mut pose, side, target, &reference, bend,
                         )?
+                    } else if let Some(bend) = bend {
+                        let miss = 0.002f32.max(reached[f] + 0.001);
+                        let r = Some(reference.as_slice());
+                        feet.place_or_retry(model, &mut pose, side, target, r, miss, bend)?
                     } else {
                         feet.place(model, &mut pose, side, target, Some(&reference))?
                     };
@@ -500,6 +513,7 @@ fn balance_aiming(
             other_supports: other_supports.clone(),
             returned_input,
             local_steps: p.local_steps,
+            knee_bent_first_rad: bend,
             thrown_out,
             // Of the input, the same for every aim: counted once, in `balance`.
             still_feet: Default::default(),

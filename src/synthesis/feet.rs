@@ -34,6 +34,17 @@ impl Side {
     }
 }
 
+/// How far [`Feet::place_or_retry`] bends the knee before it places a foot again, where
+/// the balance filter's pass (with local steps) missed a planted foot (radians). From the
+/// straight knee of a push-off, the solver stopped 3–18 mm short for every share of the
+/// pass (ezc3d's gait, frames 90–93), and the frames kept their pose while their
+/// neighbours moved: a step in the waist path that threw the ZMP 846 mm out. Bent by
+/// 0.15 rad first, they follow the pass, and the walk ends with every frame inside. The
+/// filter keeps what it does without the bend as a candidate too: every later pass starts
+/// from different poses, and on CMU 135_02 the best aim with the bend kept 98.81 % of its
+/// frames inside against 99.32 % without.
+pub const UNBEND_KNEE: f32 = 0.15;
+
 const LEG: [&str; 6] = [
     "hip_yaw",
     "hip_roll",
@@ -166,6 +177,42 @@ impl Feet {
         self.place_with(model, pose, side, target, reference, 0.1)
     }
 
+    /// [`Feet::place`]; where that leaves the foot further than `miss` (metres) from its
+    /// target, also [`Feet::place_carefully`] from the pose before it with the knee bent
+    /// `bend` radians more (within its limits), and the better of the two. A straight knee
+    /// is the leg's singular pose: the knee cannot move the ankle along the leg, and from
+    /// there the damped solver stops millimetres short of a target it can reach once the
+    /// knee bends (see [`UNBEND_KNEE`]).
+    #[allow(clippy::too_many_arguments)]
+    pub fn place_or_retry(
+        &self,
+        model: &Model,
+        pose: &mut Pose,
+        side: Side,
+        target: Affine3A,
+        reference: Option<&[f32]>,
+        miss: f32,
+        bend: f32,
+    ) -> Result<f32, HumanoidError> {
+        let start = pose.clone();
+        let e = self.place(model, pose, side, target, reference)?;
+        if e <= miss {
+            return Ok(e);
+        }
+        let mut careful = start;
+        if bend != 0.0 {
+            let knee = &model.joints[self.leg_joints[side.index()][3]];
+            let a = &mut careful.angles[knee.index];
+            *a = (*a + bend).clamp(knee.lower, knee.upper);
+        }
+        let c = self.place_carefully(model, &mut careful, side, target, reference)?;
+        if c < e {
+            *pose = careful;
+            return Ok(c);
+        }
+        Ok(e)
+    }
+
     fn place_with(
         &self,
         model: &Model,
@@ -204,5 +251,66 @@ impl Feet {
             .map(|g| (t.point(g.link, g.point) - g.target).length_squared())
             .sum();
         Ok((sum / targets.len() as f32).sqrt())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{Feet, Side, UNBEND_KNEE};
+    use crate::humanoid::{Model, Pose};
+    use glam::Vec3;
+
+    #[test]
+    fn a_straight_knee_reaches_a_nearer_foot_once_it_bends() {
+        // The rest pose stands on straight legs. Lowered by 5 mm and moved 1 cm forward, the
+        // waist is nearer its planted foot than the leg is long: a pose reaches it (the knee
+        // bent a few degrees), but from the straight knee the plain solve flies off (986 mm
+        // short, measured) and the careful one stops 1.5 mm short.
+        let model = Model::builtin().unwrap();
+        let feet = Feet::new(&model).unwrap();
+        let rest = Pose::rest();
+        let target = feet.pose(&model.fk(&rest).unwrap(), Side::Left);
+        let mut moved = rest.clone();
+        moved.root_position += Vec3::new(0.01, 0.0, -0.005);
+        let mut plain = moved.clone();
+        let missed = feet
+            .place(&model, &mut plain, Side::Left, target, Some(&rest.angles))
+            .unwrap();
+        let mut bent = moved.clone();
+        let reached = feet
+            .place_or_retry(
+                &model,
+                &mut bent,
+                Side::Left,
+                target,
+                Some(&rest.angles),
+                0.002,
+                UNBEND_KNEE,
+            )
+            .unwrap();
+        println!(
+            "plain {:.2} mm, bent first {:.3} mm",
+            1e3 * missed,
+            1e3 * reached
+        );
+        assert!(missed > 0.002, "{missed}");
+        assert!(reached < 0.0005, "{reached}");
+        // The other leg is left as it was.
+        let right = &feet.leg_joints[Side::Right.index()];
+        assert!(right.iter().all(|&j| bent.angles[j] == moved.angles[j]));
+        // Without the bend the careful solver, from the same straight knee, stops short.
+        let mut unbent = moved.clone();
+        let e = feet
+            .place_or_retry(
+                &model,
+                &mut unbent,
+                Side::Left,
+                target,
+                Some(&rest.angles),
+                0.002,
+                0.0,
+            )
+            .unwrap();
+        assert!(e > 0.001, "{e}");
     }
 }

@@ -353,7 +353,8 @@ pub fn lift_out_of_floor(
 
 /// Places a planted leg at `target`; where the undamped solver misses by more than
 /// [`PLANTED_MISS_M`], the careful one (bounded steps, best pose kept) tries from the same
-/// start and the nearer answer is kept. Near the end of a leg's reach the undamped step
+/// start (with the knee bent `bend` more: the balance filter's local steps) and the
+/// nearer answer is kept. Near the end of a leg's reach the undamped step
 /// lands at the other end of a joint's range and stays there: in the plans of six held-out
 /// captures a planted foot ended 0.6–1.4 m from its target (a hip pitch 161° off in one
 /// frame), and those frames threw the plan's ZMP metres out.
@@ -364,19 +365,17 @@ pub fn place_planted(
     side: Side,
     target: Affine3A,
     reference: &[f32],
+    bend: f32,
 ) -> Result<f32, crate::humanoid::HumanoidError> {
-    let start = pose.clone();
-    let e = feet.place(model, pose, side, target, Some(reference))?;
-    if e <= PLANTED_MISS_M {
-        return Ok(e);
-    }
-    let mut careful = start;
-    let c = feet.place_carefully(model, &mut careful, side, target, Some(reference))?;
-    if c < e {
-        *pose = careful;
-        return Ok(c);
-    }
-    Ok(e)
+    feet.place_or_retry(
+        model,
+        pose,
+        side,
+        target,
+        Some(reference),
+        PLANTED_MISS_M,
+        bend,
+    )
 }
 
 /// A planted foot this far from its target (metres) is one its leg did not reach.
@@ -446,7 +445,7 @@ pub fn solve_legs(
             for side in [Side::Left, Side::Right] {
                 let target = targets[f][side.index()];
                 if touching[f].on(side) {
-                    let e = place_planted(model, feet, &mut pose, side, target, &reference)?;
+                    let e = place_planted(model, feet, &mut pose, side, target, &reference, 0.0)?;
                     worst = worst.max(e);
                     // Only in the pose kept: the waist's search reads the miss alone.
                     if e > PLANTED_MISS_M && !planted_only {

@@ -44,6 +44,11 @@ pub struct BalanceReport {
     pub returned_input: bool,
     /// The step was shortened only where a pass went wrong (`--local-steps`).
     pub local_steps: bool,
+    /// With local steps: how far the answer's passes bent a planted leg's knee before they
+    /// placed its foot again where the solver had missed it (radians; see
+    /// [`super::feet::UNBEND_KNEE`]); none where the answer placed its legs as the one-step
+    /// filter does.
+    pub knee_bent_first_rad: Option<f32>,
     /// Supported frames the input had inside and the output has outside, and how far.
     pub thrown_out: ThrownOut,
     /// The capture's still feet near the floor, and how many the contact height leaves in
