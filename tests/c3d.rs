@@ -363,3 +363,50 @@ fn a_performer_standing_still_stands_on_flat_feet_facing_where_the_toes_point() 
         r.toe_pitch_deg
     );
 }
+
+#[test]
+fn frames_with_no_measured_marker_at_a_takes_ends_are_found_and_named() {
+    // EVaRT's walk: every marker's data ends at frame 218 and gap filling holds it for the
+    // last 24 frames: the body stands frozen there, each marker where it was last seen.
+    let m = markers("mac_evart.c3d");
+    assert_eq!(mocap::markers::unmeasured_ends(&m), (0, 24));
+    let n = m.frames.len();
+    for f in n - 24..n {
+        assert_eq!(m.frames[f], m.frames[n - 25], "frame {f} is not held");
+    }
+    assert_ne!(
+        m.frames[n - 25],
+        m.frames[n - 26],
+        "frame 218 is still moving"
+    );
+    let (ok, text) = odori(&["info", data("mac_evart.c3d").to_str().unwrap()]);
+    assert!(ok, "{text}");
+    assert!(
+        text.contains("frames 219–242 (the last 24) have no measured marker"),
+        "{text}"
+    );
+    // The other captures are measured to their ends; a file with no measured sample is
+    // named as such.
+    for file in [
+        "cmu_01_01_first5s.c3d",
+        "cmu_135_02_first20s.c3d",
+        "cmu_85_02.c3d",
+        "cmu_85_12_first15s.c3d",
+        "ezc3d_rewritten_gait.c3d",
+        "mac_walk1.c3d",
+        "nexgen_pig_fullbody.c3d",
+    ] {
+        assert_eq!(
+            mocap::markers::unmeasured_ends(&markers(file)),
+            (0, 0),
+            "{file}"
+        );
+    }
+    let none = markers("no_units.c3d");
+    assert_eq!(
+        mocap::markers::unmeasured_ends(&none),
+        (none.frames.len(), 0)
+    );
+    let (_, text) = odori(&["info", data("no_units.c3d").to_str().unwrap()]);
+    assert!(text.contains("no frame has a measured marker"), "{text}");
+}

@@ -61,6 +61,9 @@ pub fn run(a: InfoArgs) -> anyhow::Result<()> {
                 "  gaps:        {n} gaps, {samples} samples filled, longest {longest} frames ({})",
                 m.fill_method
             );
+            if let Some(line) = unmeasured_line(m) {
+                println!("  unmeasured:  {line}");
+            }
             for g in v["gaps_by_point"].as_array().into_iter().flatten() {
                 println!(
                     "               {}: {} gaps, {} samples",
@@ -117,10 +120,33 @@ pub fn describe(cap: &Capture) -> serde_json::Value {
                 "model_outputs": m.labels.iter().zip(&m.kinds).filter(|(_, k)| **k == PointKind::ModelOutput).map(|(l, _)| l).collect::<Vec<_>>(),
                 "gaps": { "count": n, "samples": samples, "longest_frames": longest, "fill": m.fill_method },
                 "gaps_by_point": by.iter().map(|(k, (g, s))| json!({"point": k, "gaps": g, "samples": s})).collect::<Vec<_>>(),
+                "unmeasured_ends": { "leading_frames": markers::unmeasured_ends(m).0, "trailing_frames": markers::unmeasured_ends(m).1 },
                 "never_measured": m.never_seen.iter().map(|&i| &m.labels[i]).collect::<Vec<_>>(),
                 "conversions": m.conversions,
                 "warnings": m.warnings,
             })
         }
     }
+}
+
+/// What `info` and `balance` say of a take's frames with no measured marker at its ends.
+pub fn unmeasured_line(m: &odori::mocap::MarkerClip) -> Option<String> {
+    let (lead, trail) = markers::unmeasured_ends(m);
+    let n = m.frames.len();
+    if lead == n {
+        return (n > 0).then(|| "no frame has a measured marker".to_string());
+    }
+    let mut parts = Vec::new();
+    if lead > 0 {
+        parts.push(format!("frames 0–{} (the first {lead})", lead - 1));
+    }
+    if trail > 0 {
+        parts.push(format!("frames {}–{} (the last {trail})", n - trail, n - 1));
+    }
+    (!parts.is_empty()).then(|| {
+        format!(
+            "{} have no measured marker: gap filling holds the body still there, frozen in the nearest measured frame",
+            parts.join(" and ")
+        )
+    })
 }

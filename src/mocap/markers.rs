@@ -69,6 +69,24 @@ pub fn kind_of(label: &str, listed_outputs: &[String]) -> PointKind {
     }
 }
 
+/// How many frames at the clip's start and at its end have no measured marker at all
+/// (leading, trailing). Gap filling holds every marker there, so they are a body frozen in
+/// the nearest measured frame, not captured motion: a take whose markers all end 0.4 s
+/// before its last frame (Motion Analysis' EVaRT walk) stops dead from walking speed, and
+/// that stop throws its ZMP 657 mm out. A clip with no measured frame counts as leading.
+pub fn unmeasured_ends(clip: &MarkerClip) -> (usize, usize) {
+    let seen = |f: usize| {
+        clip.measured[f]
+            .iter()
+            .zip(&clip.kinds)
+            .any(|(&m, &k)| m && k == PointKind::Marker)
+    };
+    let n = clip.measured.len();
+    let leading = (0..n).take_while(|&f| !seen(f)).count();
+    let trailing = (leading..n).rev().take_while(|&f| !seen(f)).count();
+    (leading, trailing)
+}
+
 /// Gap statistics for `odori info`: (gaps, filled samples, longest gap in frames).
 pub fn gap_summary(clip: &MarkerClip) -> (usize, usize, usize) {
     let samples = clip.gaps.iter().map(|g| g.len).sum();
