@@ -106,6 +106,7 @@ pub fn describe(cap: &Capture) -> serde_json::Value {
                 e.1 += g.len;
             }
             let (n, samples, longest) = markers::gap_summary(m);
+            let unmeasured = markers::unmeasured_ends(m);
             let usable: Vec<bool> = (0..m.labels.len())
                 .map(|i| m.kinds[i] == PointKind::Marker && !m.never_seen.contains(&i))
                 .collect();
@@ -120,7 +121,7 @@ pub fn describe(cap: &Capture) -> serde_json::Value {
                 "model_outputs": m.labels.iter().zip(&m.kinds).filter(|(_, k)| **k == PointKind::ModelOutput).map(|(l, _)| l).collect::<Vec<_>>(),
                 "gaps": { "count": n, "samples": samples, "longest_frames": longest, "fill": m.fill_method },
                 "gaps_by_point": by.iter().map(|(k, (g, s))| json!({"point": k, "gaps": g, "samples": s})).collect::<Vec<_>>(),
-                "unmeasured_ends": { "leading_frames": markers::unmeasured_ends(m).0, "trailing_frames": markers::unmeasured_ends(m).1 },
+                "unmeasured_ends": { "leading_frames": unmeasured.0, "trailing_frames": unmeasured.1 },
                 "never_measured": m.never_seen.iter().map(|&i| &m.labels[i]).collect::<Vec<_>>(),
                 "conversions": m.conversions,
                 "warnings": m.warnings,

@@ -120,9 +120,9 @@ pub fn support_polygons(
 /// twice, with a missed planted leg placed again from a bent knee and without (see
 /// [`super::feet::UNBEND_KNEE`]); it keeps the answer with the most frames inside, then the
 /// smallest worst excursion, then the smallest joint change (`margin_m` and
-/// `knee_bent_first_rad` in the report say which won). The aim is a means, not the goal: how far a pass overshoots depends
-/// on the motion (the treadmill gait: 98.84 % at 1 cm, 99.25 % at 0.5 cm; the composed
-/// dance of BENCHMARKS.md: 94.2 % at 1 cm, 99.7 % at 2 cm).
+/// `knee_bent_first_rad` in the report say which won). The aim is a means, not the goal:
+/// how far a pass overshoots depends on the motion (the treadmill gait: 98.84 % at 1 cm,
+/// 99.25 % at 0.5 cm; the composed dance of BENCHMARKS.md: 94.2 % at 1 cm, 99.7 % at 2 cm).
 pub fn balance(
     model: &Model,
     input: &Motion,
