@@ -149,14 +149,13 @@ pub fn balance(
     if best.1.after.zmp_inside_fraction < 1.0 {
         // The other aims are independent: run side by side. With local steps also at four
         // times the margin (see [`WIDEST_AIM_WITH_LOCAL_STEPS`]).
-        let widest = if p.local_steps {
-            WIDEST_AIM_WITH_LOCAL_STEPS
-        } else {
-            0.0
-        };
+        let mut times = vec![1.0, 2.0, 0.5];
+        if p.local_steps {
+            times.push(WIDEST_AIM_WITH_LOCAL_STEPS);
+        }
         let others: Vec<(f64, Option<f32>)> = bends
             .iter()
-            .flat_map(|&b| [(1.0, b), (2.0, b), (0.5, b), (widest, b)])
+            .flat_map(|&b| times.iter().map(move |&k| (k, b)))
             .skip(1)
             .map(|(k, b)| (k * p.margin, b))
             .filter(|&(m, _)| m > 1e-4 && m <= MAX_AIM_M)
