@@ -78,6 +78,10 @@ pub struct Loaded {
     /// The capture's landmarks that were retargeted, frame for frame with `motion` (none
     /// for a humanoid motion read as it is).
     pub track: Option<mapping::LandmarkTrack>,
+    /// Frames cut from the marker take's start and end, in which no marker was measured
+    /// (see [`mocap::markers::cut_unmeasured_ends`]); `capture` and `motion` begin after
+    /// them.
+    pub cut_ends: (usize, usize),
 }
 
 /// Which end effectors (in the analysis order: left hand, right hand, left foot, right
@@ -99,17 +103,38 @@ pub fn own_points(loaded: &Loaded) -> Option<crate::analysis::frames::BodyPoints
     Some(crate::analysis::frames::from_track(track)?.scaled(report.scale as f64))
 }
 
+/// What the reader does with a marker take's frames that have no measured marker at its
+/// start and end (see [`mocap::markers::cut_unmeasured_ends`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum UnmeasuredEnds {
+    /// Cut them: the motion is what was measured (every command does).
+    Cut,
+    /// Keep them, gap filling's still copies: the motion's frames are the file's, one for
+    /// one (as odori read every take before 2026-12-21).
+    Kept,
+}
+
 /// Reads any supported file as a humanoid motion.
 pub fn load_motion(
     model: &Model,
     path: &Path,
     mapping: Option<&MappingFile>,
 ) -> Result<Loaded, PipelineError> {
+    load_motion_with(model, path, mapping, UnmeasuredEnds::Cut)
+}
+
+/// As [`load_motion`], choosing what becomes of a marker take's unmeasured ends.
+pub fn load_motion_with(
+    model: &Model,
+    path: &Path,
+    mapping: Option<&MappingFile>,
+    ends: UnmeasuredEnds,
+) -> Result<Loaded, PipelineError> {
     let bytes = std::fs::read(path).map_err(|source| MocapError::Io {
         file: path.to_path_buf(),
         source,
     })?;
-    load_motion_bytes(model, &bytes, path, mapping)
+    load_motion_bytes_with(model, &bytes, path, mapping, ends)
 }
 
 /// As [`load_motion`], from bytes already in memory.
@@ -118,6 +143,17 @@ pub fn load_motion_bytes(
     bytes: &[u8],
     path: &Path,
     mapping: Option<&MappingFile>,
+) -> Result<Loaded, PipelineError> {
+    load_motion_bytes_with(model, bytes, path, mapping, UnmeasuredEnds::Cut)
+}
+
+/// As [`load_motion_with`], from bytes already in memory.
+pub fn load_motion_bytes_with(
+    model: &Model,
+    bytes: &[u8],
+    path: &Path,
+    mapping: Option<&MappingFile>,
+    ends: UnmeasuredEnds,
 ) -> Result<Loaded, PipelineError> {
     let is_csv = path
         .extension()
@@ -131,11 +167,18 @@ pub fn load_motion_bytes(
                     capture: None,
                     report: None,
                     track: None,
+                    cut_ends: (0, 0),
                 });
             }
         }
     }
-    let capture = mocap::load_bytes(bytes, path)?;
+    let mut capture = mocap::load_bytes(bytes, path)?;
+    let cut_ends = match &mut capture {
+        Capture::Markers(clip) if ends == UnmeasuredEnds::Cut => {
+            mocap::markers::cut_unmeasured_ends(clip)
+        }
+        _ => (0, 0),
+    };
     let name = path.file_name().map_or_else(
         || path.display().to_string(),
         |n| n.to_string_lossy().into_owned(),
@@ -152,6 +195,7 @@ pub fn load_motion_bytes(
                         capture: Some(capture),
                         report: None,
                         track: None,
+                        cut_ends: (0, 0),
                     });
                 }
             }
@@ -165,6 +209,7 @@ pub fn load_motion_bytes(
         capture: Some(capture),
         report: Some(report),
         track: Some(track),
+        cut_ends,
     })
 }
 

@@ -364,6 +364,18 @@ fn a_performer_standing_still_stands_on_flat_feet_facing_where_the_toes_point() 
     );
 }
 
+/// The real captures of the repository with a measured marker in their first and last
+/// frame (every one but the EVaRT walk).
+const MEASURED_TO_THEIR_ENDS: [&str; 7] = [
+    "cmu_01_01_first5s.c3d",
+    "cmu_135_02_first20s.c3d",
+    "cmu_85_02.c3d",
+    "cmu_85_12_first15s.c3d",
+    "ezc3d_rewritten_gait.c3d",
+    "mac_walk1.c3d",
+    "nexgen_pig_fullbody.c3d",
+];
+
 #[test]
 fn frames_with_no_measured_marker_at_a_takes_ends_are_found_and_named() {
     // EVaRT's walk: every marker's data ends at frame 218 and gap filling holds it for the
@@ -387,15 +399,7 @@ fn frames_with_no_measured_marker_at_a_takes_ends_are_found_and_named() {
     );
     // The other captures are measured to their ends; a file with no measured sample is
     // named as such.
-    for file in [
-        "cmu_01_01_first5s.c3d",
-        "cmu_135_02_first20s.c3d",
-        "cmu_85_02.c3d",
-        "cmu_85_12_first15s.c3d",
-        "ezc3d_rewritten_gait.c3d",
-        "mac_walk1.c3d",
-        "nexgen_pig_fullbody.c3d",
-    ] {
+    for file in MEASURED_TO_THEIR_ENDS {
         assert_eq!(
             mocap::markers::unmeasured_ends(&markers(file)),
             (0, 0),
@@ -409,4 +413,60 @@ fn frames_with_no_measured_marker_at_a_takes_ends_are_found_and_named() {
     );
     let (_, text) = odori(&["info", data("no_units.c3d").to_str().unwrap()]);
     assert!(text.contains("no frame has a measured marker"), "{text}");
+}
+
+/// Read as a motion, the EVaRT walk is its 219 measured frames: the frozen copy of frame
+/// 218 that gap filling made of its last 24 is cut, so the walk ends walking instead of
+/// stopping dead (the stop its ZMP was thrown 657 mm out by), and every command says so.
+/// The other captures lose no frame.
+#[test]
+fn a_takes_unmeasured_ends_are_cut_when_it_is_read() {
+    let model = Model::builtin().unwrap();
+    let load = |file: &str| pipeline::load_motion(&model, &data(file), None).unwrap();
+    let raw = markers("mac_evart.c3d");
+    let loaded = load("mac_evart.c3d");
+    assert_eq!(loaded.cut_ends, (0, 24));
+    assert_eq!(loaded.motion.frames.len(), 219);
+    let kept = pipeline::load_motion_with(
+        &model,
+        &data("mac_evart.c3d"),
+        None,
+        pipeline::UnmeasuredEnds::Kept,
+    )
+    .unwrap();
+    assert_eq!((kept.cut_ends, kept.motion.frames.len()), ((0, 0), 243));
+    let Some(Capture::Markers(cut)) = &loaded.capture else {
+        panic!("EVaRT's capture is its markers")
+    };
+    assert_eq!(cut.frames, raw.frames[..219].to_vec());
+    assert!(cut.measured[218].iter().any(|&m| m));
+    assert!(cut.gaps.iter().all(|g| g.start + g.len <= 219));
+    // The waist in the motion's last 0.1 s moves at walking pace; held, it stood still.
+    let (f, rate) = (&loaded.motion.frames, loaded.motion.frame_rate);
+    let k = (0.1 * rate).round() as usize;
+    let speed = (f[218].root_position - f[218 - k].root_position).length() * rate / k as f32;
+    assert!(speed > 0.5, "the waist ends at {speed:.2} m/s");
+    let out = std::env::temp_dir().join(format!("odori-cut-{}.csv", std::process::id()));
+    let (ok, text) = odori(&[
+        "convert",
+        data("mac_evart.c3d").to_str().unwrap(),
+        out.to_str().unwrap(),
+    ]);
+    let rows = std::fs::read_to_string(&out)
+        .unwrap_or_default()
+        .lines()
+        .count();
+    std::fs::remove_file(&out).ok();
+    assert!(ok, "{text}");
+    assert!(
+        text.contains("frames 219–242 (the last 24) of 243 have no measured marker")
+            && text.contains("cut, the take is its 219 measured frames"),
+        "{text}"
+    );
+    assert_eq!(rows, 1 + 219, "header and 219 frames");
+    for file in MEASURED_TO_THEIR_ENDS {
+        let l = load(file);
+        assert_eq!(l.cut_ends, (0, 0), "{file}");
+        assert_eq!(l.motion.frames.len(), markers(file).frames.len(), "{file}");
+    }
 }

@@ -9,7 +9,7 @@ use odori::synthesis::balance::{balance, filter_contacts, BalanceParams};
 use odori::synthesis::feet::{Feet, Side};
 
 mod common;
-use common::real;
+use common::{real, real_whole};
 
 fn leg_tasks() -> BalanceParams {
     BalanceParams {
@@ -258,7 +258,9 @@ fn a_held_out_walks_planted_feet_reach_their_flat_targets() {
     // there: a planted foot 1.39 m from its flat target, which threw the plan's ZMP metres
     // out. Where it misses, the careful solver tries from the same start.
     let model = Model::builtin().unwrap();
-    let input = real(&model, "tests/data/c3d/mac_evart.c3d");
+    // The take as read before its unmeasured end was cut (all 243 frames): this scenario
+    // was built on that retargeting; the cut take's figures are in BENCHMARKS.md.
+    let input = real_whole(&model, "tests/data/c3d/mac_evart.c3d");
     let p = leg_tasks();
     let touching = filter_contacts(&model, &input, &p).unwrap();
     let feet = Feet::new(&model).unwrap();

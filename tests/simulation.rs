@@ -32,7 +32,7 @@ fn one_leg(model: &Model, seconds: f32) -> Motion {
 }
 
 mod common;
-use common::real;
+use common::{real, real_whole};
 
 #[test]
 fn an_unbalanced_stand_falls_and_the_balanced_one_stands() {
@@ -305,7 +305,9 @@ fn a_walk_is_not_started_with_a_foot_in_the_floor() {
     // rose 38 mm) and fell at 1.18 s; the search could not save it (stuck at 1.85 s). A foot below
     // the planted ones now counts against a start frame.
     let model = Model::builtin().unwrap();
-    let mut input = real(&model, "tests/data/c3d/mac_evart.c3d");
+    // The take as read before its unmeasured end was cut (all 243 frames): this scenario
+    // was built on that retargeting; the cut take's figures are in BENCHMARKS.md.
+    let mut input = real_whole(&model, "tests/data/c3d/mac_evart.c3d");
     input.frames.truncate((1.5 * input.frame_rate) as usize);
     let p = SimParams {
         after_fall_s: 0.0,

@@ -7,7 +7,7 @@ use odori::simulation::track::{track, track_from, Resume, TrackParams};
 use odori::simulation::{simulate, SimParams};
 
 mod common;
-use common::real;
+use common::{real, real_whole};
 
 /// The tracking search (`odori simulate --track`) on a held-out walk (Motion Analysis'
 /// EVaRT sample, never tuned on): the corrected motion stands longer than the input, the
@@ -16,7 +16,9 @@ use common::real;
 #[test]
 fn tracking_keeps_a_held_out_walk_up_longer_and_its_file_replays_it_exactly() {
     let model = Model::builtin().unwrap();
-    let mut input = real(&model, "tests/data/c3d/mac_evart.c3d");
+    // The take as read before its unmeasured end was cut (all 243 frames): this scenario
+    // was built on that retargeting; the cut take's figures are in BENCHMARKS.md.
+    let mut input = real_whole(&model, "tests/data/c3d/mac_evart.c3d");
     // The first 1.6 s: the input falls at 1.10 s.
     input.frames.truncate((1.6 * input.frame_rate) as usize);
     let sim = SimParams {
@@ -106,7 +108,9 @@ fn tempfile_dir(test: &str) -> std::path::PathBuf {
 fn narrow_search_of_the_evart_walk(
     model: &Model,
 ) -> (odori::humanoid::Motion, f64, SimParams, TrackParams) {
-    let mut input = real(model, "tests/data/c3d/mac_evart.c3d");
+    // The take as read before its unmeasured end was cut (all 243 frames): this scenario
+    // was built on that retargeting; the cut take's figures are in BENCHMARKS.md.
+    let mut input = real_whole(model, "tests/data/c3d/mac_evart.c3d");
     input.frames.truncate((1.6 * input.frame_rate) as usize);
     let end = input.frames.len() as f64 / input.frame_rate as f64;
     let sim = SimParams {

@@ -176,14 +176,6 @@ pub fn run(a: BalanceArgs) -> anyhow::Result<()> {
     odori::pipeline::check_motion_output(&a.out)?;
     let model = Model::builtin()?;
     let mut loaded = a.input.load(&model)?;
-    if let Some(odori::mocap::Capture::Markers(m)) = &loaded.capture {
-        if let Some(line) = super::info::unmeasured_line(m) {
-            eprintln!(
-                "odori: {}: {line}; the motion stops dead where the markers end, and the ZMP there is that stop's, not the performer's",
-                m.source.display()
-            );
-        }
-    }
     loaded.motion = super::args::Belt::apply(a.belt, &model, loaded.motion)?;
     if !(a.contact_speed.is_finite() && a.contact_speed > 0.0) {
         anyhow::bail!(

@@ -130,24 +130,16 @@ pub fn describe(cap: &Capture) -> serde_json::Value {
     }
 }
 
-/// What `info` and `balance` say of a take's frames with no measured marker at its ends.
+/// What `info` says of a take's frames with no measured marker at its ends.
 pub fn unmeasured_line(m: &odori::mocap::MarkerClip) -> Option<String> {
     let (lead, trail) = markers::unmeasured_ends(m);
     let n = m.frames.len();
     if lead == n {
         return (n > 0).then(|| "no frame has a measured marker".to_string());
     }
-    let mut parts = Vec::new();
-    if lead > 0 {
-        parts.push(format!("frames 0–{} (the first {lead})", lead - 1));
-    }
-    if trail > 0 {
-        parts.push(format!("frames {}–{} (the last {trail})", n - trail, n - 1));
-    }
-    (!parts.is_empty()).then(|| {
+    super::ends_named(lead, trail, n).map(|ends| {
         format!(
-            "{} have no measured marker: gap filling holds the body still there, frozen in the nearest measured frame",
-            parts.join(" and ")
+            "{ends} have no measured marker: gap filling holds the body still there, frozen in the nearest measured frame; every other command cuts them when it reads the take"
         )
     })
 }

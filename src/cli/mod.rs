@@ -108,6 +108,9 @@ pub fn load_bytes(
         .map(odori::mocap::mapping::MappingFile::read)
         .transpose()?;
     let loaded = odori::pipeline::load_motion_bytes(model, bytes, path, mapping.as_ref())?;
+    if let Some(line) = cut_line(loaded.cut_ends, loaded.motion.frames.len()) {
+        eprintln!("odori: {}: {line}", path.display());
+    }
     if let Some(r) = &loaded.report {
         eprintln!(
             "odori: {}: retargeted with the {} mapping, scale {:.3}, toe lines levelled by {:+.1}° / {:+.1}° (left / right)",
@@ -119,6 +122,30 @@ pub fn load_bytes(
         );
     }
     Ok(loaded)
+}
+
+/// A take's first `lead` and last `trail` of `n` frames, named ("frames 0–3 (the first
+/// 4) and frames …"); none when both are 0.
+pub fn ends_named(lead: usize, trail: usize, n: usize) -> Option<String> {
+    let mut parts = Vec::new();
+    if lead > 0 {
+        parts.push(format!("frames 0–{} (the first {lead})", lead - 1));
+    }
+    if trail > 0 {
+        parts.push(format!("frames {}–{} (the last {trail})", n - trail, n - 1));
+    }
+    (!parts.is_empty()).then(|| parts.join(" and "))
+}
+
+/// What the reader says of the frames it cut at a marker take's ends (`kept` frames are
+/// left between them).
+pub fn cut_line((lead, trail): (usize, usize), kept: usize) -> Option<String> {
+    let n = lead + kept + trail;
+    ends_named(lead, trail, n).map(|ends| {
+        format!(
+            "{ends} of {n} have no measured marker, only gap filling's still copy of the nearest measured frame: cut, the take is its {kept} measured frames"
+        )
+    })
 }
 
 /// Prints the end-effector residual summary of a retargeting.

@@ -87,9 +87,110 @@ pub fn unmeasured_ends(clip: &MarkerClip) -> (usize, usize) {
     (leading, trailing)
 }
 
+/// Removes the frames [`unmeasured_ends`] finds from the clip (its gaps clipped and
+/// renumbered with it) and says how many went from each end. What no camera saw is not
+/// motion: everything odori computes from a take (its primitives, its ZMP, what a robot is
+/// handed) is of the frames some marker was measured in. A clip with no measured frame is
+/// left as it is, for the reader's own message.
+pub fn cut_unmeasured_ends(clip: &mut MarkerClip) -> (usize, usize) {
+    let n = clip.frames.len();
+    let (lead, trail) = unmeasured_ends(clip);
+    if lead == n || lead + trail == 0 {
+        return (0, 0);
+    }
+    let keep = lead..n - trail;
+    clip.frames.truncate(keep.end);
+    clip.frames.drain(..lead);
+    clip.measured.truncate(keep.end);
+    clip.measured.drain(..lead);
+    clip.gaps = clip
+        .gaps
+        .iter()
+        .filter_map(|g| {
+            let start = g.start.max(keep.start);
+            let end = (g.start + g.len).min(keep.end);
+            (end > start).then(|| Gap {
+                marker: g.marker,
+                start: start - lead,
+                len: end - start,
+            })
+        })
+        .collect();
+    (lead, trail)
+}
+
 /// Gap statistics for `odori info`: (gaps, filled samples, longest gap in frames).
 pub fn gap_summary(clip: &MarkerClip) -> (usize, usize, usize) {
     let samples = clip.gaps.iter().map(|g| g.len).sum();
     let longest = clip.gaps.iter().map(|g| g.len).max().unwrap_or(0);
     (clip.gaps.len(), samples, longest)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Two markers over ten frames, `seen[f]` saying which are measured in frame f; the
+    /// clip as the reader makes it (gaps found and filled).
+    fn clip(seen: &[[bool; 2]]) -> MarkerClip {
+        let measured: Vec<Vec<bool>> = seen.iter().map(|s| s.to_vec()).collect();
+        let mut frames: Vec<Vec<Vec3>> = (0..seen.len())
+            .map(|f| vec![Vec3::splat(f as f32), Vec3::splat(-(f as f32))])
+            .collect();
+        let (gaps, never_seen) = fill_gaps(&mut frames, &measured, 2);
+        MarkerClip {
+            source: "synthetic.c3d".into(),
+            labels: vec!["A".into(), "B".into()],
+            kinds: vec![PointKind::Marker; 2],
+            frame_rate: 100.0,
+            frames,
+            measured,
+            gaps,
+            never_seen,
+            fill_method: FILL_METHOD,
+            residuals: None,
+            conversions: Vec::new(),
+            warnings: Vec::new(),
+        }
+    }
+
+    #[test]
+    fn a_takes_unmeasured_ends_are_cut_and_its_gaps_clipped_with_them() {
+        // Frames 0–1 and 7–9 have no measured marker; A is also missing in frames 5–9
+        // (a gap running into the cut end), B in 0–2 (a gap starting in the cut start).
+        let (t, f) = (true, false);
+        let seen = [
+            [f, f],
+            [f, f],
+            [t, f],
+            [t, t],
+            [t, t],
+            [f, t],
+            [f, t],
+            [f, f],
+            [f, f],
+            [f, f],
+        ];
+        let mut c = clip(&seen);
+        let before = c.frames.clone();
+        assert_eq!(cut_unmeasured_ends(&mut c), (2, 3));
+        assert_eq!(c.frames, before[2..7].to_vec());
+        assert_eq!(c.measured.len(), 5);
+        assert!(c.measured[0][0] && !c.measured[0][1]);
+        assert!(c.measured[4][1] && !c.measured[4][0]);
+        let mut gaps: Vec<(usize, usize, usize)> =
+            c.gaps.iter().map(|g| (g.marker, g.start, g.len)).collect();
+        gaps.sort();
+        assert_eq!(gaps, vec![(0, 3, 2), (1, 0, 1)]);
+        assert_eq!(unmeasured_ends(&c), (0, 0));
+        // Nothing more to cut; a take measured throughout and one never measured are
+        // left as they are.
+        assert_eq!(cut_unmeasured_ends(&mut c), (0, 0));
+        let mut whole = clip(&[[t, t]; 4]);
+        assert_eq!(cut_unmeasured_ends(&mut whole), (0, 0));
+        assert_eq!(whole.frames.len(), 4);
+        let mut blind = clip(&[[f, f]; 4]);
+        assert_eq!(cut_unmeasured_ends(&mut blind), (0, 0));
+        assert_eq!(blind.frames.len(), 4);
+    }
 }

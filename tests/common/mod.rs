@@ -327,8 +327,22 @@ pub fn analyse_synthetic(
 
 /// A real capture in the repository (a path from its root), as the humanoid's motion.
 pub fn real(model: &Model, path: &str) -> odori::humanoid::Motion {
+    read(model, path, odori::pipeline::UnmeasuredEnds::Cut)
+}
+
+/// As [`real`], with a marker take's unmeasured ends kept (gap filling's still copies): the
+/// take as odori read it before 2026-12-21, for the tests whose scenario is built on it.
+pub fn real_whole(model: &Model, path: &str) -> odori::humanoid::Motion {
+    read(model, path, odori::pipeline::UnmeasuredEnds::Kept)
+}
+
+fn read(
+    model: &Model,
+    path: &str,
+    ends: odori::pipeline::UnmeasuredEnds,
+) -> odori::humanoid::Motion {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(path);
-    odori::pipeline::load_motion(model, &path, None)
+    odori::pipeline::load_motion_with(model, &path, None, ends)
         .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
         .motion
 }
