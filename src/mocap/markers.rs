@@ -130,8 +130,8 @@ pub fn gap_summary(clip: &MarkerClip) -> (usize, usize, usize) {
 mod tests {
     use super::*;
 
-    /// Two markers over ten frames, `seen[f]` saying which are measured in frame f; the
-    /// clip as the reader makes it (gaps found and filled).
+    /// Two markers, `seen[f]` saying which are measured in frame f; the clip as the reader
+    /// makes it (gaps found and filled).
     fn clip(seen: &[[bool; 2]]) -> MarkerClip {
         let measured: Vec<Vec<bool>> = seen.iter().map(|s| s.to_vec()).collect();
         let mut frames: Vec<Vec<Vec3>> = (0..seen.len())
