@@ -555,3 +555,49 @@ fn with_local_steps_a_straight_knee_bends_to_follow_the_pass() {
         assert!(d.length() > 0.005, "frame {f}: {d}");
     }
 }
+
+#[test]
+fn with_rolling_contacts_a_heel_strike_is_support() {
+    use odori::synthesis::balance::{balance, filter_contacts, BalanceParams};
+    // mac_walk1 (held out) starts at a right heel strike: the heel 2–3 mm up at 0.25–0.34
+    // m/s, the sole centre swinging at 0.78–0.80 m/s. By the centre the take starts on the
+    // left foot alone, and the ZMP must cross to the right within two frames of double
+    // support: 77.48 % inside with local steps, frames 6–26 still out, up to 207 mm.
+    let m = model();
+    let input = real(&m, "tests/data/c3d/mac_walk1.c3d");
+    let centre = filter_contacts(&m, &input, &BalanceParams::default()).unwrap();
+    let p = BalanceParams {
+        local_steps: true,
+        rolling_contacts: true,
+        ..BalanceParams::default()
+    };
+    let rolling = filter_contacts(&m, &input, &p).unwrap();
+    for f in 0..2 {
+        assert!(
+            centre[f].left && !centre[f].right,
+            "frame {f}: {:?}",
+            centre[f]
+        );
+        assert!(
+            rolling[f].left && rolling[f].right,
+            "frame {f}: {:?}",
+            rolling[f]
+        );
+    }
+    // Every foot the centre's rule has down, rolling has down too.
+    for (f, (c, r)) in centre.iter().zip(&rolling).enumerate() {
+        assert!((!c.left || r.left) && (!c.right || r.right), "frame {f}");
+    }
+    let (_, r) = balance(&m, &input, &p, &|_, _| {}).unwrap();
+    println!(
+        "{:.2} % inside of {} supported frames, worst {:.1} mm (input {:.2} %, {:.1} mm)",
+        100.0 * r.after.zmp_inside_fraction,
+        r.after.supported_frames,
+        1e3 * r.after.worst_outside_m,
+        100.0 * r.before.zmp_inside_fraction,
+        1e3 * r.before.worst_outside_m
+    );
+    assert!(r.rolling_contacts);
+    assert!(r.after.zmp_inside_fraction >= 0.99);
+    assert!(r.after.worst_outside_m <= r.before.worst_outside_m);
+}

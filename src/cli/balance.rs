@@ -36,6 +36,12 @@ pub struct BalanceArgs {
     /// support on the floor.
     #[arg(long, allow_negative_numbers = true, default_value_t = 0.03)]
     pub contact_height: f32,
+    /// Count a foot rolling over a corner as on the floor: a heel strike, a push-off over
+    /// the toes, where the lowest sole corner is within --contact-height and slower than
+    /// --contact-speed but the sole centre swings faster. Off by default (the proofs of
+    /// --physics were searched from the sole centre's rule).
+    #[arg(long)]
+    pub rolling_contacts: bool,
     /// Lay planted feet flat that stand on the ball or the toes (relevé, pointe) or are
     /// tilted a few degrees, as a flat-footed robot must stand; the support polygon is then
     /// the flat sole's, and the worst frame is held to the input's worst on the sole
@@ -193,6 +199,7 @@ pub fn run(a: BalanceArgs) -> anyhow::Result<()> {
         margin: a.margin,
         contact_speed: a.contact_speed,
         contact_height: a.contact_height,
+        rolling_contacts: a.rolling_contacts,
         flat_feet: a.flat_feet,
         leg_tasks: a.leg_tasks,
         local_steps: a.local_steps,

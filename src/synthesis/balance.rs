@@ -15,7 +15,7 @@ use super::feet::Side;
 use super::flat::FlatSupport;
 use super::prepared::Prepared;
 pub use super::stats::{stats, BalanceReport, BalanceStats, JointChange};
-use super::support::{contacts, feet_corners, steady_contacts, support_polygon, Contact};
+use super::support::{contacts_with, feet_corners, steady_contacts, support_polygon, Contact};
 use super::waist::solve_compensation;
 use super::zmp::{zmp_smoothed, G};
 use super::{SupportPolygon, SynthesisError};
@@ -31,6 +31,11 @@ pub struct BalanceParams {
     pub contact_height: f32,
     /// …and its sole centre is slower than this (m/s).
     pub contact_speed: f32,
+    /// …or, rolling over a corner (a heel strike, a push-off over the toes), its lowest
+    /// corner is (see [`super::support::Touch::foot_touches`]). Off by default: it changes
+    /// every file's contacts, and with them what `--physics` hands over and the proofs
+    /// were searched from.
+    pub rolling_contacts: bool,
     /// The most passes of ZMP → waist correction → legs. The filter stops sooner where it
     /// converges: every frame inside, eight passes without a gain, or its step spent. (At
     /// 40, CMU 85_12 was cut off still gaining: 98.95 % inside at 40 passes, 99.30 % when
@@ -68,6 +73,7 @@ impl Default for BalanceParams {
             margin: 0.01,
             contact_height: 0.03,
             contact_speed: 0.6,
+            rolling_contacts: false,
             iterations: 160,
             max_shift: 0.2,
             zmp_smoothing_s: ZMP_SMOOTHING_S,
@@ -85,7 +91,13 @@ pub fn filter_contacts(
     motion: &Motion,
     p: &BalanceParams,
 ) -> Result<Vec<Contact>, SynthesisError> {
-    let raw = contacts(model, motion, p.contact_height, p.contact_speed)?;
+    let raw = contacts_with(
+        model,
+        motion,
+        p.contact_height,
+        p.contact_speed,
+        p.rolling_contacts,
+    )?;
     Ok(steady_contacts(&raw, motion.frame_rate, p.contact_min_s))
 }
 
@@ -512,6 +524,7 @@ fn balance_aiming(
             other_supports: other_supports.clone(),
             returned_input,
             local_steps: p.local_steps,
+            rolling_contacts: p.rolling_contacts,
             knee_bent_first_rad: bend,
             thrown_out,
             // Of the input, the same for every aim: counted once, in `balance`.

@@ -135,28 +135,39 @@ pub fn contacts(
     contact_height: f32,
     contact_speed: f32,
 ) -> Result<Vec<Contact>, HumanoidError> {
+    contacts_with(model, motion, contact_height, contact_speed, false)
+}
+
+/// As [`contacts`]; with `rolling`, a foot also touches where its lowest corner is slower
+/// than `contact_speed` while its centre is not (see [`foot_touches`]).
+pub fn contacts_with(
+    model: &Model,
+    motion: &crate::humanoid::Motion,
+    contact_height: f32,
+    contact_speed: f32,
+    rolling: bool,
+) -> Result<Vec<Contact>, HumanoidError> {
     let mut corners = Vec::with_capacity(motion.len());
     for pose in &motion.frames {
         corners.push(feet_corners(model, &model.fk(pose)?)?);
     }
     let n = corners.len();
-    let rate = motion.frame_rate;
-    let centre = |c: &[Vec3]| c.iter().copied().sum::<Vec3>() / c.len() as f32;
+    let judge = Touch {
+        height: contact_height,
+        speed: contact_speed,
+        rate: motion.frame_rate,
+        rolling,
+    };
     let touching = |f: usize, left: bool| {
-        let c = if left { &corners[f].0 } else { &corners[f].1 };
-        let low = c.iter().map(|p| p.z).fold(f32::INFINITY, f32::min);
+        let foot = |k: usize| {
+            if left {
+                corners[k].0.as_slice()
+            } else {
+                corners[k].1.as_slice()
+            }
+        };
         let (a, b) = (f.saturating_sub(1), (f + 1).min(n - 1));
-        let (pa, pb) = if left {
-            (&corners[a].0, &corners[b].0)
-        } else {
-            (&corners[a].1, &corners[b].1)
-        };
-        let speed = if a == b {
-            0.0
-        } else {
-            (centre(pb) - centre(pa)).length() * rate / (b - a) as f32
-        };
-        low < contact_height && speed < contact_speed
+        judge.foot_touches(foot(a), foot(f), foot(b), b - a)
     };
     Ok((0..n)
         .map(|f| Contact {
@@ -164,6 +175,57 @@ pub fn contacts(
             right: touching(f, false),
         })
         .collect())
+}
+
+/// How a foot is judged on the floor (see [`Touch::foot_touches`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Touch {
+    /// Metres above the floor the lowest sole corner may be.
+    pub height: f32,
+    /// m/s the foot must be slower than.
+    pub speed: f32,
+    /// Frames per second.
+    pub rate: f32,
+    /// A foot rolling over a corner touches too.
+    pub rolling: bool,
+}
+
+impl Touch {
+    /// Whether a foot with sole corners `now` touches, given its corners `frames` frames
+    /// apart around it (`before`, `after`; zero apart: a one-frame motion, at rest). Its
+    /// lowest corner must be within `height` of the floor and its sole centre slower than
+    /// `speed`. A foot rolling over a corner (a heel strike, a push-off over the toes)
+    /// turns about the corner on the floor while its centre swings: mac_walk1's right heel
+    /// lands 2–3 mm up at 0.25–0.34 m/s while its centre moves 0.78–0.80 m/s, and CMU
+    /// 135_02's toes push 1–10 mm into the floor at 0.2–0.4 m/s while the heel rises at
+    /// 1 m/s. With `rolling`, such a foot touches when its lowest corner, followed from
+    /// `before` to `after`, is slower than `speed`.
+    pub fn foot_touches(
+        &self,
+        before: &[Vec3],
+        now: &[Vec3],
+        after: &[Vec3],
+        frames: usize,
+    ) -> bool {
+        let Some(low) = (0..now.len()).min_by(|&i, &j| now[i].z.total_cmp(&now[j].z)) else {
+            return false;
+        };
+        if now[low].z >= self.height {
+            return false;
+        }
+        if frames == 0 {
+            return true;
+        }
+        let per_s = self.rate / frames as f32;
+        let centre = |c: &[Vec3]| c.iter().copied().sum::<Vec3>() / c.len() as f32;
+        if (centre(after) - centre(before)).length() * per_s < self.speed {
+            return true;
+        }
+        self.rolling
+            && before.len() == now.len()
+            && after.len() == now.len()
+            && (after[low] - before[low]).length() * per_s < self.speed
+    }
 }
 
 /// The support polygon of a frame: the hull of the sole corners of the feet in contact.
@@ -335,4 +397,56 @@ pub fn target_polygons(
             Some(support_polygon(c, &corners(0), &corners(1)))
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A 0.2 m × 0.1 m sole turned by `tilt` (radians, toe up) about its heel edge, the heel
+    /// `lift` above the floor and `slide` forward.
+    fn sole(tilt: f32, lift: f32, slide: f32) -> Vec<Vec3> {
+        let toe = Vec3::new(0.2 * tilt.cos() + slide, 0.0, 0.2 * tilt.sin() + lift);
+        let heel = Vec3::new(slide, 0.0, lift);
+        let side = Vec3::new(0.0, 0.1, 0.0);
+        vec![heel, toe, toe + side, heel + side]
+    }
+
+    #[test]
+    fn a_foot_rolling_over_its_heel_touches_only_when_rolling_counts() {
+        let judge = |rolling| Touch {
+            height: 0.03,
+            speed: 0.6,
+            rate: 120.0,
+            rolling,
+        };
+        // Heel strike: the toe comes down 0.3 → 0.1 rad over two frames, the heel still on
+        // the floor; the sole centre moves about 1.2 m/s.
+        let (before, now, after) = (
+            sole(0.3, 0.002, 0.0),
+            sole(0.2, 0.002, 0.0),
+            sole(0.1, 0.002, 0.0),
+        );
+        assert!(!judge(false).foot_touches(&before, &now, &after, 2));
+        assert!(judge(true).foot_touches(&before, &now, &after, 2));
+        // A flat foot sliding at 1.2 m/s touches under neither rule.
+        let (b, n, a) = (
+            sole(0.0, 0.0, 0.0),
+            sole(0.0, 0.0, 0.01),
+            sole(0.0, 0.0, 0.02),
+        );
+        assert!(!judge(false).foot_touches(&b, &n, &a, 2));
+        assert!(!judge(true).foot_touches(&b, &n, &a, 2));
+        // The same roll 4 cm up is in the air.
+        let (b, n, a) = (
+            sole(0.3, 0.04, 0.0),
+            sole(0.2, 0.04, 0.0),
+            sole(0.1, 0.04, 0.0),
+        );
+        assert!(!judge(true).foot_touches(&b, &n, &a, 2));
+        // A still, flat foot touches under both; a lone frame is at rest.
+        let still = sole(0.0, 0.0, 0.0);
+        assert!(judge(false).foot_touches(&still, &still, &still, 2));
+        assert!(judge(false).foot_touches(&still, &still, &still, 0));
+    }
 }
