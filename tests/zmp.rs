@@ -600,4 +600,15 @@ fn with_rolling_contacts_a_heel_strike_is_support() {
     assert!(r.rolling_contacts);
     assert!(r.after.zmp_inside_fraction >= 0.99);
     assert!(r.after.worst_outside_m <= r.before.worst_outside_m);
+    // Leg tasks plan their supports as flat phases: rolling is not theirs (with it their
+    // plan returned the input here, 19.21 % inside).
+    let tasks = |rolling_contacts| BalanceParams {
+        leg_tasks: true,
+        rolling_contacts,
+        ..p
+    };
+    let (with, r) = balance(&m, &input, &tasks(true), &|_, _| {}).unwrap();
+    let (without, _) = balance(&m, &input, &tasks(false), &|_, _| {}).unwrap();
+    assert!(!r.rolling_contacts && !r.returned_input);
+    assert!(with == without);
 }

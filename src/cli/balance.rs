@@ -38,8 +38,9 @@ pub struct BalanceArgs {
     pub contact_height: f32,
     /// Count a foot rolling over a corner as on the floor: a heel strike, a push-off over
     /// the toes, where the lowest sole corner is within --contact-height and slower than
-    /// --contact-speed but the sole centre swings faster. Off by default (the proofs of
-    /// --physics were searched from the sole centre's rule).
+    /// --contact-speed but the sole centre swings faster. Not with --leg-tasks, whose
+    /// supports are flat phases. Off by default (the proofs of --physics were searched from
+    /// the sole centre's rule).
     #[arg(long)]
     pub rolling_contacts: bool,
     /// Lay planted feet flat that stand on the ball or the toes (relevé, pointe) or are

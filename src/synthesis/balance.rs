@@ -32,9 +32,9 @@ pub struct BalanceParams {
     /// …and its sole centre is slower than this (m/s).
     pub contact_speed: f32,
     /// …or, rolling over a corner (a heel strike, a push-off over the toes), its lowest
-    /// corner is (see [`super::support::Touch::foot_touches`]). Off by default: it changes
-    /// every file's contacts, and with them what `--physics` hands over and the proofs
-    /// were searched from.
+    /// corner is (see [`super::support::Touch::foot_touches`]); not with leg tasks, whose
+    /// supports are flat phases. Off by default: it changes every file's contacts, and with
+    /// them what `--physics` hands over and the proofs were searched from.
     pub rolling_contacts: bool,
     /// The most passes of ZMP → waist correction → legs. The filter stops sooner where it
     /// converges: every frame inside, eight passes without a gain, or its step spent. (At
@@ -91,12 +91,16 @@ pub fn filter_contacts(
     motion: &Motion,
     p: &BalanceParams,
 ) -> Result<Vec<Contact>, SynthesisError> {
+    // Leg tasks plan each support as one flat, still pose: a foot rolling over a corner is
+    // in its swing there, not on a support (counted as support, the rolling phases
+    // squeezed the swings: the 01_01 BVH's plan threw the ZMP 3.15 m out, and eight of
+    // fourteen files came back unchanged).
     let raw = contacts_with(
         model,
         motion,
         p.contact_height,
         p.contact_speed,
-        p.rolling_contacts,
+        p.rolling_contacts && !p.leg_tasks,
     )?;
     Ok(steady_contacts(&raw, motion.frame_rate, p.contact_min_s))
 }
@@ -524,7 +528,7 @@ fn balance_aiming(
             other_supports: other_supports.clone(),
             returned_input,
             local_steps: p.local_steps,
-            rolling_contacts: p.rolling_contacts,
+            rolling_contacts: p.rolling_contacts && !p.leg_tasks,
             knee_bent_first_rad: bend,
             thrown_out,
             // Of the input, the same for every aim: counted once, in `balance`.

@@ -44,7 +44,8 @@ pub struct BalanceReport {
     pub returned_input: bool,
     /// The step was shortened only where a pass went wrong (`--local-steps`).
     pub local_steps: bool,
-    /// A foot rolling over a corner was counted as touching (`--rolling-contacts`).
+    /// A foot rolling over a corner was counted as touching (`--rolling-contacts`; never
+    /// with leg tasks).
     pub rolling_contacts: bool,
     /// With local steps: how far the answer's passes bent a planted leg's knee before they
     /// placed its foot again where the solver had missed it (radians; see
