@@ -206,6 +206,12 @@ pub fn run(a: BalanceArgs) -> anyhow::Result<()> {
         local_steps: a.local_steps,
         ..BalanceParams::default()
     };
+    if a.rolling_contacts && a.leg_tasks {
+        eprintln!(
+            "odori: --rolling-contacts: leg tasks judge contacts by the sole centre (their \
+             supports are flat phases; a rolling foot is in a swing)"
+        );
+    }
     if a.physics {
         return by_physics(&a, &model, &loaded.motion, &p);
     }
