@@ -139,7 +139,7 @@ pub fn contacts(
 }
 
 /// As [`contacts`]; with `rolling`, a foot also touches where its lowest corner is slower
-/// than `contact_speed` while its centre is not (see [`foot_touches`]).
+/// than `contact_speed` while its centre is not (see [`Touch::foot_touches`]).
 pub fn contacts_with(
     model: &Model,
     motion: &crate::humanoid::Motion,
@@ -198,7 +198,7 @@ impl Touch {
     /// turns about the corner on the floor while its centre swings: mac_walk1's right heel
     /// lands 2–3 mm up at 0.25–0.34 m/s while its centre moves 0.78–0.80 m/s, and CMU
     /// 135_02's toes push 1–10 mm into the floor at 0.2–0.4 m/s while the heel rises at
-    /// 1 m/s. With `rolling`, such a foot touches when its lowest corner, followed from
+    /// 1.4 m/s. With `rolling`, such a foot touches when its lowest corner, followed from
     /// `before` to `after`, is slower than `speed`.
     pub fn foot_touches(
         &self,
