@@ -85,23 +85,23 @@ impl Default for BalanceParams {
     }
 }
 
+impl BalanceParams {
+    /// Whether a foot rolling over a corner counts as touching. Leg tasks plan each support
+    /// as one flat, still pose: a rolling foot is in its swing there, not on a support
+    /// (counted as support, the rolling phases squeezed the swings: the 01_01 BVH's plan
+    /// threw the ZMP 3.15 m out, and eight of fourteen files came back unchanged).
+    pub fn rolls(&self) -> bool {
+        self.rolling_contacts && !self.leg_tasks
+    }
+}
+
 /// The feet's contacts as the filter judges them (see [`steady_contacts`]).
 pub fn filter_contacts(
     model: &Model,
     motion: &Motion,
     p: &BalanceParams,
 ) -> Result<Vec<Contact>, SynthesisError> {
-    // Leg tasks plan each support as one flat, still pose: a foot rolling over a corner is
-    // in its swing there, not on a support (counted as support, the rolling phases
-    // squeezed the swings: the 01_01 BVH's plan threw the ZMP 3.15 m out, and eight of
-    // fourteen files came back unchanged).
-    let raw = contacts_with(
-        model,
-        motion,
-        p.contact_height,
-        p.contact_speed,
-        p.rolling_contacts && !p.leg_tasks,
-    )?;
+    let raw = contacts_with(model, motion, p.contact_height, p.contact_speed, p.rolls())?;
     Ok(steady_contacts(&raw, motion.frame_rate, p.contact_min_s))
 }
 
@@ -528,7 +528,7 @@ fn balance_aiming(
             other_supports: other_supports.clone(),
             returned_input,
             local_steps: p.local_steps,
-            rolling_contacts: p.rolling_contacts && !p.leg_tasks,
+            rolling_contacts: p.rolls(),
             knee_bent_first_rad: bend,
             thrown_out,
             // Of the input, the same for every aim: counted once, in `balance`.
