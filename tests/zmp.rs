@@ -465,6 +465,83 @@ fn still_feet_above_the_contact_height_are_counted_by_hand_and_on_a_real_capture
 }
 
 #[test]
+fn a_zmp_over_a_still_foot_just_above_the_floor_is_counted_as_over_a_foot_called_in_the_air() {
+    use glam::Affine3A;
+    use odori::synthesis::balance::BalanceParams;
+    use odori::synthesis::feet::{Feet, Side};
+    use odori::synthesis::stats::unfiltered;
+    let m = model();
+    let feet = Feet::new(&m).unwrap();
+    // The rest pose held still, its left foot lifted `up` straight up: a body standing
+    // still has its ZMP under its centre of mass, between the feet, outside the right sole
+    // (the only one the contact test counts once the left is above 3 cm).
+    let held = |up: f32| {
+        let mut pose = Pose::rest();
+        let t = m.fk(&pose).unwrap();
+        let low = feet
+            .lowest(&t, Side::Left)
+            .min(feet.lowest(&t, Side::Right));
+        pose.root_position.z -= low;
+        let t = m.fk(&pose).unwrap();
+        let target = Affine3A::from_translation(Vec3::Z * up) * feet.pose(&t, Side::Left);
+        feet.place_or_retry(&m, &mut pose, Side::Left, target, None, 0.001, 0.3)
+            .unwrap();
+        // Where the solver put it: within 5 mm of `up` (a straight knee is its singular
+        // pose), the right foot still on the floor.
+        let t = m.fk(&pose).unwrap();
+        let (l, r) = (feet.lowest(&t, Side::Left), feet.lowest(&t, Side::Right));
+        assert!((l - up).abs() < 0.005 && r.abs() < 1e-4, "{l} {r}");
+        Motion {
+            name: "held".into(),
+            frame_rate: 100.0,
+            frames: vec![pose; 40],
+        }
+    };
+    let p = BalanceParams::default();
+    // 5 cm up: still and under 10 cm, so weight on it is what the polygon leaves out.
+    let (s, contacts) = unfiltered(&m, &held(0.05), &p).unwrap();
+    assert!(contacts.iter().all(|c| c.right && !c.left), "{contacts:?}");
+    let o = s.outside;
+    assert_eq!(s.supported_frames, 40);
+    assert_eq!(o.frames, 40, "the ZMP is between the feet: {o:?}");
+    // The end frames have no speed of their own and count as still too.
+    assert_eq!(o.over_a_foot_called_in_the_air, 40, "{o:?}");
+    assert_eq!(o.waist_at_its_limit, 0);
+    // 20 cm up it is a foot held in the air (a passé): the same ZMP outside, not over it.
+    let (s, _) = unfiltered(&m, &held(0.2), &p).unwrap();
+    assert_eq!(s.outside.frames, 40);
+    assert_eq!(s.outside.over_a_foot_called_in_the_air, 0);
+    // Counted on the floor (a contact height of 6 cm), the frames are inside, not over.
+    let q = BalanceParams {
+        contact_height: 0.06,
+        ..p
+    };
+    let (s, _) = unfiltered(&m, &held(0.05), &q).unwrap();
+    assert_eq!(
+        (s.outside.frames, s.outside.over_a_foot_called_in_the_air),
+        (0, 0)
+    );
+    // CMU 131_01 (held out) stands its last second (frames 816–948) with the feet 0.86 m
+    // apart, the ZMP between them and the left foot 33–52 mm up, still: most of the input's
+    // frames outside there are over that foot.
+    let walk = real(&m, "tests/data/cmu_131_01_walk.bvh");
+    let (s, _) = unfiltered(&m, &walk, &p).unwrap();
+    let last = &s.per_frame[816..949];
+    let out = last.iter().filter(|z| z.outside_m.is_some_and(|d| d > 0.0));
+    let over = out
+        .clone()
+        .filter(|z| z.over_a_foot_called_in_the_air)
+        .count();
+    let out = out.count();
+    assert!(out > 100 && over * 4 > out * 3, "{over} of {out}");
+    let whole = s
+        .per_frame
+        .iter()
+        .filter(|z| z.over_a_foot_called_in_the_air);
+    assert_eq!(whole.count(), s.outside.over_a_foot_called_in_the_air);
+}
+
+#[test]
 fn the_filter_stops_where_it_converges_not_at_a_pass_count_it_is_still_gaining_at() {
     use odori::synthesis::balance::{balance, BalanceParams};
     // The last 5 s of CMU 85_12 (a held-out dance, 600 frames): cut off at 40 passes, the

@@ -173,6 +173,12 @@ fn show(what: &str, s: &BalanceStats) {
             1000.0 * odori::synthesis::frames::JUST_OUT_M,
             o.mid_stance_far
         );
+        if o.over_a_foot_called_in_the_air + o.waist_at_its_limit > 0 {
+            eprintln!(
+                "          of those, {} have the ZMP over a foot on or near the floor that the contact test calls in the air (moving on it, or still just above it); {} have the waist moved as far as the filter lets it",
+                o.over_a_foot_called_in_the_air, o.waist_at_its_limit
+            );
+        }
     }
 }
 

@@ -25,6 +25,9 @@ pub struct FrameZmp {
     /// Signed distance outside the polygon (metres, negative inside); `None` where no foot,
     /// knee or hand is on the floor.
     pub outside_m: Option<f64>,
+    /// Outside, and over a foot on or near the floor that the contact test calls in the air
+    /// (see [`super::unseen`]).
+    pub over_a_foot_called_in_the_air: bool,
 }
 
 /// The supported frames whose ZMP is outside, by where they are.
@@ -42,6 +45,13 @@ pub struct OutsideFrames {
     /// what share of the frames out would be there by chance. In a walk most frames are
     /// (the treadmill gait: 73 %); in a kata with long stances a third (CMU 135_02: 32 %).
     pub supported_near_contact_change: usize,
+    /// Of all the frames outside (across the three kinds above), how many have the ZMP over
+    /// a foot on or near the floor that the contact test calls in the air (see
+    /// [`super::unseen`]): weight on a support the polygon does not count.
+    pub over_a_foot_called_in_the_air: usize,
+    /// Of all the frames outside, how many have the waist moved as far as the filter lets
+    /// it ([`super::balance::BalanceParams::max_shift`]): the filter had no more room there.
+    pub waist_at_its_limit: usize,
 }
 
 /// The frames a filter put outside that the input had inside: what the fraction inside
@@ -115,7 +125,8 @@ pub fn outside_frames(per_frame: &[FrameZmp], contacts: &[Contact], rate: f64) -
 
 /// The frame table `odori balance --frames` writes: per frame, the feet on the floor, the
 /// ZMP and its distance outside the polygon before and after (millimetres, negative inside,
-/// empty where nothing supports), and the time to the nearest contact change.
+/// empty where nothing supports), the time to the nearest contact change, and before and
+/// after whether a frame outside is over a foot the contact test calls in the air (1 or 0).
 pub fn frames_csv(
     before: &[FrameZmp],
     after: &[FrameZmp],
@@ -124,13 +135,13 @@ pub fn frames_csv(
 ) -> String {
     let near = to_contact_change(contacts, rate);
     let mut s = String::from(
-        "frame,time_s,left_on_floor,right_on_floor,zmp_x_before_m,zmp_y_before_m,outside_before_mm,zmp_x_after_m,zmp_y_after_m,outside_after_mm,to_contact_change_s\n",
+        "frame,time_s,left_on_floor,right_on_floor,zmp_x_before_m,zmp_y_before_m,outside_before_mm,zmp_x_after_m,zmp_y_after_m,outside_after_mm,to_contact_change_s,over_a_foot_in_the_air_before,over_a_foot_in_the_air_after\n",
     );
     let mm = |d: Option<f64>| d.map_or(String::new(), |d| format!("{:.2}", 1000.0 * d));
     for (f, ((b, a), c)) in before.iter().zip(after).zip(contacts).enumerate() {
         let _ = writeln!(
             s,
-            "{f},{:.4},{},{},{:.4},{:.4},{},{:.4},{:.4},{},{}",
+            "{f},{:.4},{},{},{:.4},{:.4},{},{:.4},{:.4},{},{},{},{}",
             f as f64 / rate,
             u8::from(c.left),
             u8::from(c.right),
@@ -140,7 +151,9 @@ pub fn frames_csv(
             a.zmp.x,
             a.zmp.y,
             mm(a.outside_m),
-            near[f].map_or(String::new(), |t| format!("{t:.4}"))
+            near[f].map_or(String::new(), |t| format!("{t:.4}")),
+            u8::from(b.over_a_foot_called_in_the_air),
+            u8::from(a.over_a_foot_called_in_the_air)
         );
     }
     s
@@ -158,6 +171,7 @@ mod tests {
         FrameZmp {
             zmp: DVec2::ZERO,
             outside_m,
+            over_a_foot_called_in_the_air: false,
         }
     }
 
@@ -202,6 +216,7 @@ mod tests {
                 mid_stance_far: 2,
                 // Frames 4, 5 and 6 (3 has no support).
                 supported_near_contact_change: 3,
+                ..Default::default()
             }
         );
     }
@@ -232,14 +247,18 @@ mod tests {
     fn the_frame_table_has_a_row_per_frame_and_leaves_unsupported_distances_empty() {
         let contacts = [c(true, false), c(false, false)];
         let before = [z(Some(0.0123)), z(None)];
-        let after = [z(Some(-0.004)), z(None)];
+        let mut after = [z(Some(-0.004)), z(None)];
+        after[1].over_a_foot_called_in_the_air = true;
         let t = frames_csv(&before, &after, &contacts, 100.0);
         let rows: Vec<&str> = t.lines().collect();
         assert_eq!(rows.len(), 3);
         assert_eq!(
             rows[1],
-            "0,0.0000,1,0,0.0000,0.0000,12.30,0.0000,0.0000,-4.00,0.0100"
+            "0,0.0000,1,0,0.0000,0.0000,12.30,0.0000,0.0000,-4.00,0.0100,0,0"
         );
-        assert_eq!(rows[2], "1,0.0100,0,0,0.0000,0.0000,,0.0000,0.0000,,0.0000");
+        assert_eq!(
+            rows[2],
+            "1,0.0100,0,0,0.0000,0.0000,,0.0000,0.0000,,0.0000,0,1"
+        );
     }
 }

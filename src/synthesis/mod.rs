@@ -24,6 +24,7 @@ mod steps;
 pub mod still;
 pub mod support;
 pub mod touch;
+pub mod unseen;
 pub(crate) mod waist;
 pub mod zmp;
 

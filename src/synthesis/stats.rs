@@ -110,6 +110,10 @@ pub struct JointChange {
     pub max_deg: f64,
 }
 
+/// A waist this close to the filter's largest shift counts as at its limit (metres): the
+/// shift is scaled down to the limit, so in float it lands within a hair of it.
+const WAIST_LIMIT_SLACK_M: f64 = 0.001;
+
 /// Measures `motion` against `input` (the same motion before filtering); planted feet are
 /// measured against `targets`, where the filter was to keep them.
 pub fn stats(
@@ -129,7 +133,11 @@ pub fn stats(
     for (f, poly) in track.frames.iter().zip(polygons) {
         let zmp = DVec2::new(f.zmp.x, f.zmp.y);
         let d = poly.as_ref().map(|q| q.signed_distance(zmp));
-        per_frame.push(FrameZmp { zmp, outside_m: d });
+        per_frame.push(FrameZmp {
+            zmp,
+            outside_m: d,
+            over_a_foot_called_in_the_air: false,
+        });
         let Some(d) = d else { continue };
         supported += 1;
         if d <= 0.0 {
@@ -174,16 +182,34 @@ pub fn stats(
         );
     }
     let (mut shift_sq, mut shift_max, mut slip) = (0.0f64, 0.0f64, 0.0f64);
-    for (((a, b), c), t) in input
+    let mut outside = outside_frames(&per_frame, touching, motion.frame_rate as f64);
+    let over = super::unseen::over_feet_called_in_the_air(
+        model,
+        motion,
+        &per_frame,
+        polygons,
+        touching,
+        p.contact_height,
+    )?;
+    outside.over_a_foot_called_in_the_air = over.iter().filter(|&&o| o).count();
+    for (z, o) in per_frame.iter_mut().zip(over) {
+        z.over_a_foot_called_in_the_air = o;
+    }
+    for (((f, (a, b)), c), t) in input
         .frames
         .iter()
         .zip(&motion.frames)
+        .enumerate()
         .zip(touching)
         .zip(targets)
     {
         let d = (b.root_position - a.root_position).truncate().length() as f64;
         shift_sq += d * d;
         shift_max = shift_max.max(d);
+        let out = per_frame
+            .get(f)
+            .is_some_and(|z| z.outside_m.is_some_and(|d| d > 0.0));
+        outside.waist_at_its_limit += usize::from(out && d >= p.max_shift - WAIST_LIMIT_SLACK_M);
         let planted: Vec<Side> = [(Side::Left, c.left), (Side::Right, c.right)]
             .iter()
             .filter(|x| x.1)
@@ -203,7 +229,7 @@ pub fn stats(
         frames: motion.len(),
         supported_frames: supported,
         zmp_inside_fraction: inside as f64 / supported.max(1) as f64,
-        outside: outside_frames(&per_frame, touching, motion.frame_rate as f64),
+        outside,
         zmp_inside_margin_fraction: inside_margin as f64 / supported.max(1) as f64,
         worst_outside_m: worst.max(0.0),
         zmp_inside_touching_fraction: touch_inside,
