@@ -689,3 +689,51 @@ fn with_rolling_contacts_a_heel_strike_is_support() {
     assert!(!r.rolling_contacts && !r.returned_input);
     assert!(with == without);
 }
+
+#[test]
+fn with_local_steps_a_leg_at_its_ankle_limit_reaches_at_another_waist_height() {
+    use odori::synthesis::balance::{balance, BalanceParams};
+    // CMU 131_01 (held out), frames 200–419: in frames 300–339 the right foot swings across
+    // the planted left at 3–5.8 m/s, the left ankle at its limit. With the waist moved
+    // sideways at its height the solver misses that foot by 2–4 mm, those frames took half
+    // or a quarter of each pass while their neighbours took all of it, and the steps in the
+    // waist path threw frames the input had at most 49 mm out 479 mm out (588 mm in the
+    // whole take). Raised a centimetre or two, the leg reaches.
+    let m = model();
+    let mut input = real(&m, "tests/data/cmu_131_01_walk.bvh");
+    input.frames.truncate(420);
+    input.frames.drain(..200);
+    let ankle = m
+        .joints
+        .iter()
+        .position(|j| j.name == "left_ankle_pitch")
+        .unwrap();
+    let lower = m.joints[ankle].lower;
+    let at_limit = input.frames[120..127]
+        .iter()
+        .filter(|f| f.angles[ankle] <= lower + 1e-3)
+        .count();
+    assert!(at_limit >= 5, "{at_limit}");
+    let p = BalanceParams {
+        local_steps: true,
+        ..BalanceParams::default()
+    };
+    let (_, r) = balance(&m, &input, &p, &|_, _| {}).unwrap();
+    let worst = |s: &odori::synthesis::balance::BalanceStats| {
+        s.per_frame[100..140]
+            .iter()
+            .filter_map(|z| z.outside_m)
+            .fold(0.0f64, f64::max)
+    };
+    println!(
+        "frames 300–339: worst {:.1} mm (input {:.1}); {:.2} % inside (input {:.2} %); height to reach: {}",
+        1000.0 * worst(&r.after),
+        1000.0 * worst(&r.before),
+        100.0 * r.after.zmp_inside_fraction,
+        100.0 * r.before.zmp_inside_fraction,
+        r.waist_height_to_reach
+    );
+    assert!(r.waist_height_to_reach);
+    assert!(worst(&r.after) < 0.05 && worst(&r.before) < 0.05);
+    assert!(r.after.worst_outside_m <= r.before.worst_outside_m);
+}

@@ -151,17 +151,36 @@ pub fn balance(
     let started = std::time::Instant::now();
     let prep = Prepared::new(model, input, p)?;
     // With local steps each aim runs with a planted leg the solver misses placed again
-    // from a bent knee, and as before (see [`super::feet::UNBEND_KNEE`]).
-    let bends: &[Option<f32>] = if p.local_steps {
-        &[Some(super::feet::UNBEND_KNEE), None]
+    // from a bent knee, and as before (see [`super::feet::UNBEND_KNEE`]); and, last (an
+    // answer as good as an earlier one does not replace it), from a bent knee with the
+    // waist raised or lowered where that leg misses (see [`Legs::lift`]).
+    let bent = Some(super::feet::UNBEND_KNEE);
+    let legs: &[Legs] = if p.local_steps {
+        &[
+            Legs {
+                bend: bent,
+                lift: false,
+            },
+            Legs {
+                bend: None,
+                lift: false,
+            },
+            Legs {
+                bend: bent,
+                lift: true,
+            },
+        ][..if p.leg_tasks { 2 } else { 3 }]
     } else {
-        &[None]
+        &[Legs {
+            bend: None,
+            lift: false,
+        }]
     };
-    let run = |margin: f64, bend: Option<f32>| {
+    let run = |margin: f64, legs: Legs| {
         let q = BalanceParams { margin, ..*p };
-        balance_aiming(model, input, &prep, &q, bend, progress)
+        balance_aiming(model, input, &prep, &q, legs, progress)
     };
-    let mut best = run(p.margin, bends[0])?;
+    let mut best = run(p.margin, legs[0])?;
     if best.1.after.zmp_inside_fraction < 1.0 {
         // The other aims are independent: run side by side. With local steps also at four
         // times the margin (see [`WIDEST_AIM_WITH_LOCAL_STEPS`]).
@@ -169,7 +188,7 @@ pub fn balance(
         if p.local_steps {
             times.push(WIDEST_AIM_WITH_LOCAL_STEPS);
         }
-        let others: Vec<(f64, Option<f32>)> = bends
+        let others: Vec<(f64, Legs)> = legs
             .iter()
             .flat_map(|&b| times.iter().map(move |&k| (k, b)))
             .skip(1)
@@ -207,17 +226,28 @@ pub const WIDEST_AIM_WITH_LOCAL_STEPS: f64 = 4.0;
 /// The largest margin the filter aims at when it tries again (metres).
 pub const MAX_AIM_M: f64 = 0.05;
 
+/// How a run places the planted legs the solver misses.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Legs {
+    /// Placed again from the knee bent this much more (radians).
+    bend: Option<f32>,
+    /// The waist raised or lowered where a planted leg still misses its foot at a pass's
+    /// whole step (see [`super::heights::to_reach`]).
+    lift: bool,
+}
+
 /// One run of the filter, aiming `p.margin` inside; a planted leg the solver misses is
-/// placed again from the knee bent by `bend` (radians), if given.
+/// placed again as `legs` says.
 fn balance_aiming(
     model: &Model,
     input: &Motion,
     prep: &Prepared,
     p: &BalanceParams,
-    bend: Option<f32>,
+    legs: Legs,
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<(Motion, BalanceReport), SynthesisError> {
     let started = std::time::Instant::now();
+    let bend = legs.bend;
     let Prepared {
         touching,
         feet,
@@ -298,6 +328,11 @@ fn balance_aiming(
     let rate = input.frame_rate as f64;
     let mut steps = super::steps::Steps::new(motion.len(), GAIN, p.local_steps, rate);
     let mut plan = None;
+    // With `legs.lift`: the frames whose planted legs missed at a pass's whole step, and
+    // the waist height each was last found to need.
+    use std::sync::atomic::{AtomicBool, Ordering::Relaxed};
+    let missed: Vec<AtomicBool> = (0..motion.len()).map(|_| AtomicBool::new(false)).collect();
+    let mut heights = vec![0.0f32; motion.len()];
     for pass in 0..=p.iterations {
         progress(pass, p.iterations);
         let mut track = zmp_smoothed(model, &motion, p.zmp_smoothing_s)?;
@@ -406,6 +441,30 @@ fn balance_aiming(
         let wanted: Vec<Vec3> = (0..motion.len())
             .map(|f| shifted[f] - Vec3::Z * (drop[f].x as f32 * 1.02))
             .collect();
+        let wanted = if legs.lift {
+            let reaches = |f: usize, dz: f32| -> Result<bool, SynthesisError> {
+                let (c, miss) = (touching[f], 0.002f32.max(reached[f] + 0.001));
+                if !(c.left || c.right) || steps.settled(f) {
+                    return Ok(true);
+                }
+                let mut pose = motion.frames[f].clone();
+                pose.root_position = wanted[f] + Vec3::Z * dz;
+                let planted = [c.left, c.right];
+                let e =
+                    feet.place_planted(model, &mut pose, planted, &foot_targets[f], bend, miss)?;
+                Ok(e < miss)
+            };
+            let search: Vec<bool> = missed.iter().map(|m| m.swap(false, Relaxed)).collect();
+            heights = super::heights::to_reach(&heights, &search, reaches)?;
+            let lift = super::heights::spread_signed(&heights, input.frame_rate);
+            wanted
+                .iter()
+                .zip(&lift)
+                .map(|(w, l)| *w + Vec3::Z * *l)
+                .collect()
+        } else {
+            wanted
+        };
         // `carried`: with leg tasks, where the frame's legs put the feet at the start of
         // this pass (a foot in the air is carried with the waist from there).
         let at = |f: usize,
@@ -443,6 +502,9 @@ fn balance_aiming(
                 }
             }
             if worst >= 0.002f32.max(reached[f] + 0.001) {
+                if s >= 1.0 {
+                    missed[f].store(true, Relaxed);
+                }
                 return Ok(None);
             }
             // The legs are independent: those in the air are placed once the planted ones
@@ -530,6 +592,7 @@ fn balance_aiming(
             local_steps: p.local_steps,
             rolling_contacts: p.rolls(),
             knee_bent_first_rad: bend,
+            waist_height_to_reach: legs.lift,
             thrown_out,
             // Of the input, the same for every aim: counted once, in `balance`.
             still_feet: Default::default(),

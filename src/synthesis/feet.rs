@@ -213,6 +213,34 @@ impl Feet {
         Ok(e)
     }
 
+    /// Places every foot `planted` says is on the floor at its target (left, right), from
+    /// the knee bent `bend` more where [`Feet::place`] misses by over `miss`
+    /// ([`Feet::place_or_retry`]); returns the larger miss.
+    pub fn place_planted(
+        &self,
+        model: &Model,
+        pose: &mut Pose,
+        planted: [bool; 2],
+        targets: &[Affine3A; 2],
+        bend: Option<f32>,
+        miss: f32,
+    ) -> Result<f32, HumanoidError> {
+        let reference = pose.angles.clone();
+        let r = Some(reference.as_slice());
+        let mut worst = 0.0f32;
+        for side in [Side::Left, Side::Right] {
+            let (i, target) = (side.index(), targets[side.index()]);
+            if planted[i] {
+                let e = match bend {
+                    Some(b) => self.place_or_retry(model, pose, side, target, r, miss, b)?,
+                    None => self.place(model, pose, side, target, r)?,
+                };
+                worst = worst.max(e);
+            }
+        }
+        Ok(worst)
+    }
+
     fn place_with(
         &self,
         model: &Model,

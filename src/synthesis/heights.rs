@@ -1,10 +1,53 @@
-//! The waist heights the leg-task plan asks for, as paths in time: a need per frame
-//! becomes a path that comes and goes without a jerk of its own.
+//! The waist heights the leg-task plan and the balance filter ask for, as paths in time: a
+//! need per frame becomes a path that comes and goes without a jerk of its own.
 
 /// Per frame the most of `need` within 0.1 s, smoothed over 0.05 s: a height change of the
 /// waist that comes and goes without a jerk of its own (as the balance filter lowers it).
 pub(super) fn spread(need: &[f32], rate: f32) -> Vec<f32> {
     highest(need, (0.1 * rate).round() as usize, rate, |_| 0.0)
+}
+
+/// The waist heights tried where a planted leg misses its foot, nearest first (metres). A
+/// leg whose ankle is at its limit reaches a waist moved sideways only at another height: on
+/// CMU 131_01 (held out) the right foot swings across the planted left at 3–5.8 m/s with
+/// the left ankle at its limit, frames 320–326 took half or a quarter of each pass while
+/// their neighbours took all of it, and the waist path's steps threw frames the input had
+/// 40 mm out 588 mm out; 1–2 cm up, the leg reaches. Not the only way: a pirouette on the
+/// ball of its foot keeps no pass with it, so the filter runs it as one more run.
+const TRIED_M: [f32; 6] = [0.01, -0.01, 0.02, -0.02, 0.03, -0.03];
+
+/// Per frame how far the waist must rise (positive) or come down for its planted legs to
+/// reach their feet: where `search` marks a frame, the nearest height `reaches(frame,
+/// height)` accepts (none where it reaches as it is or at no height tried); elsewhere what
+/// `kept` had (a frame that reached last pass at the height it was given keeps it).
+pub(super) fn to_reach<E: Send>(
+    kept: &[f32],
+    search: &[bool],
+    reaches: impl Fn(usize, f32) -> Result<bool, E> + Sync,
+) -> Result<Vec<f32>, E> {
+    use rayon::prelude::*;
+    (0..kept.len())
+        .into_par_iter()
+        .map(|f| {
+            if !search[f] || reaches(f, 0.0)? {
+                return Ok(if search[f] { 0.0 } else { kept[f] });
+            }
+            for dz in TRIED_M {
+                if reaches(f, dz)? {
+                    return Ok(dz);
+                }
+            }
+            Ok(0.0)
+        })
+        .collect()
+}
+
+/// A signed height per frame as a path: each way [`spread`], the rise less the fall.
+pub(super) fn spread_signed(need: &[f32], rate: f32) -> Vec<f32> {
+    let up: Vec<f32> = need.iter().map(|d| d.max(0.0)).collect();
+    let down: Vec<f32> = need.iter().map(|d| (-d).max(0.0)).collect();
+    let (up, down) = (spread(&up, rate), spread(&down, rate));
+    up.iter().zip(&down).map(|(u, d)| u - d).collect()
 }
 
 /// The least path over `need` (per frame, metres) whose fall and rise bend by at most

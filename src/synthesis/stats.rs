@@ -52,6 +52,9 @@ pub struct BalanceReport {
     /// [`super::feet::UNBEND_KNEE`]); none where the answer placed its legs as the one-step
     /// filter does.
     pub knee_bent_first_rad: Option<f32>,
+    /// With local steps: whether the answer's passes raised or lowered the waist where a
+    /// planted leg missed its foot (see `Legs::lift` in [`super::balance`]).
+    pub waist_height_to_reach: bool,
     /// Supported frames the input had inside and the output has outside, and how far.
     pub thrown_out: ThrownOut,
     /// The capture's still feet near the floor, and how many the contact height leaves in
