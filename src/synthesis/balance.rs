@@ -155,27 +155,17 @@ pub fn balance(
     // answer as good as an earlier one does not replace it), from a bent knee with the
     // waist raised or lowered where that leg misses (see [`Legs::lift`]).
     let bent = Some(super::feet::UNBEND_KNEE);
-    let legs: &[Legs] = if p.local_steps {
-        &[
-            Legs {
-                bend: bent,
-                lift: false,
-            },
-            Legs {
-                bend: None,
-                lift: false,
-            },
-            Legs {
-                bend: bent,
-                lift: true,
-            },
-        ][..if p.leg_tasks { 2 } else { 3 }]
+    let runs: &[(Option<f32>, bool)] = if !p.local_steps {
+        &[(None, false)]
+    } else if p.leg_tasks {
+        &[(bent, false), (None, false)]
     } else {
-        &[Legs {
-            bend: None,
-            lift: false,
-        }]
+        &[(bent, false), (None, false), (bent, true)]
     };
+    let legs: Vec<Legs> = runs
+        .iter()
+        .map(|&(bend, lift)| Legs { bend, lift })
+        .collect();
     let run = |margin: f64, legs: Legs| {
         let q = BalanceParams { margin, ..*p };
         balance_aiming(model, input, &prep, &q, legs, progress)
