@@ -431,17 +431,19 @@ fn balance_aiming(
         let wanted: Vec<Vec3> = (0..motion.len())
             .map(|f| shifted[f] - Vec3::Z * (drop[f].x as f32 * 1.02))
             .collect();
+        // How far a planted foot may miss its target: 2 mm, or the input's own miss.
+        let miss_at = |f: usize| 0.002f32.max(reached[f] + 0.001);
         let wanted = if legs.lift {
             let reaches = |f: usize, dz: f32| -> Result<bool, SynthesisError> {
-                let (c, miss) = (touching[f], 0.002f32.max(reached[f] + 0.001));
+                let (c, miss) = (touching[f], miss_at(f));
                 if !(c.left || c.right) || steps.settled(f) {
                     return Ok(true);
                 }
                 let mut pose = motion.frames[f].clone();
                 pose.root_position = wanted[f] + Vec3::Z * dz;
                 let planted = [c.left, c.right];
-                let e =
-                    feet.place_planted(model, &mut pose, planted, &foot_targets[f], bend, miss)?;
+                let targets = &foot_targets[f];
+                let e = feet.place_planted_feet(model, &mut pose, planted, targets, bend, miss)?;
                 Ok(e < miss)
             };
             let search: Vec<bool> = missed.iter().map(|m| m.swap(false, Relaxed)).collect();
@@ -467,31 +469,27 @@ fn balance_aiming(
             let reference = pose.angles.clone();
             let c = touching[f];
             let mut worst = 0.0f32;
-            for side in [Side::Left, Side::Right] {
-                if c.on(side) {
+            if let Some(t) = tasks {
+                for side in [Side::Left, Side::Right].into_iter().filter(|&s| c.on(s)) {
                     let target = foot_targets[f][side.index()];
-                    let e = if tasks.is_some() {
-                        let bend = bend.unwrap_or(0.0);
-                        super::legtask::place_planted(
-                            model, feet, &mut pose, side, target, &reference, bend,
-                        )?
-                    } else if let Some(bend) = bend {
-                        let miss = 0.002f32.max(reached[f] + 0.001);
-                        let r = Some(reference.as_slice());
-                        feet.place_or_retry(model, &mut pose, side, target, r, miss, bend)?
-                    } else {
-                        feet.place(model, &mut pose, side, target, Some(&reference))?
-                    };
+                    let bend = bend.unwrap_or(0.0);
+                    let e = super::legtask::place_planted(
+                        model, feet, &mut pose, side, target, &reference, bend,
+                    )?;
                     worst = worst.max(e);
-                    if let (Some(t), true) = (&tasks, e > super::legtask::PLANTED_MISS_M) {
+                    if e > super::legtask::PLANTED_MISS_M {
                         let floor = t.floor_m as f32;
                         super::legtask::lift_out_of_floor(
                             model, feet, &mut pose, side, floor, &reference,
                         )?;
                     }
                 }
+            } else {
+                let (planted, targets) = ([c.left, c.right], &foot_targets[f]);
+                worst =
+                    feet.place_planted_feet(model, &mut pose, planted, targets, bend, miss_at(f))?;
             }
-            if worst >= 0.002f32.max(reached[f] + 0.001) {
+            if worst >= miss_at(f) {
                 if s >= 1.0 {
                     missed[f].store(true, Relaxed);
                 }

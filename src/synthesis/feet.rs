@@ -216,7 +216,7 @@ impl Feet {
     /// Places every foot `planted` says is on the floor at its target (left, right), from
     /// the knee bent `bend` more where [`Feet::place`] misses by over `miss`
     /// ([`Feet::place_or_retry`]); returns the larger miss.
-    pub fn place_planted(
+    pub fn place_planted_feet(
         &self,
         model: &Model,
         pose: &mut Pose,

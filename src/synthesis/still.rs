@@ -12,10 +12,16 @@ use crate::humanoid::{HumanoidError, Model, Motion};
 use serde::Serialize;
 
 /// A foot slower than this (m/s) is still: a standing foot, not one passing by.
-pub(super) const STILL_SPEED: f32 = 0.1;
+const STILL_SPEED: f32 = 0.1;
 /// A still foot lower than this (metres) is near the floor: a foot held higher is a pose
 /// (a passé, a knee lifted), not a foot the floor should hold.
-pub(super) const NEAR_FLOOR_M: f32 = 0.1;
+const NEAR_FLOOR_M: f32 = 0.1;
+
+/// Whether a foot whose lowest sole corner is `lowest` up and whose sole centre moves at
+/// `speed` (m/s) is a still foot near the floor.
+pub(super) fn still_near_floor(lowest: f32, speed: f32) -> bool {
+    speed < STILL_SPEED && lowest < NEAR_FLOOR_M
+}
 
 /// The still feet near the floor, over both feet and every frame.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
@@ -50,8 +56,7 @@ pub fn still_feet(
         for side in [Side::Left, Side::Right] {
             let moved = feet.sole_centre(&t[f + 1], side) - feet.sole_centre(&t[f - 1], side);
             let z = feet.lowest(&t[f], side);
-            let near = z < NEAR_FLOOR_M;
-            if moved.length() * rate / 2.0 >= STILL_SPEED || !near {
+            if !still_near_floor(z, moved.length() * rate / 2.0) {
                 continue;
             }
             out.foot_frames += 1;

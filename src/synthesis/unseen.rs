@@ -10,7 +10,7 @@
 
 use super::feet::{Feet, Side};
 use super::frames::FrameZmp;
-use super::still::{NEAR_FLOOR_M, STILL_SPEED};
+use super::still::still_near_floor;
 use super::support::{feet_corners, Contact};
 use super::{SupportPolygon, SynthesisError};
 use crate::humanoid::{Model, Motion};
@@ -18,14 +18,14 @@ use glam::DVec2;
 
 /// A foot the contact test calls in the air although it is on the floor by its height (its
 /// lowest corner within `contact_height`, moving faster than the contact speed) or still
-/// just above it (slower than [`STILL_SPEED`], lower than [`NEAR_FLOOR_M`]).
+/// just above it (as [`super::still`] counts still feet: slower than 0.1 m/s, under 10 cm).
 pub fn called_in_the_air(
     lowest: f32,
     centre_speed: f32,
     contact_height: f32,
     touching: bool,
 ) -> bool {
-    !touching && (lowest < contact_height || (centre_speed < STILL_SPEED && lowest < NEAR_FLOOR_M))
+    !touching && (lowest < contact_height || still_near_floor(lowest, centre_speed))
 }
 
 /// Per frame: whether its ZMP is outside its polygon but inside the polygon grown by the
