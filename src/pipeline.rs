@@ -82,6 +82,10 @@ pub struct Loaded {
     /// (see [`mocap::markers::cut_unmeasured_ends`]); `capture` and `motion` begin after
     /// them.
     pub cut_ends: (usize, usize),
+    /// Frames cut next, at the ends of what is left, in which a marker the motion is made
+    /// of is held by gap filling (see [`mocap::markers::cut_held_ends`]); `capture` and
+    /// `motion` begin after these too.
+    pub held_ends: mocap::markers::HeldEnds,
 }
 
 /// Which end effectors (in the analysis order: left hand, right hand, left foot, right
@@ -104,7 +108,8 @@ pub fn own_points(loaded: &Loaded) -> Option<crate::analysis::frames::BodyPoints
 }
 
 /// What the reader does with a marker take's frames that have no measured marker at its
-/// start and end (see [`mocap::markers::cut_unmeasured_ends`]).
+/// start and end, and then with those in which a marker the motion is made of is held (see
+/// [`mocap::markers::cut_unmeasured_ends`], [`mocap::markers::cut_held_ends`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum UnmeasuredEnds {
     /// Cut them: the motion is what was measured (every command does).
@@ -168,16 +173,23 @@ pub fn load_motion_bytes_with(
                     report: None,
                     track: None,
                     cut_ends: (0, 0),
+                    held_ends: Default::default(),
                 });
             }
         }
     }
     let mut capture = mocap::load_bytes(bytes, path)?;
-    let cut_ends = match &mut capture {
+    let (cut_ends, held_ends) = match &mut capture {
         Capture::Markers(clip) if ends == UnmeasuredEnds::Cut => {
-            mocap::markers::cut_unmeasured_ends(clip)
+            let cut = mocap::markers::cut_unmeasured_ends(clip);
+            // A take the landmarks cannot be found in gets the retargeting's own message.
+            let held = match mapping::used_markers(clip, mapping) {
+                Ok(used) => mocap::markers::cut_held_ends(clip, &used),
+                Err(_) => Default::default(),
+            };
+            (cut, held)
         }
-        _ => (0, 0),
+        _ => ((0, 0), Default::default()),
     };
     let name = path.file_name().map_or_else(
         || path.display().to_string(),
@@ -196,6 +208,7 @@ pub fn load_motion_bytes_with(
                         report: None,
                         track: None,
                         cut_ends: (0, 0),
+                        held_ends: Default::default(),
                     });
                 }
             }
@@ -210,6 +223,7 @@ pub fn load_motion_bytes_with(
         report: Some(report),
         track: Some(track),
         cut_ends,
+        held_ends,
     })
 }
 

@@ -365,7 +365,8 @@ fn a_performer_standing_still_stands_on_flat_feet_facing_where_the_toes_point() 
 }
 
 /// The real captures of the repository with a measured marker in their first and last
-/// frame (every one but the EVaRT walk).
+/// frame (every one but the EVaRT walk; ezc3d's pelvis markers are not, see
+/// `frames_where_a_marker_the_motion_is_made_of_is_held_are_cut_when_it_is_read`).
 const MEASURED_TO_THEIR_ENDS: [&str; 7] = [
     "cmu_01_01_first5s.c3d",
     "cmu_135_02_first20s.c3d",
@@ -415,10 +416,11 @@ fn frames_with_no_measured_marker_at_a_takes_ends_are_found_and_named() {
     assert!(text.contains("no frame has a measured marker"), "{text}");
 }
 
-/// Read as a motion, the EVaRT walk is its 219 measured frames: the frozen copy of frame
-/// 218 that gap filling made of its last 24 is cut, so the walk ends walking instead of
-/// stopping dead (the stop its ZMP was thrown 657 mm out by), and every command says so.
-/// The other captures lose no frame.
+/// Read as a motion, the EVaRT walk loses the frozen copy of frame 218 that gap filling
+/// made of its last 24, so the walk ends walking instead of stopping dead (the stop its ZMP
+/// was thrown 657 mm out by), and every command says so; then the 28 before them, in which
+/// markers it is made of are held (see the next test). The other captures lose no frame
+/// with no measured marker.
 #[test]
 fn a_takes_unmeasured_ends_are_cut_when_it_is_read() {
     let model = Model::builtin().unwrap();
@@ -426,7 +428,8 @@ fn a_takes_unmeasured_ends_are_cut_when_it_is_read() {
     let raw = markers("mac_evart.c3d");
     let loaded = load("mac_evart.c3d");
     assert_eq!(loaded.cut_ends, (0, 24));
-    assert_eq!(loaded.motion.frames.len(), 219);
+    assert_eq!(loaded.held_ends.trailing, 28);
+    assert_eq!(loaded.motion.frames.len(), 191);
     let kept = pipeline::load_motion_with(
         &model,
         &data("mac_evart.c3d"),
@@ -438,13 +441,13 @@ fn a_takes_unmeasured_ends_are_cut_when_it_is_read() {
     let Some(Capture::Markers(cut)) = &loaded.capture else {
         panic!("EVaRT's capture is its markers")
     };
-    assert_eq!(cut.frames, raw.frames[..219].to_vec());
-    assert!(cut.measured[218].iter().any(|&m| m));
-    assert!(cut.gaps.iter().all(|g| g.start + g.len <= 219));
+    assert_eq!(cut.frames, raw.frames[..191].to_vec());
+    assert!(raw.measured[218].iter().any(|&m| m));
+    assert!(cut.gaps.iter().all(|g| g.start + g.len <= 191));
     // The waist in the motion's last 0.1 s moves at walking pace; held, it stood still.
     let (f, rate) = (&loaded.motion.frames, loaded.motion.frame_rate);
     let k = (0.1 * rate).round() as usize;
-    let speed = (f[218].root_position - f[218 - k].root_position).length() * rate / k as f32;
+    let speed = (f[190].root_position - f[190 - k].root_position).length() * rate / k as f32;
     assert!(speed > 0.5, "the waist ends at {speed:.2} m/s");
     let out = std::env::temp_dir().join(format!("odori-cut-{}.csv", std::process::id()));
     let (ok, text) = odori(&[
@@ -460,13 +463,102 @@ fn a_takes_unmeasured_ends_are_cut_when_it_is_read() {
     assert!(ok, "{text}");
     assert!(
         text.contains("frames 219–242 (the last 24) of 243 have no measured marker")
-            && text.contains("cut, the take is its 219 measured frames"),
+            && text.contains("cut, the take is its 219 measured frames")
+            && text
+                .contains("frames 191–218 (the last 28) of 219 come after the last sample of LTOE")
+            && text.contains("cut, the take is its 191 frames"),
         "{text}"
     );
-    assert_eq!(rows, 1 + 219, "header and 219 frames");
+    assert_eq!(rows, 1 + 191, "header and 191 frames");
     for file in MEASURED_TO_THEIR_ENDS {
         let l = load(file);
         assert_eq!(l.cut_ends, (0, 0), "{file}");
-        assert_eq!(l.motion.frames.len(), markers(file).frames.len(), "{file}");
+        let held = l.held_ends.leading + l.held_ends.trailing;
+        assert_eq!(
+            l.motion.frames.len() + held,
+            markers(file).frames.len(),
+            "{file}"
+        );
     }
+}
+
+/// A marker lost before a take ends is held by gap filling where it was last seen, and the
+/// body part it places stands still while the rest walks on. The EVaRT walk's left toe is
+/// lost 28 frames before its measured end, its heel 26, its ankle (after one more sample)
+/// 13: the left foot read from them "landed" on the held heel, and the retargeting counted
+/// those frames as a foot standing still. ezc3d's gait loses both front pelvis markers for
+/// its last 28 frames, so its hips stood still there. Every command cuts such frames and
+/// says so; a take whose markers are measured to its ends loses nothing.
+#[test]
+fn frames_where_a_marker_the_motion_is_made_of_is_held_are_cut_when_it_is_read() {
+    let model = Model::builtin().unwrap();
+    let load = |file: &str| pipeline::load_motion(&model, &data(file), None).unwrap();
+    let label = |c: &mocap::MarkerClip, name: &str| c.labels.iter().position(|l| l == name);
+    // On the file as written: the markers and where they are last measured.
+    let mut raw = markers("mac_evart.c3d");
+    mocap::markers::cut_unmeasured_ends(&mut raw);
+    let last = |c: &mocap::MarkerClip, name: &str| {
+        let m = label(c, name).unwrap();
+        (0..c.frames.len())
+            .rev()
+            .find(|&f| c.measured[f][m])
+            .unwrap()
+    };
+    assert_eq!(raw.frames.len(), 219);
+    assert_eq!((last(&raw, "LTOE"), last(&raw, "LHEE")), (190, 192));
+    let used = mocap::mapping::used_markers(&raw, None).unwrap();
+    assert!(used.contains(&label(&raw, "LTOE").unwrap()));
+    let toe = label(&raw, "LTOE").unwrap();
+    assert!(
+        (191..219).all(|f| raw.frames[f][toe] == raw.frames[190][toe]),
+        "LTOE is held"
+    );
+    let held = mocap::markers::held_ends(&raw, &used);
+    assert_eq!((held.leading, held.trailing), (0, 28));
+    assert_eq!(
+        held.trailing_markers.first().map(String::as_str),
+        Some("LTOE")
+    );
+    // Read as a motion: every marker it is made of is measured in the last frame kept or
+    // after it (where it is not, it is interpolated between measured samples).
+    for &m in &used {
+        assert!((190..219).any(|f| raw.measured[f][m]), "{}", raw.labels[m]);
+    }
+    let loaded = load("mac_evart.c3d");
+    let Some(Capture::Markers(cut)) = &loaded.capture else {
+        panic!("EVaRT's capture is its markers")
+    };
+    assert_eq!(cut.frames, raw.frames[..191].to_vec());
+    assert!(cut.measured[190][toe]);
+    // ezc3d: LASI and RASI are last measured in frame 113 of 142.
+    let e = load("ezc3d_rewritten_gait.c3d");
+    assert_eq!((e.held_ends.leading, e.held_ends.trailing), (0, 28));
+    for name in ["LASI", "RASI"] {
+        assert!(
+            e.held_ends.trailing_markers.iter().any(|m| m == name),
+            "{name}"
+        );
+    }
+    assert_eq!(e.motion.frames.len(), 114);
+    let (ok, text) = odori(&["info", data("ezc3d_rewritten_gait.c3d").to_str().unwrap()]);
+    assert!(ok, "{text}");
+    assert!(
+        text.contains("held:        frames 114–141 (the last 28) of 142 come after the last sample of LASI, RASI"),
+        "{text}"
+    );
+    // The others: nothing held at either end; kept whole on request.
+    for file in MEASURED_TO_THEIR_ENDS
+        .iter()
+        .filter(|f| !f.starts_with("ezc3d"))
+    {
+        assert_eq!(load(file).held_ends, Default::default(), "{file}");
+    }
+    let kept = pipeline::load_motion_with(
+        &model,
+        &data("ezc3d_rewritten_gait.c3d"),
+        None,
+        pipeline::UnmeasuredEnds::Kept,
+    )
+    .unwrap();
+    assert_eq!(kept.motion.frames.len(), 142);
 }

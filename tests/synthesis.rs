@@ -478,16 +478,14 @@ fn balance_filter_on_the_real_treadmill_gait() {
 
 #[test]
 fn local_steps_keep_a_held_out_gaits_correction_where_one_frame_goes_out() {
-    // Three held-out gaits whose passes each throw a frame or two past the input's worst:
-    // with one step for the whole motion the filter backs off everywhere (mac_evart and
-    // mac_walk1 keep nothing, ezc3d's gait little); shortened only around those frames, the
-    // rest of the walk keeps its correction. mac_walk1's are the take's first frames, where
-    // even solving the legs again throws the ZMP out: they keep their pose.
-    for name in [
-        "c3d/mac_evart.c3d",
-        "c3d/ezc3d_rewritten_gait.c3d",
-        "c3d/mac_walk1.c3d",
-    ] {
+    // Two held-out gaits whose passes each throw a frame or two past the input's worst:
+    // with one step for the whole motion the filter backs off everywhere (mac_walk1 keeps
+    // nothing, ezc3d's gait little); shortened only around those frames, the rest of the
+    // walk keeps its correction. mac_walk1's are the take's first frames, where even solving
+    // the legs again throws the ZMP out: they keep their pose. (mac_evart was the third,
+    // until its last 28 frames, where gap filling held its left foot's markers, were cut: see
+    // `a_held_out_walk_read_without_its_held_markers_balances_in_one_step`.)
+    for name in ["c3d/ezc3d_rewritten_gait.c3d", "c3d/mac_walk1.c3d"] {
         let input = real(name);
         let (_, one) = balance(model(), &input, &BalanceParams::default(), &|_, _| {}).unwrap();
         let p = BalanceParams {
@@ -500,6 +498,18 @@ fn local_steps_keep_a_held_out_gaits_correction_where_one_frame_goes_out() {
         );
         check_balanced(name, &input, p, one.after.zmp_inside_fraction + 0.2);
     }
+}
+
+#[test]
+fn a_held_out_walk_read_without_its_held_markers_balances_in_one_step() {
+    // The EVaRT walk (held out) loses its left toe, heel and ankle markers 28, 26 and 13
+    // frames before its measured end. Read whole, the left foot "landed" on a heel marker
+    // held mid-swing, its hip yaw went to its limit to follow, and the filter kept 89.5 %
+    // inside with local steps, 47.5 % in one step. Read without those frames (as every
+    // command reads it), the default one-step filter brings every frame inside.
+    let input = real("c3d/mac_evart.c3d");
+    assert_eq!(input.frames.len(), 191);
+    check_balanced("mac_evart", &input, BalanceParams::default(), 0.99);
 }
 
 #[test]

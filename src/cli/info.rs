@@ -64,6 +64,9 @@ pub fn run(a: InfoArgs) -> anyhow::Result<()> {
             if let Some(line) = unmeasured_line(m) {
                 println!("  unmeasured:  {line}");
             }
+            if let Some(line) = held_line(m) {
+                println!("  held:        {line}");
+            }
             for g in v["gaps_by_point"].as_array().into_iter().flatten() {
                 println!(
                     "               {}: {} gaps, {} samples",
@@ -122,6 +125,7 @@ pub fn describe(cap: &Capture) -> serde_json::Value {
                 "gaps": { "count": n, "samples": samples, "longest_frames": longest, "fill": m.fill_method },
                 "gaps_by_point": by.iter().map(|(k, (g, s))| json!({"point": k, "gaps": g, "samples": s})).collect::<Vec<_>>(),
                 "unmeasured_ends": { "leading_frames": unmeasured.0, "trailing_frames": unmeasured.1 },
+                "held_ends": held_ends(m).map(|(_, h)| json!({ "leading_frames": h.leading, "trailing_frames": h.trailing, "leading_markers": h.leading_markers, "trailing_markers": h.trailing_markers })),
                 "never_measured": m.never_seen.iter().map(|&i| &m.labels[i]).collect::<Vec<_>>(),
                 "conversions": m.conversions,
                 "warnings": m.warnings,
@@ -142,4 +146,22 @@ pub fn unmeasured_line(m: &odori::mocap::MarkerClip) -> Option<String> {
             "{ends} have no measured marker: gap filling holds the body still there, frozen in the nearest measured frame; every other command cuts them when it reads the take"
         )
     })
+}
+
+/// Of the frames left once the unmeasured ends are cut (how many), those at the ends in
+/// which a marker the motion is made of is held (see `markers::held_ends`); none for a
+/// take the landmarks cannot be found in.
+fn held_ends(m: &odori::mocap::MarkerClip) -> Option<(usize, markers::HeldEnds)> {
+    let mut cut = m.clone();
+    markers::cut_unmeasured_ends(&mut cut);
+    let used = odori::mocap::mapping::used_markers(&cut, None).ok()?;
+    Some((cut.frames.len(), markers::held_ends(&cut, &used)))
+}
+
+/// What `info` says of them.
+fn held_line(m: &odori::mocap::MarkerClip) -> Option<String> {
+    let (n, h) = held_ends(m)?;
+    let kept = n - h.leading - h.trailing;
+    let then = "every other command cuts them when it reads the take, leaving its";
+    super::held_line(&h, kept, then)
 }

@@ -108,7 +108,11 @@ pub fn load_bytes(
         .map(odori::mocap::mapping::MappingFile::read)
         .transpose()?;
     let loaded = odori::pipeline::load_motion_bytes(model, bytes, path, mapping.as_ref())?;
-    if let Some(line) = cut_line(loaded.cut_ends, loaded.motion.frames.len()) {
+    let (held, kept) = (&loaded.held_ends, loaded.motion.frames.len());
+    if let Some(line) = cut_line(loaded.cut_ends, kept + held.leading + held.trailing) {
+        eprintln!("odori: {}: {line}", path.display());
+    }
+    if let Some(line) = held_line(held, kept, "cut, the take is its") {
         eprintln!("odori: {}: {line}", path.display());
     }
     if let Some(r) = &loaded.report {
@@ -135,6 +139,34 @@ pub fn ends_named(lead: usize, trail: usize, n: usize) -> Option<String> {
         parts.push(format!("frames {}–{} (the last {trail})", n - trail, n - 1));
     }
     (!parts.is_empty()).then(|| parts.join(" and "))
+}
+
+/// What the reader says of the frames it cut at a marker take's ends where a marker the
+/// motion is made of is held (`kept` frames are left between them), and what becomes of
+/// them (`then`).
+pub fn held_line(
+    held: &odori::mocap::markers::HeldEnds,
+    kept: usize,
+    then: &str,
+) -> Option<String> {
+    let (lead, trail) = (held.leading, held.trailing);
+    let n = lead + kept + trail;
+    let named = |what: &str, markers: &[String]| {
+        (!markers.is_empty()).then(|| format!("{what} {}", markers.join(", ")))
+    };
+    let which: Vec<String> = [
+        named("before the first sample of", &held.leading_markers),
+        named("after the last sample of", &held.trailing_markers),
+    ]
+    .into_iter()
+    .flatten()
+    .collect();
+    ends_named(lead, trail, n).map(|ends| {
+        format!(
+            "{ends} of {n} come {}, which gap filling holds still there while the body moves on: {then} {kept} frames with every marker the motion is made of measured before and after",
+            which.join(" and ")
+        )
+    })
 }
 
 /// What the reader says of the frames it cut at a marker take's ends (`kept` frames are

@@ -443,15 +443,19 @@ fn pitched_up(d: Vec3, by: f32) -> Vec3 {
 
 /// A foot stands still (ankle and toe both slower than this, m/s) …
 const STILL_M_S: f32 = 0.1;
-/// … for at least this long in all before its flat slope is measured (seconds).
-const STILL_MIN_S: f64 = 0.5;
+/// … for at least this long in all before its flat slope is measured (seconds): about one
+/// stance's foot-flat phase of a walk (15–45 % of a 1.1 s gait cycle). At 0.5 s the left
+/// feet of the EVaRT walk (0.40 s still) and of ezc3d's gait (0.46 s) were levelled only
+/// while their takes kept the frames gap filling held their markers still in (see
+/// `mocap::markers::held_ends`): those frames counted as standing.
+const STILL_MIN_S: f64 = 0.3;
 
 /// The capture's ankle → toe slope while the foot stands still on the floor: the median
 /// over the frames where ankle and toe are both still and the toe is within 3 cm of its
 /// lowest. A marker set's toe and ankle markers sit at their own heights (Plug-in Gait's
 /// TOE lies on the forefoot, its ANK on the malleolus), so the slope of a flat foot is the
 /// capture's own; the humanoid's flat foot has another. Without this the humanoid of a
-/// lab standing quietly stands in relevé. `None` without half a second of still foot.
+/// lab standing quietly stands in relevé. `None` without [`STILL_MIN_S`] of still foot.
 fn flat_foot_slope(
     track: &LandmarkTrack,
     ankle: Landmark,

@@ -7,7 +7,7 @@
 
 use super::clip::SkeletonClip;
 use super::error::MocapError;
-pub use super::marker_map::{bell_hips, marker_landmarks};
+pub use super::marker_map::{bell_hips, marker_landmarks, used_markers};
 use glam::Vec3;
 use std::collections::BTreeMap;
 

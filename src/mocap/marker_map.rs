@@ -188,19 +188,24 @@ fn side(name: &str, s: &str) -> String {
     name.replace("{s}", s)
 }
 
-/// Maps markers onto landmarks. A lone lateral knee or ankle marker is moved 5 cm / 3.5 cm
-/// medially toward the other side.
-pub fn marker_landmarks(
-    clip: &MarkerClip,
-    file: Option<&MappingFile>,
-) -> Result<LandmarkTrack, MocapError> {
+/// Which markers make each landmark: (landmark, markers averaged, a lone lateral marker),
+/// and the pelvis markers the hips are regressed from where no rule gives them.
+struct Resolved {
+    rules: Vec<(Landmark, Vec<usize>, bool)>,
+    /// Bell's regression's markers, when the hips come from it.
+    bell: Option<Vec<usize>>,
+    sources: BTreeMap<Landmark, String>,
+    preset: String,
+}
+
+fn resolve(clip: &MarkerClip, file: Option<&MappingFile>) -> Result<Resolved, MocapError> {
     let usable: Vec<bool> = (0..clip.labels.len())
         .map(|i| !clip.never_seen.contains(&i) && clip.kinds[i] == super::PointKind::Marker)
         .collect();
     let names = Labels::new(&clip.labels, &usable);
     let label = |i: usize| clip.labels[i].clone();
     let mut sources = BTreeMap::new();
-    let mut rules: Vec<(Landmark, Vec<usize>, bool)> = Vec::new(); // (landmark, markers, lone lateral)
+    let mut rules: Vec<(Landmark, Vec<usize>, bool)> = Vec::new();
     if let Some(f) = file {
         for (lm, wanted) in &f.landmarks {
             let mut ms = Vec::new();
@@ -294,10 +299,56 @@ pub fn marker_landmarks(
             ),
         });
     }
+    let preset = if file.is_some() {
+        "mapping file".to_string()
+    } else if known.recognised {
+        known.set.to_string()
+    } else {
+        format!("markers (nearest set: {})", known.set)
+    };
+    Ok(Resolved {
+        rules,
+        bell: pelvis.filter(|_| !has_hips),
+        sources,
+        preset,
+    })
+}
+
+/// The markers the landmarks are made of (indices into the clip): what a marker take's
+/// motion is measured by, and so where gap filling's holds matter (see
+/// [`super::markers::held_ends`]).
+pub fn used_markers(
+    clip: &MarkerClip,
+    file: Option<&MappingFile>,
+) -> Result<Vec<usize>, MocapError> {
+    let r = resolve(clip, file)?;
+    let mut used: Vec<usize> = r
+        .rules
+        .iter()
+        .flat_map(|x| x.1.iter().copied())
+        .chain(r.bell.into_iter().flatten())
+        .collect();
+    used.sort_unstable();
+    used.dedup();
+    Ok(used)
+}
+
+/// Maps markers onto landmarks. A lone lateral knee or ankle marker is moved 5 cm / 3.5 cm
+/// medially toward the other side.
+pub fn marker_landmarks(
+    clip: &MarkerClip,
+    file: Option<&MappingFile>,
+) -> Result<LandmarkTrack, MocapError> {
+    let Resolved {
+        rules,
+        bell,
+        sources,
+        preset,
+    } = resolve(clip, file)?;
     let mut frames = Vec::with_capacity(clip.frames.len());
     for row in &clip.frames {
         let mut m = BTreeMap::new();
-        if let (Some(p), false) = (&pelvis, has_hips) {
+        if let Some(p) = &bell {
             let (l, r) = if p.len() == 4 {
                 bell_hips(row[p[0]], row[p[1]], row[p[2]], row[p[3]])
             } else {
@@ -331,13 +382,6 @@ pub fn marker_landmarks(
         }
         frames.push(m);
     }
-    let preset = if file.is_some() {
-        "mapping file".to_string()
-    } else if known.recognised {
-        known.set.to_string()
-    } else {
-        format!("markers (nearest set: {})", known.set)
-    };
     Ok(LandmarkTrack {
         frame_rate: clip.frame_rate,
         frames,

@@ -98,6 +98,76 @@ pub fn cut_unmeasured_ends(clip: &mut MarkerClip) -> (usize, usize) {
     if lead == n || lead + trail == 0 {
         return (0, 0);
     }
+    cut_ends(clip, lead, trail);
+    (lead, trail)
+}
+
+/// The frames at a take's ends in which one of the markers a motion is made of is held by
+/// gap filling: before its first measured sample, after its last one.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct HeldEnds {
+    pub leading: usize,
+    pub trailing: usize,
+    /// The markers held at the start (measured first after frame 0) and at the end, by
+    /// label, latest first measured (earliest last measured) first.
+    pub leading_markers: Vec<String>,
+    pub trailing_markers: Vec<String>,
+}
+
+/// Where each of the markers `used` (indices into the clip) is held at the take's ends: a
+/// marker lost before the take ends is held at its last position by gap filling, so the
+/// body part it places stands still while the rest goes on (Motion Analysis' EVaRT walk:
+/// its left toe, heel and ankle markers are lost 28, 26 and 13 frames before the end, and
+/// the left foot "lands" there on a heel marker frozen mid-swing). None when no frame has
+/// every such marker measured before and after it.
+pub fn held_ends(clip: &MarkerClip, used: &[usize]) -> HeldEnds {
+    let n = clip.measured.len();
+    let mut first: Vec<(usize, usize)> = Vec::new();
+    let mut last: Vec<(usize, usize)> = Vec::new();
+    for &m in used {
+        let seen = |f: &usize| clip.measured[*f].get(m).copied().unwrap_or(false);
+        let (Some(a), Some(b)) = ((0..n).find(seen), (0..n).rev().find(seen)) else {
+            continue;
+        };
+        first.push((a, m));
+        last.push((b, m));
+    }
+    let leading = first.iter().map(|x| x.0).max().unwrap_or(0);
+    let trailing = last.iter().map(|x| n - 1 - x.0).max().unwrap_or(0);
+    if leading + trailing >= n {
+        return HeldEnds::default();
+    }
+    first.sort_by_key(|x| std::cmp::Reverse(x.0));
+    last.sort_by_key(|x| x.0);
+    let names = |v: &[(usize, usize)], held: &dyn Fn(usize) -> bool| -> Vec<String> {
+        v.iter()
+            .filter(|x| held(x.0))
+            .map(|x| clip.labels[x.1].clone())
+            .collect()
+    };
+    HeldEnds {
+        leading,
+        trailing,
+        leading_markers: names(&first, &|f| f > 0),
+        trailing_markers: names(&last, &|f| f < n - 1),
+    }
+}
+
+/// Removes the frames [`held_ends`] finds for the markers `used` from the clip, as
+/// [`cut_unmeasured_ends`] does the frames no marker was measured in: a marker held still
+/// is no more the performer's motion than a frame held still.
+pub fn cut_held_ends(clip: &mut MarkerClip, used: &[usize]) -> HeldEnds {
+    let held = held_ends(clip, used);
+    if held.leading + held.trailing > 0 {
+        cut_ends(clip, held.leading, held.trailing);
+    }
+    held
+}
+
+/// Removes the first `lead` and last `trail` frames (fewer than all), its gaps clipped and
+/// renumbered with them.
+fn cut_ends(clip: &mut MarkerClip, lead: usize, trail: usize) {
+    let n = clip.frames.len();
     let keep = lead..n - trail;
     clip.frames.truncate(keep.end);
     clip.frames.drain(..lead);
@@ -116,7 +186,6 @@ pub fn cut_unmeasured_ends(clip: &mut MarkerClip) -> (usize, usize) {
             })
         })
         .collect();
-    (lead, trail)
 }
 
 /// Gap statistics for `odori info`: (gaps, filled samples, longest gap in frames).
@@ -192,5 +261,34 @@ mod tests {
         let mut blind = clip(&[[f, f]; 4]);
         assert_eq!(cut_unmeasured_ends(&mut blind), (0, 0));
         assert_eq!(blind.frames.len(), 4);
+    }
+
+    #[test]
+    fn the_frames_a_used_marker_is_held_in_at_the_ends_are_cut_and_an_unused_one_is_ignored() {
+        // A is first measured in frame 1 and last in 6 (of 10); B throughout but frame 8.
+        let (t, f) = (true, false);
+        let mut seen = [[t, t]; 10];
+        seen[0][0] = f;
+        for s in &mut seen[7..] {
+            s[0] = f;
+        }
+        seen[8][1] = f;
+        let mut c = clip(&seen);
+        let both = held_ends(&c, &[0, 1]);
+        assert_eq!((both.leading, both.trailing), (1, 3));
+        assert_eq!(
+            (both.leading_markers, both.trailing_markers),
+            (vec!["A".to_string()], vec!["A".to_string()])
+        );
+        // B alone is measured at both ends (its gap in frame 8 is between measured samples).
+        assert_eq!(held_ends(&c, &[1]), HeldEnds::default());
+        let before = c.frames.clone();
+        let cut = cut_held_ends(&mut c, &[0, 1]);
+        assert_eq!((cut.leading, cut.trailing), (1, 3));
+        assert_eq!(c.frames, before[1..7].to_vec());
+        assert_eq!(held_ends(&c, &[0, 1]), HeldEnds::default());
+        // Never measured together: nothing is cut.
+        let apart = clip(&[[t, f], [t, f], [f, t], [f, t]]);
+        assert_eq!(held_ends(&apart, &[0, 1]), HeldEnds::default());
     }
 }
