@@ -233,6 +233,51 @@ fn steady_contacts_drop_flickers_and_bridge_support_switches() {
     assert!(!s[30].left && s[30].right);
 }
 
+#[test]
+fn with_local_steps_the_contacts_of_a_held_out_walk_keep_no_run_shorter_than_the_minimum() {
+    use odori::synthesis::balance::{filter_contacts, BalanceParams};
+    // CMU 131_01 (held out) ends standing with its left foot still 33–52 mm up, dipping
+    // under the 3 cm contact height now and then. Taken left to right, its flickers came
+    // out with runs of 2 and 3 frames in its last second (the minimum is 0.05 s, 6 frames),
+    // and the filter's support polygon changed every few frames there. The one-step filters
+    // keep that rule (their proofs were searched from it); with local steps none is left.
+    let m = model();
+    let input = real(&m, "tests/data/cmu_131_01_walk.bvh");
+    let short_runs = |p: &BalanceParams| -> Vec<(usize, usize)> {
+        let c = filter_contacts(&m, &input, p).unwrap();
+        let min = (p.contact_min_s * input.frame_rate).round() as usize;
+        let mut short = Vec::new();
+        for v in [
+            c.iter().map(|c| c.left).collect::<Vec<bool>>(),
+            c.iter().map(|c| c.right).collect(),
+        ] {
+            let mut starts = vec![0];
+            starts.extend((1..v.len()).filter(|&f| v[f] != v[f - 1]));
+            starts.push(v.len());
+            let inner = starts
+                .windows(2)
+                .skip(1)
+                .take(starts.len().saturating_sub(3));
+            short.extend(inner.map(|w| (w[0], w[1] - w[0])).filter(|&(_, n)| n < min));
+        }
+        short
+    };
+    let one_step = short_runs(&BalanceParams::default());
+    assert!(
+        one_step.iter().any(|&(f, _)| (786..800).contains(&f)),
+        "left to right: {one_step:?}"
+    );
+    let local = BalanceParams {
+        local_steps: true,
+        ..BalanceParams::default()
+    };
+    let fixed = short_runs(&local);
+    assert!(
+        fixed.is_empty(),
+        "runs (start, frames) under the minimum: {fixed:?}"
+    );
+}
+
 /// The model with every link massless but those in `keep`.
 fn only(m: &Model, keep: &[usize]) -> Model {
     let mut m = m.clone();
@@ -639,14 +684,18 @@ fn with_rolling_contacts_a_heel_strike_is_support() {
     // mac_walk1 (held out) starts at a right heel strike: the heel 2–3 mm up at 0.25–0.34
     // m/s, the sole centre swinging at 0.78–0.80 m/s. By the centre the take starts on the
     // left foot alone, and the ZMP must cross to the right within two frames of double
-    // support: 77.48 % inside with local steps, frames 6–26 still out, up to 207 mm.
+    // support: 78.15 % inside with local steps, frames 0–14 and 18–25 still out, up to 236 mm.
     let m = model();
     let input = real(&m, "tests/data/c3d/mac_walk1.c3d");
-    let centre = filter_contacts(&m, &input, &BalanceParams::default()).unwrap();
-    let p = BalanceParams {
+    // Both with local steps' flicker filter (see `steady_contacts`).
+    let by_centre = BalanceParams {
         local_steps: true,
-        rolling_contacts: true,
         ..BalanceParams::default()
+    };
+    let centre = filter_contacts(&m, &input, &by_centre).unwrap();
+    let p = BalanceParams {
+        rolling_contacts: true,
+        ..by_centre
     };
     let rolling = filter_contacts(&m, &input, &p).unwrap();
     for f in 0..2 {

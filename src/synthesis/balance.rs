@@ -15,7 +15,10 @@ use super::feet::Side;
 use super::flat::FlatSupport;
 use super::prepared::Prepared;
 pub use super::stats::{stats, BalanceReport, BalanceStats, JointChange};
-use super::support::{contacts_with, feet_corners, steady_contacts, support_polygon, Contact};
+use super::support::{
+    contacts_with, feet_corners, steady_contacts, steady_contacts_left_to_right, support_polygon,
+    Contact,
+};
 use super::waist::solve_compensation;
 use super::zmp::{zmp_smoothed, G};
 use super::{SupportPolygon, SynthesisError};
@@ -95,14 +98,20 @@ impl BalanceParams {
     }
 }
 
-/// The feet's contacts as the filter judges them (see [`steady_contacts`]).
+/// The feet's contacts as the filter judges them (see [`steady_contacts`]; without local
+/// steps, as the proofs were searched, [`steady_contacts_left_to_right`]).
 pub fn filter_contacts(
     model: &Model,
     motion: &Motion,
     p: &BalanceParams,
 ) -> Result<Vec<Contact>, SynthesisError> {
     let raw = contacts_with(model, motion, p.contact_height, p.contact_speed, p.rolls())?;
-    Ok(steady_contacts(&raw, motion.frame_rate, p.contact_min_s))
+    let steady = if p.local_steps {
+        steady_contacts
+    } else {
+        steady_contacts_left_to_right
+    };
+    Ok(steady(&raw, motion.frame_rate, p.contact_min_s))
 }
 
 /// Per frame: the support polygon of the feet `contacts` says touch and of the knees and

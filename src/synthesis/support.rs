@@ -326,24 +326,32 @@ impl SupportPolygon {
 /// of the other landing, with no frame of both, both count as touching in between — the
 /// weight transfer a capture at 100–120 frames/s resolves badly.
 pub fn steady_contacts(raw: &[Contact], rate: f32, min_s: f32) -> Vec<Contact> {
+    steady_with(raw, rate, min_s, drop_short_runs)
+}
+
+/// As [`steady_contacts`], with the short runs taken left to right, as odori did before
+/// 2026-12-21: a flipped run joins its neighbour and the next short run is flipped against
+/// it, so alternating flickers come out shifted, not gone (see [`drop_short_runs`]). The
+/// one-step filters and the simulation keep it because every `--physics` hand-over and
+/// proof in the repository was searched from it (on eight of the fourteen real files and
+/// the dance their outputs change with the fix); with local steps the filter uses
+/// [`steady_contacts`].
+pub fn steady_contacts_left_to_right(raw: &[Contact], rate: f32, min_s: f32) -> Vec<Contact> {
+    steady_with(raw, rate, min_s, drop_short_runs_left_to_right)
+}
+
+fn steady_with(
+    raw: &[Contact],
+    rate: f32,
+    min_s: f32,
+    drop: fn(&mut [bool], usize),
+) -> Vec<Contact> {
     let min = ((min_s * rate).round() as usize).max(1);
     let mut out = raw.to_vec();
     for side in 0..2 {
         let get = |c: &Contact| if side == 0 { c.left } else { c.right };
         let mut v: Vec<bool> = out.iter().map(get).collect();
-        // Short runs inside the motion take the state around them.
-        let mut i = 0;
-        while i < v.len() {
-            let mut j = i;
-            while j < v.len() && v[j] == v[i] {
-                j += 1;
-            }
-            if j - i < min && i > 0 && j < v.len() {
-                let fill = !v[i];
-                v[i..j].iter_mut().for_each(|x| *x = fill);
-            }
-            i = j;
-        }
+        drop(&mut v, min);
         for (c, x) in out.iter_mut().zip(v) {
             if side == 0 {
                 c.left = x;
@@ -372,6 +380,53 @@ pub fn steady_contacts(raw: &[Contact], rate: f32, min_s: f32) -> Vec<Contact> {
         }
     }
     bridged
+}
+
+/// Runs shorter than `min` frames inside `v` take the state around them, the shortest
+/// first (of two as short, the one not touching: a foot down in two of three frames is
+/// down), until none is left. Taken left to right, a flipped run joined its neighbour and
+/// the next short run was flipped against it, so alternating flickers came out shifted, not
+/// gone: CMU 131_01's still left foot, 33–52 mm up, kept runs of 2 and 3 frames where the
+/// minimum is 6, and the filter's polygon changed every few frames.
+fn drop_short_runs(v: &mut [bool], min: usize) {
+    loop {
+        let mut runs = Vec::new();
+        let mut i = 0;
+        while i < v.len() {
+            let j = (i..v.len()).find(|&j| v[j] != v[i]).unwrap_or(v.len());
+            runs.push(i..j);
+            i = j;
+        }
+        let inner = runs.len().saturating_sub(1);
+        let shortest = runs
+            .iter()
+            .take(inner)
+            .skip(1)
+            .filter(|r| r.len() < min)
+            .min_by_key(|r| (r.len(), v[r.start], r.start));
+        let Some(r) = shortest.cloned() else {
+            return;
+        };
+        let fill = !v[r.start];
+        v[r].iter_mut().for_each(|x| *x = fill);
+    }
+}
+
+/// Short runs inside `v` take the state around them, taken left to right (see
+/// [`steady_contacts_left_to_right`]).
+fn drop_short_runs_left_to_right(v: &mut [bool], min: usize) {
+    let mut i = 0;
+    while i < v.len() {
+        let mut j = i;
+        while j < v.len() && v[j] == v[i] {
+            j += 1;
+        }
+        if j - i < min && i > 0 && j < v.len() {
+            let fill = !v[i];
+            v[i..j].iter_mut().for_each(|x| *x = fill);
+        }
+        i = j;
+    }
 }
 
 /// Per frame: the support polygon of the feet `contacts` says touch, with the feet where
@@ -448,5 +503,27 @@ mod tests {
         let still = sole(0.0, 0.0, 0.0);
         assert!(judge(false).foot_touches(&still, &still, &still, 2));
         assert!(judge(false).foot_touches(&still, &still, &still, 0));
+    }
+
+    #[test]
+    fn alternating_flickers_are_dropped_and_a_real_lift_is_kept() {
+        let runs = |spec: &[(bool, usize)]| -> Vec<bool> {
+            spec.iter()
+                .flat_map(|&(x, n)| std::iter::repeat_n(x, n))
+                .collect()
+        };
+        let (t, f) = (true, false);
+        // Off 3, on 3, off 2 inside a stance: each is a flicker (minimum 6).
+        let mut v = runs(&[(t, 20), (f, 3), (t, 3), (f, 2), (t, 20)]);
+        drop_short_runs(&mut v, 6);
+        assert!(v.iter().all(|&x| x), "{v:?}");
+        // Off 3, on 1, off 4: the one frame on is the flicker, and the foot is up for 8.
+        let mut v = runs(&[(t, 20), (f, 3), (t, 1), (f, 4), (t, 20)]);
+        drop_short_runs(&mut v, 6);
+        assert_eq!(v, runs(&[(t, 20), (f, 8), (t, 20)]));
+        // The take's first and last runs are kept however short.
+        let mut v = runs(&[(f, 2), (t, 20), (f, 1)]);
+        drop_short_runs(&mut v, 6);
+        assert_eq!(v, runs(&[(f, 2), (t, 20), (f, 1)]));
     }
 }
