@@ -333,9 +333,9 @@ pub fn steady_contacts(raw: &[Contact], rate: f32, min_s: f32) -> Vec<Contact> {
 /// 2026-12-21: a flipped run joins its neighbour and the next short run is flipped against
 /// it, so alternating flickers come out shifted, not gone (see [`drop_short_runs`]). The
 /// one-step filters and the simulation keep it because every `--physics` hand-over and
-/// proof in the repository was searched from it (on eight of the fourteen real files and
-/// the dance their outputs change with the fix); with local steps the filter uses
-/// [`steady_contacts`].
+/// proof in the repository was searched from it (the one-step outputs of eight of the
+/// fourteen files change with the fix; the dance's do not); with local steps the filter
+/// uses [`steady_contacts`].
 pub fn steady_contacts_left_to_right(raw: &[Contact], rate: f32, min_s: f32) -> Vec<Contact> {
     steady_with(raw, rate, min_s, drop_short_runs_left_to_right)
 }
