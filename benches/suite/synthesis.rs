@@ -68,7 +68,7 @@ pub fn run() -> anyhow::Result<()> {
         &treadmill,
     )?;
     row(&model, "composed P6 P10 P8 P6 P11 P10 ×4", &c.motion, &p)?;
-    // The six-join dance of `tests/synthesis.rs`, once.
+    // The six-join dance of `tests/suite/synthesis.rs`, once.
     let six = parse_sequence("P6 P10 P11 P6 P10 P11 P6");
     let c6 = compose(&model, &library, "01_01", &six, 1, &JoinParams::default())?;
     row(&model, "composed P6 P10 P11 P6 P10 P11 P6", &c6.motion, &p)?;

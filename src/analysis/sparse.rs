@@ -7,7 +7,7 @@
 //! bounding box) drop a pair that cannot be close, and the DP abandons a match as soon as
 //! it exceeds the threshold. No distance matrix is held: the clusters equal the
 //! all-pairs method's exactly, and so do the medoids and each segment's distance to its
-//! centre for clusters of up to `MEDOID_POOL` members (`tests/analysis.rs` checks it).
+//! centre for clusters of up to `MEDOID_POOL` members (`tests/suite/analysis.rs` checks it).
 
 use super::cluster::Clusters;
 use super::dtw::Dtw;

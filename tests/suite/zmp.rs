@@ -6,7 +6,7 @@ use odori::synthesis::support::{contacts, feet_corners, support_polygon};
 use odori::synthesis::zmp::{zmp, G};
 use odori::synthesis::SupportPolygon;
 
-mod common;
+use crate::common;
 use common::real;
 
 fn model() -> Model {

@@ -1,6 +1,6 @@
 //! The `odori` command as a user runs it: outputs, file names, and error messages.
 
-mod common;
+use crate::common;
 
 use common::odori;
 use std::path::Path;

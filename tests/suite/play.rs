@@ -3,7 +3,7 @@
 //! count, and session files are read (and refused with the line) as a technician writes
 //! them. Needs Xvfb (scripts/setup-debian.sh installs it).
 
-mod common;
+use crate::common;
 
 use common::{odori_on, Xvfb};
 use std::path::{Path, PathBuf};

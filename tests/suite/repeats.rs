@@ -5,7 +5,7 @@
 //! and a distractor must not, on every file, over enough of its frames that the figure
 //! means something.
 
-mod common;
+use crate::common;
 
 use odori::analysis::params::AnalysisParams;
 use odori::analysis::repeats::{self, Agreement};

@@ -234,7 +234,7 @@ fn parameters_are_checked_by_name() {
     assert!(p.check().unwrap_err().to_string().contains("min_support"));
 }
 
-mod common;
+use crate::common;
 use common::analyse;
 
 fn labels(lib: &odori::analysis::library::Library, e: &str) -> Vec<String> {

@@ -31,7 +31,7 @@ fn one_leg(model: &Model, seconds: f32) -> Motion {
     }
 }
 
-mod common;
+use crate::common;
 use common::{real, real_whole};
 
 #[test]

@@ -6,7 +6,7 @@ use odori::humanoid::Model;
 use odori::simulation::track::{track, track_from, Resume, TrackParams};
 use odori::simulation::{simulate, SimParams};
 
-mod common;
+use crate::common;
 use common::{real, real_whole};
 
 /// The tracking search (`odori simulate --track`) on a held-out walk (Motion Analysis'

@@ -8,7 +8,7 @@ use odori::simulation::{simulate, SimParams};
 use odori::synthesis::balance::{balance, filter_contacts, BalanceParams};
 use odori::synthesis::feet::{Feet, Side};
 
-mod common;
+use crate::common;
 use common::{real, real_whole};
 
 fn leg_tasks() -> BalanceParams {

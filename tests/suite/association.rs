@@ -3,8 +3,8 @@
 //! together), and periodic ones (steps of both feet in turn), which the lift measure alone
 //! can never associate because they cover most of the capture.
 
+use crate::common;
 use odori::analysis::params::AnalysisParams;
-mod common;
 
 #[test]
 fn primitives_across_the_body_are_recovered_from_synthetic_truth() {

@@ -2,7 +2,7 @@
 //! stereo signalling that were asked for; an interrupted export leaves no corrupt file and
 //! a PNG export resumes to the same images. Needs ffmpeg/ffprobe (scripts/setup-debian.sh).
 
-mod common;
+use crate::common;
 
 use common::odori;
 use std::path::{Path, PathBuf};

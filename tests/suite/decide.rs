@@ -2,7 +2,7 @@
 //! ambiguities; `--decide` re-runs the later steps with the user's cuts and the library
 //! records them. On the real hops capture, which has ambiguities in its feet.
 
-mod common;
+use crate::common;
 
 use common::odori;
 use odori::analysis::library::{Ambiguity, Library};

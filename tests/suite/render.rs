@@ -1,7 +1,7 @@
 //! Headless rendering through whatever adapter is present (lavapipe in CI). Without an
 //! adapter these tests fail; they never skip.
 
-mod common;
+use crate::common;
 
 use common::{centroid, centroid_of, check_golden, Gpu, Tolerance};
 use odori::humanoid::{dance, Pose};

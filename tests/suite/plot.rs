@@ -1,6 +1,6 @@
 //! The pictures odori draws with words in them: the analysis timeline on real captures.
 
-mod common;
+use crate::common;
 use common::analyse;
 
 #[test]

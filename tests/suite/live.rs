@@ -4,7 +4,7 @@
 //! one resumes, a stray sender and garbage are ignored, and a recording killed midway is a
 //! readable file the archive takes.
 
-mod common;
+use crate::common;
 
 use common::Xvfb;
 use odori::humanoid::retarget::Retargeter;
