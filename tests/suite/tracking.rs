@@ -2,9 +2,10 @@
 //! as the search saw it, and where every sample of a window falls it goes back rather than
 //! stop. Both on a held-out walk (Motion Analysis' EVaRT sample, never tuned on).
 
-use odori::humanoid::Model;
-use odori::simulation::track::{track, track_from, Resume, TrackParams};
+use odori::humanoid::{Model, Motion};
+use odori::simulation::track::{track, track_from, Resume, TrackParams, TrackReport};
 use odori::simulation::{simulate, SimParams};
+use std::sync::OnceLock;
 
 use crate::common;
 use common::{real, real_whole};
@@ -105,9 +106,7 @@ fn tempfile_dir(test: &str) -> std::path::PathBuf {
 /// The EVaRT walk's first 1.6 s (held out), its length, the judge, and a search too narrow
 /// for it (4 samples, 2 states kept, judged where each window ends, never going back):
 /// the case the going-back and going-on tests start from.
-fn narrow_search_of_the_evart_walk(
-    model: &Model,
-) -> (odori::humanoid::Motion, f64, SimParams, TrackParams) {
+fn narrow_search_of_the_evart_walk(model: &Model) -> (Motion, f64, SimParams, TrackParams) {
     // The take as read before its unmeasured end was cut (all 243 frames): this scenario
     // was built on that retargeting; the cut take's figures are in BENCHMARKS.md.
     let mut input = real_whole(model, "tests/data/c3d/mac_evart.c3d");
@@ -127,6 +126,16 @@ fn narrow_search_of_the_evart_walk(
     (input, end, sim, narrow)
 }
 
+/// The narrow search's file and report, searched once for the three tests that start from
+/// it (it is deterministic: the going-on test checks its frames are kept bit for bit).
+fn stopped_narrow_search(model: &Model) -> &'static (Motion, TrackReport) {
+    static STOPPED: OnceLock<(Motion, TrackReport)> = OnceLock::new();
+    STOPPED.get_or_init(|| {
+        let (input, _, sim, narrow) = narrow_search_of_the_evart_walk(model);
+        track(model, &input, &sim, &narrow, &|_, _| {}).unwrap()
+    })
+}
+
 /// A search too narrow for the walk (4 samples, 2 states kept, judged where each window
 /// ends) stops where every sample falls; going back two windows and more, sampling wider,
 /// it gets through the same motion to the end, and the file it hands over stands there
@@ -135,7 +144,7 @@ fn narrow_search_of_the_evart_walk(
 fn a_stuck_search_goes_back_and_gets_through_a_held_out_walk() {
     let model = Model::builtin().unwrap();
     let (input, end, sim, narrow) = narrow_search_of_the_evart_walk(&model);
-    let (_, stopped) = track(&model, &input, &sim, &narrow, &|_, _| {}).unwrap();
+    let (_, stopped) = stopped_narrow_search(&model);
     let going_back = TrackParams {
         backtracks: 6,
         ..narrow
@@ -202,12 +211,12 @@ fn a_stuck_search_goes_back_and_gets_through_a_held_out_walk() {
 fn a_search_goes_on_from_an_earlier_searchs_file_where_it_is_told() {
     let model = Model::builtin().unwrap();
     let (input, end, sim, narrow) = narrow_search_of_the_evart_walk(&model);
-    let (earlier, stopped) = track(&model, &input, &sim, &narrow, &|_, _| {}).unwrap();
+    let (earlier, stopped) = stopped_narrow_search(&model);
     assert!(stopped.stuck_at_s.is_some_and(|s| s < end - 0.2));
     // Written and read back, as `--track-resume` reads it.
     let dir = tempfile_dir("resume");
     let path = dir.join("earlier.csv");
-    odori::pipeline::write_motion(&model, &earlier, &path).unwrap();
+    odori::pipeline::write_motion(&model, earlier, &path).unwrap();
     let earlier = odori::pipeline::load_motion(&model, &path, None)
         .unwrap()
         .motion;
@@ -269,14 +278,14 @@ fn a_search_goes_on_from_an_earlier_searchs_file_where_it_is_told() {
 fn going_back_into_the_kept_part_keeps_its_offsets() {
     let model = Model::builtin().unwrap();
     let (input, end, sim, narrow) = narrow_search_of_the_evart_walk(&model);
-    let (earlier, stopped) = track(&model, &input, &sim, &narrow, &|_, _| {}).unwrap();
+    let (earlier, stopped) = stopped_narrow_search(&model);
     let stuck = stopped.stuck_at_s.unwrap();
     let on = TrackParams {
         backtracks: 6,
         ..narrow
     };
     let resume = Resume {
-        tracked: &earlier,
+        tracked: earlier,
         at_s: stuck - 0.15,
     };
     let (tracked, report) =
