@@ -161,6 +161,13 @@ fn show(what: &str, s: &BalanceStats) {
         100.0 * s.zmp_inside_touching_fraction,
         1000.0 * s.worst_outside_touching_m
     );
+    if s.unsupported_loaded > 0 {
+        eprintln!(
+            "          {} frames with no foot on the floor by the contact test still carry over {:.0}% of the body's weight (a foot pivoting, sliding or on its toes bears it); they are not counted above",
+            s.unsupported_loaded,
+            100.0 * odori::synthesis::frames::LIGHT_LOAD
+        );
+    }
     let o = &s.outside;
     if o.frames > 0 {
         eprintln!(
@@ -177,6 +184,13 @@ fn show(what: &str, s: &BalanceStats) {
             eprintln!(
                 "          of those, {} have the ZMP over a foot on or near the floor that the contact test calls in the air (moving on it, or still just above it); {} have the waist moved as far as the filter lets it",
                 o.over_a_foot_called_in_the_air, o.waist_at_its_limit
+            );
+        }
+        if o.light_load > 0 {
+            eprintln!(
+                "          of those, {} carry under {:.0}% of the body's weight (pushing off into the air or landing from it: a small moment moves the ZMP far)",
+                o.light_load,
+                100.0 * odori::synthesis::frames::LIGHT_LOAD
             );
         }
     }

@@ -18,10 +18,20 @@ pub const NEAR_CHANGE_S: f64 = 0.1;
 /// filter's own margin, and under a capture's marker noise on a foot.
 pub const JUST_OUT_M: f64 = 0.01;
 
+/// A frame whose vertical ground reaction is under this fraction of the body's weight
+/// counts as lightly loaded: in flight the floor carries nothing, standing it carries the
+/// body, and between (pushing off, landing) the ZMP, moment over load, swings far for a
+/// small moment. On the fourteen real files 99 % of the supported frames carry more (the
+/// first percentile is 0.55–1.0 body weights; 0.42 in the pirouette, 0.40 in the kata).
+pub const LIGHT_LOAD: f64 = 0.5;
+
 /// One frame's ZMP against its support polygon.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FrameZmp {
     pub zmp: DVec2,
+    /// The vertical ground reaction as a fraction of the body's weight (see
+    /// [`super::zmp::ZmpFrame::load`]).
+    pub load: f64,
     /// Signed distance outside the polygon (metres, negative inside); `None` where no foot,
     /// knee or hand is on the floor.
     pub outside_m: Option<f64>,
@@ -52,6 +62,8 @@ pub struct OutsideFrames {
     /// Of all the frames outside, how many have the waist moved as far as the filter lets
     /// it ([`super::balance::BalanceParams::max_shift`]): the filter had no more room there.
     pub waist_at_its_limit: usize,
+    /// Of all the frames outside, how many carry under [`LIGHT_LOAD`] of the body's weight.
+    pub light_load: usize,
 }
 
 /// The frames a filter put outside that the input had inside: what the fraction inside
@@ -112,6 +124,7 @@ pub fn outside_frames(per_frame: &[FrameZmp], contacts: &[Contact], rate: f64) -
             continue;
         };
         o.frames += 1;
+        o.light_load += usize::from(z.load < LIGHT_LOAD);
         if close {
             o.near_contact_change += 1;
         } else if d <= JUST_OUT_M {
@@ -125,8 +138,9 @@ pub fn outside_frames(per_frame: &[FrameZmp], contacts: &[Contact], rate: f64) -
 
 /// The frame table `odori balance --frames` writes: per frame, the feet on the floor, the
 /// ZMP and its distance outside the polygon before and after (millimetres, negative inside,
-/// empty where nothing supports), the time to the nearest contact change, and before and
-/// after whether a frame outside is over a foot the contact test calls in the air (1 or 0).
+/// empty where nothing supports), the time to the nearest contact change, before and after
+/// whether a frame outside is over a foot the contact test calls in the air (1 or 0), and
+/// the vertical ground reaction before and after (body weights).
 pub fn frames_csv(
     before: &[FrameZmp],
     after: &[FrameZmp],
@@ -135,13 +149,13 @@ pub fn frames_csv(
 ) -> String {
     let near = to_contact_change(contacts, rate);
     let mut s = String::from(
-        "frame,time_s,left_on_floor,right_on_floor,zmp_x_before_m,zmp_y_before_m,outside_before_mm,zmp_x_after_m,zmp_y_after_m,outside_after_mm,to_contact_change_s,over_a_foot_in_the_air_before,over_a_foot_in_the_air_after\n",
+        "frame,time_s,left_on_floor,right_on_floor,zmp_x_before_m,zmp_y_before_m,outside_before_mm,zmp_x_after_m,zmp_y_after_m,outside_after_mm,to_contact_change_s,over_a_foot_in_the_air_before,over_a_foot_in_the_air_after,load_before,load_after\n",
     );
     let mm = |d: Option<f64>| d.map_or(String::new(), |d| format!("{:.2}", 1000.0 * d));
     for (f, ((b, a), c)) in before.iter().zip(after).zip(contacts).enumerate() {
         let _ = writeln!(
             s,
-            "{f},{:.4},{},{},{:.4},{:.4},{},{:.4},{:.4},{},{},{},{}",
+            "{f},{:.4},{},{},{:.4},{:.4},{},{:.4},{:.4},{},{},{},{},{:.3},{:.3}",
             f as f64 / rate,
             u8::from(c.left),
             u8::from(c.right),
@@ -153,7 +167,9 @@ pub fn frames_csv(
             mm(a.outside_m),
             near[f].map_or(String::new(), |t| format!("{t:.4}")),
             u8::from(b.over_a_foot_called_in_the_air),
-            u8::from(a.over_a_foot_called_in_the_air)
+            u8::from(a.over_a_foot_called_in_the_air),
+            b.load,
+            a.load
         );
     }
     s
@@ -170,6 +186,7 @@ mod tests {
     fn z(outside_m: Option<f64>) -> FrameZmp {
         FrameZmp {
             zmp: DVec2::ZERO,
+            load: 1.0,
             outside_m,
             over_a_foot_called_in_the_air: false,
         }
@@ -200,12 +217,15 @@ mod tests {
             Some(0.001), // 5: near the change
             Some(0.0),   // 6: on the edge counts as inside
             Some(0.01),  // 7: just out (the bound is inclusive)
-            Some(0.011), // 8: far
+            Some(0.011), // 8: far, and carrying a tenth of the weight
             Some(-1.0),
             Some(-1.0),
             Some(-1.0),
         ];
-        let per: Vec<FrameZmp> = d.iter().map(|&x| z(x)).collect();
+        let mut per: Vec<FrameZmp> = d.iter().map(|&x| z(x)).collect();
+        per[8].load = 0.1;
+        // Light, but inside: not counted.
+        per[9].load = 0.1;
         let o = outside_frames(&per, &contacts, 10.0);
         assert_eq!(
             o,
@@ -216,6 +236,7 @@ mod tests {
                 mid_stance_far: 2,
                 // Frames 4, 5 and 6 (3 has no support).
                 supported_near_contact_change: 3,
+                light_load: 1,
                 ..Default::default()
             }
         );
@@ -249,16 +270,17 @@ mod tests {
         let before = [z(Some(0.0123)), z(None)];
         let mut after = [z(Some(-0.004)), z(None)];
         after[1].over_a_foot_called_in_the_air = true;
+        after[0].load = 0.25;
         let t = frames_csv(&before, &after, &contacts, 100.0);
         let rows: Vec<&str> = t.lines().collect();
         assert_eq!(rows.len(), 3);
         assert_eq!(
             rows[1],
-            "0,0.0000,1,0,0.0000,0.0000,12.30,0.0000,0.0000,-4.00,0.0100,0,0"
+            "0,0.0000,1,0,0.0000,0.0000,12.30,0.0000,0.0000,-4.00,0.0100,0,0,1.000,0.250"
         );
         assert_eq!(
             rows[2],
-            "1,0.0100,0,0,0.0000,0.0000,,0.0000,0.0000,,0.0000,0,1"
+            "1,0.0100,0,0,0.0000,0.0000,,0.0000,0.0000,,0.0000,0,1,1.000,1.000"
         );
     }
 }

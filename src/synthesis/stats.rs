@@ -80,6 +80,12 @@ pub struct BalanceStats {
     pub frames: usize,
     /// Frames with at least one foot on the floor.
     pub supported_frames: usize,
+    /// Frames with nothing on the floor by the contact test whose vertical ground reaction
+    /// is still over [`super::frames::LIGHT_LOAD`] of the body's weight: the floor carries
+    /// the body there (a foot pivoting or sliding, on its toes), so the fraction inside,
+    /// counted over the supported frames, leaves out frames a robot must stand in. In
+    /// flight it is near zero; within the ZMP smoothing's reach of a landing it is between.
+    pub unsupported_loaded: usize,
     /// Of the supported frames, the fraction whose ZMP is inside the support polygon.
     pub zmp_inside_fraction: f64,
     /// The supported frames outside, by where they are (see [`super::frames`]).
@@ -132,16 +138,21 @@ pub fn stats(
     let track = zmp_smoothed(model, motion, p.zmp_smoothing_s)?;
     let (mut supported, mut inside, mut inside_margin, mut worst) =
         (0usize, 0usize, 0usize, 0.0f64);
+    let mut unsupported_loaded = 0usize;
     let mut per_frame = Vec::with_capacity(motion.len());
     for (f, poly) in track.frames.iter().zip(polygons) {
         let zmp = DVec2::new(f.zmp.x, f.zmp.y);
         let d = poly.as_ref().map(|q| q.signed_distance(zmp));
         per_frame.push(FrameZmp {
             zmp,
+            load: f.load,
             outside_m: d,
             over_a_foot_called_in_the_air: false,
         });
-        let Some(d) = d else { continue };
+        let Some(d) = d else {
+            unsupported_loaded += usize::from(f.load > super::frames::LIGHT_LOAD);
+            continue;
+        };
         supported += 1;
         if d <= 0.0 {
             inside += 1;
@@ -231,6 +242,7 @@ pub fn stats(
     Ok(BalanceStats {
         frames: motion.len(),
         supported_frames: supported,
+        unsupported_loaded,
         zmp_inside_fraction: inside as f64 / supported.max(1) as f64,
         outside,
         zmp_inside_margin_fraction: inside_margin as f64 / supported.max(1) as f64,

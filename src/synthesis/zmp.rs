@@ -20,6 +20,10 @@ pub struct ZmpFrame {
     /// On the floor (z = 0), metres.
     pub zmp: DVec3,
     pub com: DVec3,
+    /// The vertical ground reaction as a fraction of the body's weight, Σ m_i (z̈_i + g) /
+    /// (M g): 1 standing still, 0 in free fall. Where it is small (pushing off into the
+    /// air, landing from it) a small moment moves the ZMP far.
+    pub load: f64,
 }
 
 /// ZMP per frame of a motion.
@@ -163,7 +167,11 @@ pub fn zmp_smoothed(
         } else {
             DVec3::new(num_x / den, num_y / den, 0.0)
         };
-        frames.push(ZmpFrame { zmp, com: centre });
+        frames.push(ZmpFrame {
+            zmp,
+            com: centre,
+            load: den / (total * G),
+        });
     }
     Ok(ZmpTrack {
         frame_rate: motion.frame_rate as f64,

@@ -70,6 +70,82 @@ fn constant_horizontal_acceleration_shifts_the_zmp_back_by_a_z_over_g() {
 }
 
 #[test]
+fn the_load_is_one_body_weight_standing_and_one_plus_a_over_g_accelerating_up() {
+    // The whole rigid body rises with z̈ = a: the floor carries m (g + a), so 1 + a/g body
+    // weights; falling freely (a = −g) it carries none.
+    let m = model();
+    let rate = 200.0;
+    for a in [0.0f64, 4.9, -G] {
+        let frames = (0..40)
+            .map(|i| {
+                let t = i as f64 / rate;
+                let mut p = Pose::rest();
+                p.root_position.z += (0.5 * a * t * t) as f32;
+                p
+            })
+            .collect();
+        let motion = Motion {
+            name: "lift".into(),
+            frame_rate: rate as f32,
+            frames,
+        };
+        let track = zmp(&m, &motion).unwrap();
+        for f in &track.frames[5..35] {
+            let want = 1.0 + a / G;
+            assert!((f.load - want).abs() < 0.02, "a {a}: load {}", f.load);
+        }
+    }
+}
+
+/// What the contact test calls flight, the ZMP's vertical force can check: in a hop's
+/// flight the floor carries nothing, and a walk has no flight, so every frame of one that
+/// has no foot in contact still carries the body. On the held-out CMU 131_01 walk the
+/// contact test leaves frames without support (a foot sliding or still just above the
+/// floor), and the report counts each of them as loaded; on the 01_01 hops the median frame
+/// it calls flight carries under a quarter of the weight (the ZMP's 40 ms smoothing blurs
+/// each landing and take-off over a few frames of a short flight).
+#[test]
+fn frames_called_in_the_air_that_carry_the_body_are_counted() {
+    use odori::synthesis::balance::BalanceParams;
+    use odori::synthesis::frames::LIGHT_LOAD;
+    use odori::synthesis::stats::unfiltered;
+    let m = model();
+    let p = BalanceParams::default();
+    let walk = real(&m, "tests/data/cmu_131_01_walk.bvh");
+    let (s, _) = unfiltered(&m, &walk, &p).unwrap();
+    let unsupported = s.frames - s.supported_frames;
+    println!(
+        "131_01: {unsupported} frames without support, {} loaded",
+        s.unsupported_loaded
+    );
+    assert!(
+        unsupported > 0,
+        "the walk's contacts miss no frame: nothing to check"
+    );
+    assert_eq!(s.unsupported_loaded, unsupported);
+    let hops = real(&m, "tests/data/c3d/cmu_01_01_first5s.c3d");
+    let (s, _) = unfiltered(&m, &hops, &p).unwrap();
+    let mut flight: Vec<f64> = s
+        .per_frame
+        .iter()
+        .filter(|z| z.outside_m.is_none())
+        .map(|z| z.load)
+        .collect();
+    flight.sort_by(f64::total_cmp);
+    let median = flight[flight.len() / 2];
+    println!(
+        "01_01 C3D: {} frames without support, median load {median:.3}, {} loaded",
+        flight.len(),
+        s.unsupported_loaded
+    );
+    assert!(median < 0.25, "{median}");
+    assert_eq!(
+        s.unsupported_loaded,
+        flight.iter().filter(|&&l| l > LIGHT_LOAD).count()
+    );
+}
+
+#[test]
 fn support_polygon_hull_and_signed_distance() {
     let sq = SupportPolygon::hull(&[
         DVec2::new(0.0, 0.0),
