@@ -21,8 +21,9 @@ pub const JUST_OUT_M: f64 = 0.01;
 /// A frame whose vertical ground reaction is under this fraction of the body's weight
 /// counts as lightly loaded: in flight the floor carries nothing, standing it carries the
 /// body, and between (pushing off, landing) the ZMP, moment over load, swings far for a
-/// small moment. On the fourteen real files 99 % of the supported frames carry more (the
-/// first percentile is 0.55–1.0 body weights; 0.42 in the pirouette, 0.40 in the kata).
+/// small moment. On twelve of the fourteen real files 99 % of the supported frames carry
+/// more (the first percentile is 0.55–1.0 body weights); under it are 3.2 % of the
+/// pirouette's and 1.8 % of the kata's.
 pub const LIGHT_LOAD: f64 = 0.5;
 
 /// One frame's ZMP against its support polygon.

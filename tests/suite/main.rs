@@ -1,6 +1,7 @@
 //! The integration tests, one module per stage or concern, built as one binary: each test
-//! binary links wgpu, rapier and SQLite, and building and linking 24 of them was over half
-//! of CI's time on two cores. One module runs with `cargo test --test suite MODULE::`.
+//! binary links wgpu, rapier and SQLite, and as 24 binaries CI on two cores ran over its 30
+//! minutes (BENCHMARKS.md, "The test build"). One module runs with
+//! `cargo test --test suite MODULE::`.
 
 mod common;
 
