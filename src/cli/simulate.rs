@@ -1,6 +1,6 @@
 use odori::humanoid::Model;
 use odori::simulation::track::{track_from, Resume, TrackParams};
-use odori::simulation::{simulate, SimParams, SimulationError};
+use odori::simulation::{simulate_pressed, SimParams, SimulationError};
 use std::path::PathBuf;
 
 #[derive(clap::Args, Debug)]
@@ -13,6 +13,11 @@ pub struct SimulateArgs {
     /// Write what the simulated robot did: .bvh, .csv, .seq or .glb.
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// Write where the floor pushed the robot (CSV): per frame, the vertical force and each
+    /// foot's share (body weights) and the centre of pressure, as a force plate would
+    /// measure them, beside the ZMP odori computes from the simulated links.
+    #[arg(long, value_name = "CSV")]
+    pub pressure: Option<PathBuf>,
     /// Physics steps per second.
     #[arg(long, allow_negative_numbers = true, default_value_t = 1000.0)]
     pub step_hz: f64,
@@ -177,7 +182,7 @@ pub fn run(a: SimulateArgs) -> anyhow::Result<()> {
         tracked_report = Some(t);
     }
     let bar = super::progress(loaded.motion.len() as u64, "frames");
-    let (sim, report) = simulate(&model, &loaded.motion, &p, &|i, _| {
+    let (sim, report, pressed) = simulate_pressed(&model, &loaded.motion, &p, &|i, _| {
         bar.set_position(i as u64)
     })?;
     bar.finish_and_clear();
@@ -234,6 +239,35 @@ pub fn run(a: SimulateArgs) -> anyhow::Result<()> {
         1000.0 * report.waist_drift_m,
         if report.fell { "when it fell" } else { "at the end" }
     );
+    if let Some(c) = report.pressure.as_ref().filter(|c| c.frames > 0) {
+        let pct = |k: usize, of: usize| 100.0 * k as f64 / of.max(1) as f64;
+        eprintln!(
+            "  where the floor pushed ({} frames carrying over half the weight, on the feet alone): odori's ZMP of the simulated links is {:.1} mm from the centre of pressure (median; 95th percentile {:.1} mm), smoothed as the balance filter judges it {:.1} mm ({:.1} mm); the centre of pressure is on the feet that bear weight in {:.2}%",
+            c.frames,
+            c.zmp_error_median_mm,
+            c.zmp_error_p95_mm,
+            c.smoothed_zmp_error_median_mm,
+            c.smoothed_zmp_error_p95_mm,
+            pct(c.cop_inside_bearing_polygon, c.bearing_supported),
+        );
+        for (name, r) in [
+            ("contact test", &c.centre_rule),
+            ("with --rolling-contacts", &c.rolling_rule),
+        ] {
+            eprintln!(
+                "  {name}: agrees with the feet that bear weight in {:.1}% of foot-frames ({} bearing called in the air, {} unloaded called on the floor); the centre of pressure is inside its support polygon in {:.2}% of its {} supported frames",
+                pct(r.agree, 2 * c.frames),
+                r.bearing_called_in_the_air,
+                r.called_on_the_floor_unloaded,
+                pct(r.cop_inside, r.supported),
+                r.supported,
+            );
+        }
+    }
+    if let Some(path) = &a.pressure {
+        write_pressure(&sim, &pressed, path)?;
+        eprintln!("odori: wrote where the floor pushed to {}", path.display());
+    }
     if let Some(out) = &a.out {
         odori::pipeline::write_motion(&model, &sim, out)?;
         eprintln!("odori: wrote the simulated motion to {}", out.display());
@@ -249,5 +283,57 @@ pub fn run(a: SimulateArgs) -> anyhow::Result<()> {
         odori::output::write_atomic(path, json.as_bytes())?;
         eprintln!("odori: wrote the report to {}", path.display());
     }
+    Ok(())
+}
+
+/// The per-frame table of `--pressure`.
+fn write_pressure(
+    sim: &odori::humanoid::Motion,
+    pressed: &odori::simulation::Pressed,
+    path: &std::path::Path,
+) -> anyhow::Result<()> {
+    use std::fmt::Write;
+    let mut t = String::from(
+        "frame,time_s,load,left_foot,right_foot,other_links,cop_x_m,cop_y_m,zmp_x_m,zmp_y_m,smoothed_zmp_x_m,smoothed_zmp_y_m,left_on_floor,right_on_floor,left_rolling,right_rolling,cop_outside_test_mm,cop_outside_bearing_mm,judged\n",
+    );
+    // Metres to 0.1 mm, millimetres to 0.01 mm; empty where there is none.
+    let opt = |x: Option<f64>, k: f64| {
+        x.map_or(String::new(), |v| {
+            if k == 1.0 {
+                format!("{v:.4}")
+            } else {
+                format!("{:.2}", v * k)
+            }
+        })
+    };
+    for row in &pressed.checked {
+        let f = row.frame;
+        let Some(p) = pressed.frames.get(f) else {
+            break;
+        };
+        let _ = writeln!(
+            t,
+            "{f},{:.4},{:.3},{:.3},{:.3},{:.3},{},{},{:.4},{:.4},{:.4},{:.4},{},{},{},{},{},{},{}",
+            f as f64 / sim.frame_rate as f64,
+            p.load,
+            p.left,
+            p.right,
+            p.other,
+            opt(p.cop.map(|c| c.x), 1.0),
+            opt(p.cop.map(|c| c.y), 1.0),
+            row.zmp.x,
+            row.zmp.y,
+            row.smoothed_zmp.x,
+            row.smoothed_zmp.y,
+            u8::from(row.test.left),
+            u8::from(row.test.right),
+            u8::from(row.rolling.left),
+            u8::from(row.rolling.right),
+            opt(row.outside_test, 1e3),
+            opt(row.outside_bearing, 1e3),
+            u8::from(row.judged),
+        );
+    }
+    odori::output::write_atomic(path, t.as_bytes())?;
     Ok(())
 }

@@ -10,6 +10,8 @@
 //! and the gains and torque limits are [`Gains::for_joint`]'s, stated in the report.
 
 pub mod choose;
+pub mod pressure;
+pub use pressure::Pressed;
 pub mod track;
 mod world;
 
@@ -162,6 +164,10 @@ pub struct SimReport {
     /// The waist's horizontal distance from where the motion has it at the end, or when
     /// the robot fell (metres).
     pub waist_drift_m: f64,
+    /// odori's ZMP and contact tests on what the robot did, against where the floor pushed
+    /// it (see [`pressure`]); measured by [`simulate_pressed`] only.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub pressure: Option<pressure::PressureCheck>,
     pub seconds: f64,
 }
 
@@ -369,6 +375,29 @@ impl Stage {
         }
     }
 
+    /// As [`Stage::play`], with what the floor pushed in each physics step.
+    pub fn play_pressed(
+        &self,
+        w: &mut world::RobotWorld,
+        here: &[f32],
+        next: &[f32],
+    ) -> Vec<world::FloorPush> {
+        w.renew();
+        let velocity = joint_velocity(here, next, self.rate);
+        let mut target = here.to_vec();
+        let mut pushes = Vec::with_capacity(self.substeps);
+        for k in 0..self.substeps {
+            let a = k as f32 / self.substeps as f32;
+            for ((t, x), y) in target.iter_mut().zip(here).zip(next) {
+                *t = x + (y - x) * a;
+            }
+            w.drive(&target, &velocity);
+            w.step();
+            pushes.push(w.floor_push());
+        }
+        pushes
+    }
+
     /// Whether the robot, at links `t` with its waist `height` above the floor, has fallen
     /// where the motion wants its waist at `wanted_z` and its links at `rf`.
     pub fn fallen(
@@ -408,6 +437,27 @@ pub fn simulate(
     p: &SimParams,
     progress: &dyn Fn(usize, usize),
 ) -> Result<(Motion, SimReport), SimulationError> {
+    run(model, motion, p, progress, false).map(|(m, r, _)| (m, r))
+}
+
+/// As [`simulate`], with what the floor pushed in every frame of what the robot did (the
+/// leading frames before the start push nothing).
+pub fn simulate_pressed(
+    model: &Model,
+    motion: &Motion,
+    p: &SimParams,
+    progress: &dyn Fn(usize, usize),
+) -> Result<(Motion, SimReport, Pressed), SimulationError> {
+    run(model, motion, p, progress, true)
+}
+
+fn run(
+    model: &Model,
+    motion: &Motion,
+    p: &SimParams,
+    progress: &dyn Fn(usize, usize),
+    press: bool,
+) -> Result<(Motion, SimReport, Pressed), SimulationError> {
     let started = std::time::Instant::now();
     let stage = Stage::new(model, motion, p)?;
     let (mut w, settle) = stage.robot(model, motion, p)?;
@@ -422,13 +472,20 @@ pub fn simulate(
     let mut stop_at = n;
     // The last frame measured: the fall's, or the last.
     let mut upright = start;
+    let mut pushes: Vec<Vec<world::FloorPush>> = Vec::with_capacity(n);
     for f in start..n {
         if f >= stop_at {
             break;
         }
         progress(f, n);
         let next = &motion.frames[(f + 1).min(n - 1)];
-        stage.play(&mut w, &motion.frames[f].angles, &next.angles);
+        let (here, next) = (&motion.frames[f].angles, &next.angles);
+        if press {
+            pushes.push(stage.play_pressed(&mut w, here, next));
+        } else {
+            stage.play(&mut w, here, next);
+        }
+        let next = &motion.frames[(f + 1).min(n - 1)];
         let pose = w.pose();
         if !pose.root_position.is_finite() || pose.angles.iter().any(|a| !a.is_finite()) {
             return Err(SimulationError::Unstable {
@@ -486,6 +543,11 @@ pub fn simulate(
         .truncate()
         .length() as f64;
     let step_hz = rate * stage.substeps as f64;
+    let (checked, pressed) = if press {
+        pressure::measure(model, motion, &out, &pushes, (start, last), floor, feet)?
+    } else {
+        (None, Pressed::default())
+    };
     let report = SimReport {
         motion: motion.name.clone(),
         frames: n,
@@ -508,6 +570,7 @@ pub fn simulate(
         tracking_max_deg: worst,
         tracking_worst_joint: model.joints[worst_joint].name.clone(),
         waist_drift_m: waist_drift,
+        pressure: checked,
         seconds: started.elapsed().as_secs_f64(),
     };
     Ok((
@@ -517,5 +580,6 @@ pub fn simulate(
             frames: out,
         },
         report,
+        pressed,
     ))
 }

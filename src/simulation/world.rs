@@ -47,6 +47,19 @@ pub struct RobotWorld {
     bodies: Vec<RigidBodyHandle>,
     joints: Vec<MultibodyJointHandle>,
     gains: Vec<Gains>,
+    floor: ColliderHandle,
+    /// Per link with a shape: its collider.
+    shapes: Vec<(ColliderHandle, usize)>,
+}
+
+/// What the floor pushed on the robot in one step: the vertical force per link and its
+/// moment about the world's z axis through the origin, from the contact solver's impulses.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct FloorPush {
+    /// Newtons, per link (the model's link order).
+    pub per_link: Vec<f64>,
+    /// Σ f_z (x, y) over the contact points, N·m.
+    pub moment: glam::DVec2,
 }
 
 impl Clone for RobotWorld {
@@ -72,6 +85,8 @@ impl Clone for RobotWorld {
             bodies: self.bodies.clone(),
             joints: self.joints.clone(),
             gains: self.gains.clone(),
+            floor: self.floor,
+            shapes: self.shapes.clone(),
         }
     }
 }
@@ -100,7 +115,7 @@ impl RobotWorld {
         };
         ip.contact_softness = ip.static_contact_softness;
         // The floor: a large slab whose top is at `floor`.
-        world.insert_collider(
+        let floor_collider = world.insert_collider(
             ColliderBuilder::cuboid(50.0, 50.0, 0.5)
                 .translation(Vector::new(0.0, 0.0, floor - 0.5))
                 .friction(p.friction),
@@ -108,6 +123,7 @@ impl RobotWorld {
         );
         let t = model.fk(pose)?;
         let mut bodies = Vec::with_capacity(model.links.len());
+        let mut shapes = Vec::new();
         for (i, link) in model.links.iter().enumerate() {
             let x = t.0[i];
             let (_, rot, pos) = x.to_scale_rotation_translation();
@@ -122,7 +138,8 @@ impl RobotWorld {
                 ));
             let h = world.insert_body(body);
             if let Some(c) = collider(shape_of(&link.name)) {
-                world.insert_collider(c.density(0.0).friction(p.friction), Some(h));
+                let c = world.insert_collider(c.density(0.0).friction(p.friction), Some(h));
+                shapes.push((c, i));
             }
             bodies.push(h);
         }
@@ -181,6 +198,8 @@ impl RobotWorld {
             bodies,
             joints,
             gains,
+            floor: floor_collider,
+            shapes,
         })
     }
 
@@ -243,6 +262,46 @@ impl RobotWorld {
         self.world.physics_pipeline = PhysicsPipeline::new();
         self.world.collision_pipeline = CollisionPipeline::new();
         self.world.ccd_solver = CCDSolver::new();
+    }
+
+    /// What the floor pushed on each link in the last step, read from the contact solver's
+    /// normal impulses at their contact points (on the robot's collider, in the world).
+    /// The centre of pressure a force plate would measure is `moment / Σ per_link`.
+    pub fn floor_push(&self) -> FloorPush {
+        let dt = self.world.integration_parameters.dt as f64;
+        let mut push = FloorPush {
+            per_link: vec![0.0; self.bodies.len()],
+            moment: glam::DVec2::ZERO,
+        };
+        for pair in self.world.contact_pairs_with(self.floor) {
+            let robot_first = pair.collider1 != self.floor;
+            let robot = if robot_first {
+                pair.collider1
+            } else {
+                pair.collider2
+            };
+            let Some(&(_, link)) = self.shapes.iter().find(|(c, _)| *c == robot) else {
+                continue;
+            };
+            let Some(pose) = self.world.colliders.get(robot).map(|c| *c.position()) else {
+                continue;
+            };
+            for m in pair.solver_manifolds() {
+                let nz = (m.data.normal.z as f64).abs();
+                for pt in &m.points {
+                    let local = if robot_first {
+                        pt.local_p1
+                    } else {
+                        pt.local_p2
+                    };
+                    let at = pose * local;
+                    let f = (pt.data.impulse as f64).max(0.0) * nz / dt;
+                    push.per_link[link] += f;
+                    push.moment += f * glam::DVec2::new(at.x as f64, at.y as f64);
+                }
+            }
+        }
+        push
     }
 
     /// The waist's linear velocity (m/s).

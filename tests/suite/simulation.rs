@@ -3,7 +3,7 @@
 //! cannot stand; moved by the balance filter over its standing foot, it can.
 
 use odori::humanoid::{Model, Motion, Pose};
-use odori::simulation::{simulate, SimParams};
+use odori::simulation::{simulate, simulate_pressed, SimParams};
 use odori::synthesis::balance::{balance, BalanceParams};
 use odori::synthesis::feet::Side;
 
@@ -42,7 +42,7 @@ fn an_unbalanced_stand_falls_and_the_balanced_one_stands() {
     let (_, raw) = simulate(&model, &input, &p, &|_, _| {}).unwrap();
     let (balanced, report) =
         balance(&model, &input, &BalanceParams::default(), &|_, _| {}).unwrap();
-    let (out, fixed) = simulate(&model, &balanced, &p, &|_, _| {}).unwrap();
+    let (out, fixed, pressed) = simulate_pressed(&model, &balanced, &p, &|_, _| {}).unwrap();
     println!(
         "input: ZMP inside {:.0}% (worst {:.0} mm out); simulated: {:?}",
         100.0 * report.before.zmp_inside_fraction,
@@ -71,6 +71,20 @@ fn an_unbalanced_stand_falls_and_the_balanced_one_stands() {
     assert!(fixed.foot_slip_max_m < 0.01, "{}", fixed.foot_slip_max_m);
     assert!(fixed.tracking_rms_deg < 1.0, "{}", fixed.tracking_rms_deg);
     assert!(fixed.waist_drift_m < 0.03, "{}", fixed.waist_drift_m);
+    // The floor pushes the right foot alone, inside its sole, and the contact test says
+    // so: the lifted left foot carries nothing.
+    let c = fixed.pressure.as_ref().unwrap();
+    assert_eq!(c.frames, balanced.len(), "{c:?}");
+    assert!(
+        pressed
+            .frames
+            .iter()
+            .all(|p| p.left == 0.0 && p.right > 0.9),
+        "{c:?}"
+    );
+    assert_eq!(c.centre_rule.agree, 2 * c.frames, "{c:?}");
+    assert_eq!(c.cop_inside_bearing_polygon, c.frames, "{c:?}");
+    assert!(c.zmp_error_p95_mm < 5.0, "{c:?}");
 }
 
 #[test]
@@ -96,7 +110,8 @@ fn joints_follow_their_targets_and_the_rest_pose_stands() {
         frame_rate: 100.0,
         frames,
     };
-    let (sim, r) = simulate(&model, &m, &SimParams::default(), &|_, _| {}).unwrap();
+    let (sim, r, pressed) =
+        simulate_pressed(&model, &m, &SimParams::default(), &|_, _| {}).unwrap();
     println!(
         "arms: tracking {:.2}° RMS, {:.2}° at most ({}), slip {:.2} mm",
         r.tracking_rms_deg,
@@ -113,6 +128,25 @@ fn joints_follow_their_targets_and_the_rest_pose_stands() {
     // The recorded motion is the robot's own: its elbow bends as asked.
     let last = sim.frames.last().unwrap();
     assert!((last.angles[elbow] - m.frames.last().unwrap().angles[elbow]).abs() < 0.05);
+    // Where the floor pushed, read off the contact solver: a body standing with its arms
+    // swinging slowly carries its weight on both feet (the arms' accelerations are under 1 %
+    // of g), and odori's ZMP of what it did is where the push is.
+    let c = r.pressure.as_ref().unwrap();
+    println!("arms: where the floor pushed: {c:?}");
+    for (f, p) in pressed.frames.iter().enumerate() {
+        assert!((p.load - 1.0).abs() < 0.02, "frame {f}: {p:?}");
+        assert!(
+            p.left > 0.3 && p.right > 0.3 && p.other < 1e-3,
+            "frame {f}: {p:?}"
+        );
+    }
+    assert_eq!(c.frames, m.frames.len());
+    assert!(c.zmp_error_p95_mm < 2.0, "{c:?}");
+    for rule in [&c.centre_rule, &c.rolling_rule] {
+        assert_eq!(rule.agree, 2 * c.frames, "{c:?}");
+        assert_eq!(rule.cop_inside, rule.supported, "{c:?}");
+    }
+    assert_eq!(c.cop_inside_bearing_polygon, c.bearing_supported);
 }
 
 #[test]

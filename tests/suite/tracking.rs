@@ -4,7 +4,7 @@
 
 use odori::humanoid::{Model, Motion};
 use odori::simulation::track::{track, track_from, Resume, TrackParams, TrackReport};
-use odori::simulation::{simulate, SimParams};
+use odori::simulation::{simulate, simulate_pressed, SimParams};
 use std::sync::OnceLock;
 
 use crate::common;
@@ -398,7 +398,7 @@ fn proof_stands(capture: &str, proof: &str, start: (usize, f32), stands_s: f64) 
         ..sim
     };
     let (_, before) = simulate(&model, &handed, &replay, &|_, _| {}).unwrap();
-    let (_, after) = simulate(&model, &tracked, &replay, &|_, _| {}).unwrap();
+    let (_, after, _) = simulate_pressed(&model, &tracked, &replay, &|_, _| {}).unwrap();
     println!(
         "{capture}: handed over {:?}, tracked {:?} of {:.2} s, feet slipped {:.0} mm",
         before.fall.as_ref().map(|f| f.time_s),
@@ -413,4 +413,20 @@ fn proof_stands(capture: &str, proof: &str, start: (usize, f32), stands_s: f64) 
     );
     assert!(after.fall.is_none(), "{proof}: {:?}", after.fall);
     assert!(after.duration_s > stands_s, "{proof}: {}", after.duration_s);
+    // What the robot did, against where the floor pushed it (rapier's contact solver, not
+    // odori's code): odori's ZMP of the robot's links is the centre of pressure within a
+    // centimetre in most frames (3.0 and 5.4 mm median when measured), and the balance
+    // filter's 40 ms smoothing is most of its error on a dance.
+    let c = after.pressure.as_ref().unwrap();
+    println!("{proof}: where the floor pushed: {c:?}");
+    assert!(c.frames > 250, "{c:?}");
+    assert!(c.zmp_error_median_mm < 10.0, "{c:?}");
+    assert!(
+        c.smoothed_zmp_error_median_mm > 3.0 * c.zmp_error_median_mm,
+        "{c:?}"
+    );
+    assert!(
+        c.cop_inside_bearing_polygon as f64 > 0.9 * c.bearing_supported as f64,
+        "{c:?}"
+    );
 }
