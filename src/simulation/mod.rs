@@ -362,30 +362,20 @@ impl Stage {
     /// One motion frame on the robot: the targets move from `here` to `next` substep by
     /// substep, at the frame's joint velocity.
     pub fn play(&self, w: &mut world::RobotWorld, here: &[f32], next: &[f32]) {
-        w.renew();
-        let velocity = joint_velocity(here, next, self.rate);
-        let mut target = here.to_vec();
-        for k in 0..self.substeps {
-            let a = k as f32 / self.substeps as f32;
-            for ((t, x), y) in target.iter_mut().zip(here).zip(next) {
-                *t = x + (y - x) * a;
-            }
-            w.drive(&target, &velocity);
-            w.step();
-        }
+        self.play_watching(w, here, next, |_| {});
     }
 
-    /// As [`Stage::play`], with what the floor pushed in each physics step.
-    pub fn play_pressed(
+    /// As [`Stage::play`], calling `watch` after every physics step.
+    pub fn play_watching(
         &self,
         w: &mut world::RobotWorld,
         here: &[f32],
         next: &[f32],
-    ) -> Vec<world::FloorPush> {
+        mut watch: impl FnMut(&world::RobotWorld),
+    ) {
         w.renew();
         let velocity = joint_velocity(here, next, self.rate);
         let mut target = here.to_vec();
-        let mut pushes = Vec::with_capacity(self.substeps);
         for k in 0..self.substeps {
             let a = k as f32 / self.substeps as f32;
             for ((t, x), y) in target.iter_mut().zip(here).zip(next) {
@@ -393,9 +383,8 @@ impl Stage {
             }
             w.drive(&target, &velocity);
             w.step();
-            pushes.push(w.floor_push());
+            watch(w);
         }
-        pushes
     }
 
     /// Whether the robot, at links `t` with its waist `height` above the floor, has fallen
@@ -479,13 +468,14 @@ fn run(
         }
         progress(f, n);
         let next = &motion.frames[(f + 1).min(n - 1)];
-        let (here, next) = (&motion.frames[f].angles, &next.angles);
+        let here = &motion.frames[f].angles;
         if press {
-            pushes.push(stage.play_pressed(&mut w, here, next));
+            let mut steps = Vec::with_capacity(stage.substeps);
+            stage.play_watching(&mut w, here, &next.angles, |w| steps.push(w.floor_push()));
+            pushes.push(steps);
         } else {
-            stage.play(&mut w, here, next);
+            stage.play(&mut w, here, &next.angles);
         }
-        let next = &motion.frames[(f + 1).min(n - 1)];
         let pose = w.pose();
         if !pose.root_position.is_finite() || pose.angles.iter().any(|a| !a.is_finite()) {
             return Err(SimulationError::Unstable {

@@ -52,8 +52,9 @@ pub struct RobotWorld {
     shapes: Vec<(ColliderHandle, usize)>,
 }
 
-/// What the floor pushed on the robot in one step: the vertical force per link and its
-/// moment about the world's z axis through the origin, from the contact solver's impulses.
+/// What the floor pushed on the robot in one step, from the contact solver's impulses: the
+/// vertical force per link, and its first moment over the floor, from which the centre of
+/// pressure follows.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct FloorPush {
     /// Newtons, per link (the model's link order).
