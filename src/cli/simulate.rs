@@ -297,15 +297,8 @@ fn write_pressure(
         "frame,time_s,load,left_foot,right_foot,other_links,cop_x_m,cop_y_m,zmp_x_m,zmp_y_m,smoothed_zmp_x_m,smoothed_zmp_y_m,left_on_floor,right_on_floor,left_rolling,right_rolling,cop_outside_test_mm,cop_outside_bearing_mm,judged\n",
     );
     // Metres to 0.1 mm, millimetres to 0.01 mm; empty where there is none.
-    let opt = |x: Option<f64>, k: f64| {
-        x.map_or(String::new(), |v| {
-            if k == 1.0 {
-                format!("{v:.4}")
-            } else {
-                format!("{:.2}", v * k)
-            }
-        })
-    };
+    let metres = |x: Option<f64>| x.map_or(String::new(), |v| format!("{v:.4}"));
+    let mm = |x: Option<f64>| x.map_or(String::new(), |v| format!("{:.2}", v * 1e3));
     for row in &pressed.checked {
         let f = row.frame;
         let Some(p) = pressed.frames.get(f) else {
@@ -319,8 +312,8 @@ fn write_pressure(
             p.left,
             p.right,
             p.other,
-            opt(p.cop.map(|c| c.x), 1.0),
-            opt(p.cop.map(|c| c.y), 1.0),
+            metres(p.cop.map(|c| c.x)),
+            metres(p.cop.map(|c| c.y)),
             row.zmp.x,
             row.zmp.y,
             row.smoothed_zmp.x,
@@ -329,8 +322,8 @@ fn write_pressure(
             u8::from(row.test.right),
             u8::from(row.rolling.left),
             u8::from(row.rolling.right),
-            opt(row.outside_test, 1e3),
-            opt(row.outside_bearing, 1e3),
+            mm(row.outside_test),
+            mm(row.outside_bearing),
             u8::from(row.judged),
         );
     }

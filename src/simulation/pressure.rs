@@ -203,8 +203,7 @@ pub fn check(
         c.frames += 1;
         errors.push((e.zmp.truncate() - cop).length() * 1e3);
         smoothed.push((z.zmp.truncate() - cop).length() * 1e3);
-        let inside =
-            |k: Contact| support_polygon(k, &left, &right).signed_distance(cop) <= ON_EDGE_M;
+        let inside = |k: Contact| outside(k).is_some_and(|d| d <= ON_EDGE_M);
         c.centre_rule.add(test, bears, inside);
         c.rolling_rule.add(rolls[f], bears, inside);
         if bears.left || bears.right {
