@@ -228,7 +228,7 @@ pub fn run(a: SimulateArgs) -> anyhow::Result<()> {
         ),
     }
     eprintln!(
-        "  {:.0} physics steps/s, {:.1} s to simulate; {}joints tracked to {:.2}° RMS, {:.1}° at most ({}); feet slipped {:.1} mm at most while planted; waist {:.0} mm from the motion's {}",
+        "  {:.0} physics steps/s, {:.1} s to simulate; {}joints tracked to {:.2}° RMS, {:.1}° at most ({}); feet slipped {:.1} mm at most while planted; waist {:.0} mm from the motion's {}; turned {:.0}° where the motion turns {:.0}°",
         report.step_hz,
         report.seconds,
         if report.fell { "up to the fall: " } else { "" },
@@ -237,7 +237,9 @@ pub fn run(a: SimulateArgs) -> anyhow::Result<()> {
         report.tracking_worst_joint,
         1000.0 * report.foot_slip_max_m,
         1000.0 * report.waist_drift_m,
-        if report.fell { "when it fell" } else { "at the end" }
+        if report.fell { "when it fell" } else { "at the end" },
+        report.turn.robot_deg,
+        report.turn.motion_deg
     );
     if let Some(c) = report.pressure.as_ref().filter(|c| c.frames > 0) {
         let pct = |k: usize, of: usize| 100.0 * k as f64 / of.max(1) as f64;

@@ -13,6 +13,7 @@ pub mod choose;
 pub mod pressure;
 pub use pressure::Pressed;
 pub mod track;
+pub mod turn;
 mod world;
 
 use crate::humanoid::{HumanoidError, Model, Motion};
@@ -164,6 +165,8 @@ pub struct SimReport {
     /// The waist's horizontal distance from where the motion has it at the end, or when
     /// the robot fell (metres).
     pub waist_drift_m: f64,
+    /// How far the waist turned while the robot was up, in the motion and on the robot.
+    pub turn: turn::Turn,
     /// odori's ZMP and contact tests on what the robot did, against where the floor pushed
     /// it (see [`pressure`]); measured by [`simulate_pressed`] only.
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -532,6 +535,13 @@ fn run(
     let waist_drift = (out[last].root_position - motion.frames[(last + 1).min(n - 1)].root_position)
         .truncate()
         .length() as f64;
+    // The robot's frame f ends where the motion's frame f + 1 is.
+    let turn = turn::Turn {
+        motion_deg: turn::heading_change(
+            &motion.frames[(start + 1).min(n - 1)..=(last + 1).min(n - 1)],
+        ),
+        robot_deg: turn::heading_change(&out[start.min(last)..=last]),
+    };
     let step_hz = rate * stage.substeps as f64;
     let (checked, pressed) = if press {
         pressure::measure(model, motion, &out, &pushes, (start, last), floor, feet)?
@@ -560,6 +570,7 @@ fn run(
         tracking_max_deg: worst,
         tracking_worst_joint: model.joints[worst_joint].name.clone(),
         waist_drift_m: waist_drift,
+        turn,
         pressure: checked,
         seconds: started.elapsed().as_secs_f64(),
     };

@@ -413,6 +413,19 @@ fn proof_stands(capture: &str, proof: &str, start: (usize, f32), stands_s: f64) 
     );
     assert!(after.fall.is_none(), "{proof}: {:?}", after.fall);
     assert!(after.duration_s > stands_s, "{proof}: {}", after.duration_s);
+    // Both dances turn over one and a half turns from the search's start, and the robot
+    // that stands turns with them (within 5 %; 3 and 4° when measured), not only upright
+    // with its feet sliding round.
+    let t = after.turn;
+    println!(
+        "{proof}: turned {:.1}° where the motion turns {:.1}°",
+        t.robot_deg, t.motion_deg
+    );
+    assert!(t.motion_deg.abs() > 540.0, "{proof}: {t:?}");
+    assert!(
+        (t.robot_deg - t.motion_deg).abs() < 0.05 * t.motion_deg.abs(),
+        "{proof}: {t:?}"
+    );
     // What the robot did, against where the floor pushed it (rapier's contact solver, not
     // odori's code): odori's ZMP of the robot's links is the centre of pressure within a
     // centimetre in most frames (3.0 and 5.4 mm median when measured), and the balance
