@@ -228,7 +228,7 @@ pub fn run(a: SimulateArgs) -> anyhow::Result<()> {
         ),
     }
     eprintln!(
-        "  {:.0} physics steps/s, {:.1} s to simulate; {}joints tracked to {:.2}° RMS, {:.1}° at most ({}); feet slipped {:.1} mm at most while planted; waist {:.0} mm from the motion's {}; turned {:.0}° where the motion turns {:.0}°",
+        "  {:.0} physics steps/s, {:.1} s to simulate; {}joints tracked to {:.2}° RMS, {:.1}° at most ({}); feet slipped {:.1} mm at most while planted; waist {:.0} mm from the motion's {}; turned {:.0}° where the motion turns {:.0}°; the waist went {:.2} m on the floor where the motion's goes {:.2} m, at most {:.2} m from it ({:.2} s in)",
         report.step_hz,
         report.seconds,
         if report.fell { "up to the fall: " } else { "" },
@@ -239,7 +239,11 @@ pub fn run(a: SimulateArgs) -> anyhow::Result<()> {
         1000.0 * report.waist_drift_m,
         if report.fell { "when it fell" } else { "at the end" },
         report.turn.robot_deg,
-        report.turn.motion_deg
+        report.turn.motion_deg,
+        report.travel.robot_path_m,
+        report.travel.motion_path_m,
+        report.travel.furthest_m,
+        report.travel.furthest_at_s
     );
     if let Some(c) = report.pressure.as_ref().filter(|c| c.frames > 0) {
         let pct = |k: usize, of: usize| 100.0 * k as f64 / of.max(1) as f64;

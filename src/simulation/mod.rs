@@ -167,6 +167,9 @@ pub struct SimReport {
     pub waist_drift_m: f64,
     /// How far the waist turned while the robot was up, in the motion and on the robot.
     pub turn: turn::Turn,
+    /// Where the waist went on the floor over the same frames (see [`turn::travel`]; the
+    /// time of the furthest is the motion's, as the fall's is).
+    pub travel: turn::Travel,
     /// odori's ZMP and contact tests on what the robot did, against where the floor pushed
     /// it (see [`pressure`]); measured by [`simulate_pressed`] only.
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -536,12 +539,17 @@ fn run(
         .truncate()
         .length() as f64;
     // The robot's frame f ends where the motion's frame f + 1 is.
+    let (dancer, robot) = (
+        &motion.frames[(start + 1).min(n - 1)..=(last + 1).min(n - 1)],
+        &out[start.min(last)..=last],
+    );
     let turn = turn::Turn {
-        motion_deg: turn::heading_change(
-            &motion.frames[(start + 1).min(n - 1)..=(last + 1).min(n - 1)],
-        ),
-        robot_deg: turn::heading_change(&out[start.min(last)..=last]),
+        motion_deg: turn::heading_change(dancer),
+        robot_deg: turn::heading_change(robot),
     };
+    let mut travel = turn::travel(dancer, robot, rate);
+    // On the motion's clock, as the fall's time is.
+    travel.furthest_at_s += (start.min(last) + 1) as f64 / rate;
     let step_hz = rate * stage.substeps as f64;
     let (checked, pressed) = if press {
         pressure::measure(model, motion, &out, &pushes, (start, last), floor, feet)?
@@ -571,6 +579,7 @@ fn run(
         tracking_worst_joint: model.joints[worst_joint].name.clone(),
         waist_drift_m: waist_drift,
         turn,
+        travel,
         pressure: checked,
         seconds: started.elapsed().as_secs_f64(),
     };

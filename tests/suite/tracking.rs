@@ -421,6 +421,13 @@ fn proof_stands(capture: &str, proof: &str, start: (usize, f32), stands_s: f64) 
         "{proof}: turned {:.1}° where the motion turns {:.1}°",
         t.robot_deg, t.motion_deg
     );
+    // Where the waist went on the floor: the furthest from the dancer's over the frames up
+    // includes the last, which the report's end figure measures (2.99 and 1.31 m against
+    // 2.92 and 1.29 m when measured).
+    let w = after.travel;
+    println!("{proof}: {w:?}");
+    assert!(w.furthest_m >= after.waist_drift_m - 1e-6, "{proof}: {w:?}");
+    assert!(w.robot_path_m > w.furthest_m, "{proof}: {w:?}");
     assert!(t.motion_deg.abs() > 540.0, "{proof}: {t:?}");
     assert!(
         (t.robot_deg - t.motion_deg).abs() < 0.05 * t.motion_deg.abs(),
