@@ -538,11 +538,10 @@ fn run(
     let waist_drift = (out[last].root_position - motion.frames[(last + 1).min(n - 1)].root_position)
         .truncate()
         .length() as f64;
-    // The robot's frame f ends where the motion's frame f + 1 is.
-    let (dancer, robot) = (
-        &motion.frames[(start + 1).min(n - 1)..=(last + 1).min(n - 1)],
-        &out[start.min(last)..=last],
-    );
+    // The robot's frame f ends where the motion's frame f + 1 is (when the robot stands to
+    // the end, its last frame has no motion frame after it and is left out).
+    let dancer = &motion.frames[(start + 1).min(n - 1)..=(last + 1).min(n - 1)];
+    let robot = &out[start.min(last)..=last][..dancer.len()];
     let turn = turn::Turn {
         motion_deg: turn::heading_change(dancer),
         robot_deg: turn::heading_change(robot),

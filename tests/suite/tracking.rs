@@ -421,18 +421,18 @@ fn proof_stands(capture: &str, proof: &str, start: (usize, f32), stands_s: f64) 
         "{proof}: turned {:.1}° where the motion turns {:.1}°",
         t.robot_deg, t.motion_deg
     );
-    // Where the waist went on the floor: the furthest from the dancer's over the frames up
-    // includes the last, which the report's end figure measures (2.99 and 1.31 m against
-    // 2.92 and 1.29 m when measured).
-    let w = after.travel;
-    println!("{proof}: {w:?}");
-    assert!(w.furthest_m >= after.waist_drift_m - 1e-6, "{proof}: {w:?}");
-    assert!(w.robot_path_m > w.furthest_m, "{proof}: {w:?}");
     assert!(t.motion_deg.abs() > 540.0, "{proof}: {t:?}");
     assert!(
         (t.robot_deg - t.motion_deg).abs() < 0.05 * t.motion_deg.abs(),
         "{proof}: {t:?}"
     );
+    // Where the waist went on the floor: its furthest from the dancer's (2.99 and 1.31 m
+    // when measured) is at least the report's end figure (2.92 and 1.29 m), and its path is
+    // longer than that.
+    let w = after.travel;
+    println!("{proof}: {w:?}");
+    assert!(w.furthest_m >= after.waist_drift_m - 1e-6, "{proof}: {w:?}");
+    assert!(w.robot_path_m > w.furthest_m, "{proof}: {w:?}");
     // What the robot did, against where the floor pushed it (rapier's contact solver, not
     // odori's code): odori's ZMP of the robot's links is the centre of pressure within a
     // centimetre in most frames (3.0 and 5.4 mm median when measured), and the balance
