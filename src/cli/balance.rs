@@ -61,6 +61,9 @@ pub struct BalanceArgs {
     /// the margin leaves frames outside, also aim at four times it (besides twice and half),
     /// and run every aim twice: once placing a planted leg the solver misses again from a
     /// bent knee (a straight knee is where it misses), once as without local steps.
+    /// And a still foot that hovers 3–6 cm over the floor for a quarter second or more,
+    /// where the dancer's ZMP leans on it, is set down flat on the floor first (its leg
+    /// solved, the waist lowered where the leg cannot reach), and then counts as support.
     /// With --physics: every filter the simulation judges runs with local steps.
     #[arg(long)]
     pub local_steps: bool,
@@ -119,6 +122,19 @@ fn describe(report: &BalanceReport) {
             report.flat_support.frames[0],
             report.flat_support.frames[1],
             report.flat_support.max_tilt_deg
+        );
+    }
+    let down = &report.set_down;
+    if down.any() {
+        eprintln!(
+            "  still feet set down on the floor where the ZMP leans on them: {} + {} spans (left + right), {} + {} frames moved; a foot lowered {:.1} mm, the waist {:.1} mm at most; the leg missed its foot by over 2 mm in {} frames",
+            down.spans[0],
+            down.spans[1],
+            down.frames[0],
+            down.frames[1],
+            1000.0 * down.max_lowered_m,
+            1000.0 * down.waist_lowered_max_m,
+            down.missed_frames
         );
     }
     if report.thrown_out.frames > 0 {

@@ -13,6 +13,7 @@
 
 use super::feet::Side;
 use super::flat::FlatSupport;
+pub use super::params::{BalanceParams, ZMP_SMOOTHING_S};
 use super::prepared::Prepared;
 pub use super::stats::{stats, BalanceReport, BalanceStats, JointChange};
 use super::support::{
@@ -25,78 +26,9 @@ use super::{SupportPolygon, SynthesisError};
 use crate::humanoid::{Model, Motion};
 use glam::{DVec2, Vec3};
 
-/// The filter's settings.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct BalanceParams {
-    /// How far inside the polygon the ZMP must be (metres).
-    pub margin: f64,
-    /// A foot touches when its lowest sole corner is this close to the floor (metres)…
-    pub contact_height: f32,
-    /// …and its sole centre is slower than this (m/s).
-    pub contact_speed: f32,
-    /// …or, rolling over a corner (a heel strike, a push-off over the toes), its lowest
-    /// corner is (see [`super::support::Touch::foot_touches`]); not with leg tasks, whose
-    /// supports are flat phases. Off by default: it changes every file's contacts, and with
-    /// them what `--physics` hands over and the proofs were searched from.
-    pub rolling_contacts: bool,
-    /// The most passes of ZMP → waist correction → legs. The filter stops sooner where it
-    /// converges: every frame inside, eight passes without a gain, or its step spent. (At
-    /// 40, CMU 85_12 was cut off still gaining: 98.95 % inside at 40 passes, 99.30 % when
-    /// it stops by itself at 108.)
-    pub iterations: usize,
-    /// The largest total horizontal shift of the waist (metres).
-    pub max_shift: f64,
-    /// Gaussian σ (seconds) on the link paths before the ZMP's second differences.
-    pub zmp_smoothing_s: f64,
-    /// Contact or lift-off shorter than this is detector noise (seconds).
-    pub contact_min_s: f32,
-    /// Lay planted feet that stand on the ball or the toes flat, as a flat-footed robot
-    /// must stand (see [`super::flat`]).
-    pub flat_feet: bool,
-    /// Re-plan the feet as leg tasks: every support one flat, still pose, every swing from
-    /// one support to the next (see [`super::legtask`]); the swing legs are solved for
-    /// their feet too.
-    pub leg_tasks: bool,
-    /// Shorten a pass's step only around the frames it threw out, not everywhere, and keep
-    /// the pose of a frame whose step is spent (see [`super::steps`]); aim also at
-    /// [`WIDEST_AIM_WITH_LOCAL_STEPS`] times the margin.
-    pub local_steps: bool,
-}
-
 /// Over-relaxation of each pass's waist correction: the legs and arms carry part of the
 /// mass the waist shift does not move, so a pass achieves less than it asks for.
 const GAIN: f64 = 1.6;
-
-/// The ZMP smoothing the filter, its report and the `.seq` export use (seconds).
-pub const ZMP_SMOOTHING_S: f64 = 0.04;
-
-impl Default for BalanceParams {
-    fn default() -> Self {
-        BalanceParams {
-            margin: 0.01,
-            contact_height: 0.03,
-            contact_speed: 0.6,
-            rolling_contacts: false,
-            iterations: 160,
-            max_shift: 0.2,
-            zmp_smoothing_s: ZMP_SMOOTHING_S,
-            contact_min_s: 0.05,
-            flat_feet: false,
-            leg_tasks: false,
-            local_steps: false,
-        }
-    }
-}
-
-impl BalanceParams {
-    /// Whether a foot rolling over a corner counts as touching. Leg tasks plan each support
-    /// as one flat, still pose: a rolling foot is in its swing there, not on a support
-    /// (counted as support, the rolling phases squeezed the swings: the 01_01 BVH's plan
-    /// threw the ZMP 3.15 m out, and eight of fourteen files came back unchanged).
-    pub fn rolls(&self) -> bool {
-        self.rolling_contacts && !self.leg_tasks
-    }
-}
 
 /// The feet's contacts as the filter judges them (see [`steady_contacts`]; without local
 /// steps, as the proofs were searched, [`steady_contacts_left_to_right`]).
@@ -248,6 +180,7 @@ fn balance_aiming(
     let started = std::time::Instant::now();
     let bend = legs.bend;
     let Prepared {
+        input_touching,
         touching,
         feet,
         reach,
@@ -260,6 +193,7 @@ fn balance_aiming(
         base,
         reached,
         tasks,
+        set_down,
     } = prep;
     let base = base.as_ref().unwrap_or(input);
     let shrunk: Vec<Option<SupportPolygon>> = polygons
@@ -269,7 +203,7 @@ fn balance_aiming(
                 .map(|q| q.shrink(p.margin).unwrap_or_else(|| q.clone()))
         })
         .collect();
-    let before = stats(model, input, input, human, touching, input_feet, p)?;
+    let before = stats(model, input, input, human, input_touching, input_feet, p)?;
     let dt = 1.0 / input.frame_rate as f64;
     let mut motion = base.clone();
     let mut passes = 0;
@@ -356,6 +290,13 @@ fn balance_aiming(
                 if let Some(b) = &best {
                     let wrong = super::steps::wrong_frames(&out, &b.3, worst, limit);
                     motion = b.2.clone();
+                    track = zmp_smoothed(model, &motion, p.zmp_smoothing_s)?;
+                    steps.shorten(&wrong);
+                } else if set_down.any() && pass > 0 {
+                    // No pass kept yet, the set-down motion itself past the limit: undo to
+                    // it and shorten the steps where this pass went past.
+                    let wrong: Vec<bool> = out.iter().map(|&d| d > limit).collect();
+                    motion = base.clone();
                     track = zmp_smoothed(model, &motion, p.zmp_smoothing_s)?;
                     steps.shorten(&wrong);
                 }
@@ -565,9 +506,23 @@ fn balance_aiming(
         motion.frames = solved;
     }
     let returned_input = best.is_none();
-    let (motion, flat, polygons, targets) = match best {
-        Some(b) => (b.2, flat.clone(), polygons, foot_targets),
-        None => (input.clone(), FlatSupport::default(), human, input_feet),
+    let (motion, flat, polygons, targets, touching, set_down) = match best {
+        Some(b) => (
+            b.2,
+            flat.clone(),
+            polygons,
+            foot_targets,
+            touching,
+            *set_down,
+        ),
+        None => (
+            input.clone(),
+            FlatSupport::default(),
+            human,
+            input_feet,
+            input_touching,
+            Default::default(),
+        ),
     };
     progress(p.iterations, p.iterations);
     let after = stats(model, input, &motion, polygons, touching, targets, p)?;
@@ -582,6 +537,7 @@ fn balance_aiming(
             before,
             after,
             flat_support: flat,
+            set_down,
             leg_tasks: if returned_input { None } else { tasks.clone() },
             leg_task_plan: plan,
             other_supports: other_supports.clone(),

@@ -62,21 +62,43 @@ fn to_lay_flat(foot: &Affine3A) -> bool {
     (heel_up && t > TILT_DEG && t < MAX_TILT_DEG) || (t > LEVEL_DEG && t <= TILT_DEG)
 }
 
-/// The foot `foot` laid flat about its lowest edge: level, the same heading, the edge's
-/// centre where it was across the floor and on it.
-fn laid_flat(feet: &Feet, side: Side, foot: &Affine3A) -> Affine3A {
+/// The runs of consecutive frames `mask` marks, in order.
+pub(super) fn runs(mask: &[bool]) -> Vec<std::ops::Range<usize>> {
+    let mut out = Vec::new();
+    let mut f = 0;
+    while f < mask.len() {
+        if !mask[f] {
+            f += 1;
+            continue;
+        }
+        let end = (f..mask.len()).find(|&g| !mask[g]).unwrap_or(mask.len());
+        out.push(f..end);
+        f = end;
+    }
+    out
+}
+
+/// The centre of the foot's lowest edge (the sole corners within 1 cm of its lowest), in
+/// the foot's frame.
+pub(super) fn lowest_edge(feet: &Feet, side: Side, foot: &Affine3A) -> Vec3 {
     let corners = &feet.corners[side.index()];
     let world: Vec<Vec3> = corners.iter().map(|&c| foot.transform_point3(c)).collect();
     let low = world.iter().map(|p| p.z).fold(f32::INFINITY, f32::min);
-    let (mut local, mut at, mut n) = (Vec3::ZERO, Vec3::ZERO, 0.0f32);
+    let (mut local, mut n) = (Vec3::ZERO, 0.0f32);
     for (c, w) in corners.iter().zip(&world) {
         if w.z <= low + 0.01 {
             local += *c;
-            at += *w;
             n += 1.0;
         }
     }
-    let (local, at) = (local / n.max(1.0), at / n.max(1.0));
+    local / n.max(1.0)
+}
+
+/// The foot `foot` laid flat about its lowest edge: level, the same heading, the edge's
+/// centre where it was across the floor and on it.
+pub(super) fn laid_flat(feet: &Feet, side: Side, foot: &Affine3A) -> Affine3A {
+    let local = lowest_edge(feet, side, foot);
+    let at = foot.transform_point3(local);
     let level = Quat::from_rotation_z(crate::humanoid::heading::of_direction(
         foot.transform_vector3(Vec3::X),
     ));
@@ -106,17 +128,10 @@ pub fn lay_flat(
             .map(|f| planted(f) && to_lay_flat(&targets[f][i]))
             .collect();
         let shortest = (MIN_S * rate).round() as usize;
-        let mut f = 0;
-        while f < n {
-            if !wanted[f] {
-                f += 1;
-                continue;
+        for run in runs(&wanted) {
+            if run.len() < shortest {
+                wanted[run].fill(false);
             }
-            let end = (f..n).find(|&g| !wanted[g]).unwrap_or(n);
-            if end - f < shortest {
-                wanted[f..end].fill(false);
-            }
-            f = end;
         }
         if !wanted.iter().any(|&w| w) {
             continue;

@@ -15,10 +15,12 @@ mod heights;
 pub mod join;
 pub mod kneel;
 pub mod legtask;
+mod params;
 mod prepared;
 /// The minimum-jerk profiles live below every stage that smooths with them (retargeting
 /// spreads a joint jump with the same curve); here under their old name.
 pub use crate::minjerk;
+pub mod setdown;
 pub mod stats;
 mod steps;
 pub mod still;

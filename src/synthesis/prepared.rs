@@ -15,6 +15,10 @@ use std::collections::BTreeMap;
 /// What every aim of the filter shares: the input's contacts, feet and support, and the
 /// robot's (its feet laid flat where asked), computed once.
 pub(super) struct Prepared {
+    /// The contact test's contacts on the input, which its own figures are measured with.
+    pub(super) input_touching: Vec<Contact>,
+    /// The feet the filter keeps planted: the test's, and any set down (see
+    /// [`super::setdown`]).
     pub(super) touching: Vec<Contact>,
     pub(super) feet: Feet,
     pub(super) reach: Reach,
@@ -34,6 +38,8 @@ pub(super) struct Prepared {
     /// held to that, not to reaching it.
     pub(super) reached: Vec<f32>,
     pub(super) tasks: Option<super::legtask::LegTasks>,
+    /// Where still feet were set down on the floor.
+    pub(super) set_down: super::setdown::SetDown,
 }
 
 impl Prepared {
@@ -43,16 +49,45 @@ impl Prepared {
         p: &BalanceParams,
     ) -> Result<Prepared, SynthesisError> {
         // From the input, which the filter keeps the planted feet of.
-        let touching = filter_contacts(model, input, p)?;
+        let input_touching = filter_contacts(model, input, p)?;
         let feet = Feet::new(model)?;
         let reach = Reach::new(model, &feet)?;
         let input_feet = feet.poses(model, input)?;
-        let mut human = target_polygons(&feet, &input_feet, &touching);
+        let mut human = target_polygons(&feet, &input_feet, &input_touching);
         // Knees and hands on the floor support too (the input's; the filter keeps them
         // there only as nearly as the waist's shift lets it).
         let (extra, other_supports) = super::kneel::other_supports(model, input, p.contact_speed)?;
         super::kneel::add_supports(&mut human, &extra);
-        let mut foot_targets = input_feet.clone();
+        // With local steps, a still foot hovering where the dancer's ZMP leans on it is set
+        // down first, and the filter works on that motion with its own contacts (not with
+        // leg tasks, which plan every support on their own floor).
+        let mut set_down = super::setdown::SetDown::default();
+        let mut lowered = None;
+        if p.local_steps && !p.leg_tasks {
+            let zmp = super::zmp::zmp_smoothed(model, input, p.zmp_smoothing_s)?;
+            let zmp: Vec<(glam::DVec2, f64)> = zmp
+                .frames
+                .iter()
+                .map(|z| (z.zmp.truncate(), z.load))
+                .collect();
+            let judged = super::setdown::Judged {
+                touching: &input_touching,
+                polygons: &human,
+                zmp: &zmp,
+                contact_height: p.contact_height,
+            };
+            if let Some((m, s)) = super::setdown::set_down(model, &feet, &reach, input, &judged)? {
+                set_down = s;
+                lowered = Some(m);
+            }
+        }
+        let from = lowered.as_ref().unwrap_or(input);
+        let touching = if lowered.is_some() {
+            filter_contacts(model, from, p)?
+        } else {
+            input_touching.clone()
+        };
+        let mut foot_targets = feet.poses(model, from)?;
         let mut tasks = None;
         let flat = if p.leg_tasks {
             let (flat, t) =
@@ -71,7 +106,7 @@ impl Prepared {
             let (m, e) = super::legtask::solve_legs(
                 model,
                 &feet,
-                input,
+                from,
                 &foot_targets,
                 &touching,
                 &kneeling,
@@ -91,9 +126,10 @@ impl Prepared {
             }
             (Some(m), e)
         } else {
-            (None, vec![0.0; input.len()])
+            (lowered, vec![0.0; input.len()])
         };
         Ok(Prepared {
+            input_touching,
             touching,
             feet,
             reach,
@@ -106,6 +142,7 @@ impl Prepared {
             base,
             reached,
             tasks,
+            set_down,
         })
     }
 }

@@ -29,6 +29,9 @@ pub struct BalanceReport {
     pub after: BalanceStats,
     /// Where feet were laid flat for the robot.
     pub flat_support: FlatSupport,
+    /// Where still feet hovering over the floor were set down on it (see
+    /// [`super::setdown`]).
+    pub set_down: super::setdown::SetDown,
     /// With leg tasks: the supports, the floor, and how the waist and feet changed.
     pub leg_tasks: Option<super::legtask::LegTasks>,
     /// With leg tasks: how balanced the plan itself is (the legs solved for the flat

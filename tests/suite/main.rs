@@ -24,6 +24,7 @@ mod plot;
 mod rates;
 mod render;
 mod repeats;
+mod set_down;
 mod shaders;
 mod simulation;
 mod stereo;

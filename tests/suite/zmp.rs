@@ -587,37 +587,12 @@ fn still_feet_above_the_contact_height_are_counted_by_hand_and_on_a_real_capture
 
 #[test]
 fn a_zmp_over_a_still_foot_just_above_the_floor_is_counted_as_over_a_foot_called_in_the_air() {
-    use glam::Affine3A;
     use odori::synthesis::balance::BalanceParams;
-    use odori::synthesis::feet::{Feet, Side};
     use odori::synthesis::stats::unfiltered;
     let m = model();
-    let feet = Feet::new(&m).unwrap();
-    // The rest pose held still, its left foot lifted `up` straight up: a body standing
-    // still has its ZMP under its centre of mass, between the feet, outside the right sole
-    // (the only one the contact test counts once the left is above 3 cm).
-    let held = |up: f32| {
-        let mut pose = Pose::rest();
-        let t = m.fk(&pose).unwrap();
-        let low = feet
-            .lowest(&t, Side::Left)
-            .min(feet.lowest(&t, Side::Right));
-        pose.root_position.z -= low;
-        let t = m.fk(&pose).unwrap();
-        let target = Affine3A::from_translation(Vec3::Z * up) * feet.pose(&t, Side::Left);
-        feet.place_or_retry(&m, &mut pose, Side::Left, target, None, 0.001, 0.3)
-            .unwrap();
-        // Where the solver put it: within 5 mm of `up` (a straight knee is its singular
-        // pose), the right foot still on the floor.
-        let t = m.fk(&pose).unwrap();
-        let (l, r) = (feet.lowest(&t, Side::Left), feet.lowest(&t, Side::Right));
-        assert!((l - up).abs() < 0.005 && r.abs() < 1e-4, "{l} {r}");
-        Motion {
-            name: "held".into(),
-            frame_rate: 100.0,
-            frames: vec![pose; 40],
-        }
-    };
+    // The rest pose held still, its left foot lifted `up` straight up (see
+    // `common::left_foot_held_up`).
+    let held = |up: f32| common::left_foot_held_up(&m, up, 40);
     let p = BalanceParams::default();
     // 5 cm up: still and under 10 cm, so weight on it is what the polygon leaves out.
     let (s, contacts) = unfiltered(&m, &held(0.05), &p).unwrap();

@@ -346,3 +346,34 @@ fn read(
         .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
         .motion
 }
+
+/// The rest pose on the floor held still for `frames` frames at 100 frames/s, its left foot
+/// lifted `up` straight up by its leg: a body standing so has its ZMP under its centre of
+/// mass, between the feet, outside the right sole (the only one the contact test counts
+/// once the left is above 3 cm).
+pub fn left_foot_held_up(m: &Model, up: f32, frames: usize) -> odori::humanoid::Motion {
+    use glam::{Affine3A, Vec3};
+    use odori::humanoid::Pose;
+    use odori::synthesis::feet::{Feet, Side};
+    let feet = Feet::new(m).unwrap();
+    let mut pose = Pose::rest();
+    let t = m.fk(&pose).unwrap();
+    let low = feet
+        .lowest(&t, Side::Left)
+        .min(feet.lowest(&t, Side::Right));
+    pose.root_position.z -= low;
+    let t = m.fk(&pose).unwrap();
+    let target = Affine3A::from_translation(Vec3::Z * up) * feet.pose(&t, Side::Left);
+    feet.place_or_retry(m, &mut pose, Side::Left, target, None, 0.001, 0.3)
+        .unwrap();
+    // Where the solver put it: within 5 mm of `up` (a straight knee is its singular pose),
+    // the right foot still on the floor.
+    let t = m.fk(&pose).unwrap();
+    let (l, r) = (feet.lowest(&t, Side::Left), feet.lowest(&t, Side::Right));
+    assert!((l - up).abs() < 0.005 && r.abs() < 1e-4, "{l} {r}");
+    odori::humanoid::Motion {
+        name: "held".into(),
+        frame_rate: 100.0,
+        frames: vec![pose; frames],
+    }
+}

@@ -1,0 +1,253 @@
+//! A still foot the capture holds just above its floor, set down on it. The contact test
+//! calls a foot on the floor within a few centimetres; a capture's floor does not always
+//! hold its feet there (CMU 131_01 ends standing a second with the left sole flat 33–53 mm
+//! up and the ZMP between the feet; the pirouette's standing foot hovers up to 48 mm). Where
+//! the dancer's own ZMP leans on such a foot, it bears weight: the floor is where the
+//! capture missed it, not where the foot is. A robot stands on its soles or not at all, so
+//! the filter first sets that foot down flat on the floor (its heading and place across the
+//! floor kept), its leg solved for it and the waist lowered where the leg cannot reach; the
+//! filter then works on that motion, judging its contacts as it judges any input's. The
+//! foot is lowered before the still span and raised after it, over [`BLEND_S`] while it
+//! moves, as a landing and a lift-off are: a foot held by the filter from the span's first
+//! frame jumped by the waist's shift there, and threw 131_01's ZMP 16 m out. Counting such
+//! a foot as support where it stays up (a higher contact height) raised the figure and not
+//! the robot (BENCHMARKS.md, "The target at a 6 cm contact height").
+//!
+//! A foot held still off the floor with the ZMP elsewhere (a dancer's foot pointed beside
+//! the standing one) is a pose, and is left where it is.
+
+use super::feet::{Feet, Side, UNBEND_KNEE};
+use super::flat::{laid_flat, lowest_edge, runs, BLEND_S, MIN_S};
+use super::frames::LIGHT_LOAD;
+use super::support::Contact;
+use super::waist::Reach;
+use super::{SupportPolygon, SynthesisError};
+use crate::humanoid::{Model, Motion};
+use glam::{Affine3A, DVec2, DVec3, Vec3};
+use serde::Serialize;
+
+/// A still foot whose lowest sole corner is under this (metres) and above the contact
+/// height may be set down: the highest still feet of the repository's captures stand 48
+/// (the pirouette) and 71 mm (131_01) up; a foot held higher is lifted, not missed.
+pub const SET_DOWN_M: f32 = 0.06;
+
+/// A foot slower than this (m/s) is still (as [`super::still`] counts them).
+const STILL_SPEED: f32 = 0.1;
+
+/// At least this share of a still span's frames must have the ZMP leaning on the foot
+/// (outside the support the contact test gives, inside it grown by the foot).
+pub const LEANING_SHARE: f64 = 0.25;
+
+/// What setting still feet down changed.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
+pub struct SetDown {
+    /// Still spans set down, each foot (left, right).
+    pub spans: [usize; 2],
+    /// Frames in which each foot was moved for it (the spans, and the blends before and
+    /// after them).
+    pub frames: [usize; 2],
+    /// The largest drop of a still foot's lowest sole corner (metres).
+    pub max_lowered_m: f64,
+    /// The most the waist came down so a leg could reach its foot (metres).
+    pub waist_lowered_max_m: f64,
+    /// Frames whose set-down foot the leg could not place within 2 mm.
+    pub missed_frames: usize,
+}
+
+impl SetDown {
+    pub fn any(&self) -> bool {
+        self.spans.iter().any(|&n| n > 0)
+    }
+}
+
+/// The input as the contact test and the ZMP judge it, which the set-down reads.
+pub(super) struct Judged<'a> {
+    /// The contact test's contacts.
+    pub touching: &'a [Contact],
+    /// The support polygons of the test's contacts (none where nothing touches).
+    pub polygons: &'a [Option<SupportPolygon>],
+    /// The input's ZMP and vertical load (body weights) per frame.
+    pub zmp: &'a [(DVec2, f64)],
+    pub contact_height: f32,
+}
+
+/// How smoothly the waist comes down for a set-down foot's leg (seconds, one standard
+/// deviation).
+const WAIST_SMOOTHING_S: f64 = 0.05;
+
+/// How far a placed foot may miss its target (metres).
+const MISS_M: f32 = 0.002;
+
+/// `input` with every still foot that hovers under [`SET_DOWN_M`] for at least [`MIN_S`]
+/// with the ZMP leaning on it set down on the floor; `None` where there is none.
+pub(super) fn set_down(
+    model: &Model,
+    feet: &Feet,
+    reach: &Reach,
+    input: &Motion,
+    judged: &Judged<'_>,
+) -> Result<Option<(Motion, SetDown)>, SynthesisError> {
+    let n = input.len();
+    let mut out = SetDown::default();
+    if n < 3 {
+        return Ok(None);
+    }
+    let rate = input.frame_rate;
+    let original = feet.poses(model, input)?;
+    let half = ((BLEND_S * rate).round() as usize).max(1);
+    let shortest = ((MIN_S * rate).round() as usize).max(1);
+    let mut weight = [vec![0.0f32; n], vec![0.0f32; n]];
+    for side in [Side::Left, Side::Right] {
+        let i = side.index();
+        let spans = still_spans(feet, &original, side, judged, rate, shortest);
+        out.spans[i] = spans.len();
+        for (f, end) in spans {
+            // Up from 0 at the span's first frame to 1 over `half` frames by a smoothstep,
+            // and down again to its last (not at the motion's ends, where the foot has no
+            // way in or out).
+            for (g, w) in weight[i].iter_mut().enumerate().take(end).skip(f) {
+                let from_start = if f == 0 { half } else { g - f };
+                let to_end = if end == n { half } else { end - 1 - g };
+                let t = (from_start.min(to_end) as f32 / half as f32).min(1.0);
+                *w = t * t * (3.0 - 2.0 * t);
+            }
+        }
+    }
+    if !out.any() {
+        return Ok(None);
+    }
+    let mut targets = original.clone();
+    for side in [Side::Left, Side::Right] {
+        let i = side.index();
+        for f in 0..n {
+            let w = weight[i][f];
+            if w <= 0.0 {
+                continue;
+            }
+            out.frames[i] += 1;
+            targets[f][i] = lowered_about_its_edge(feet, side, &original[f][i], w);
+            let lowered = lowest(feet, &original[f][i], side) - lowest(feet, &targets[f][i], side);
+            out.max_lowered_m = out.max_lowered_m.max(lowered as f64);
+        }
+    }
+    // How far the waist must come down for the legs to reach (both feet: the other stays
+    // where it was), held over ±0.1 s and smoothed.
+    let moved = |f: usize| weight[0][f] > 0.0 || weight[1][f] > 0.0;
+    let need: Vec<f32> = (0..n)
+        .map(|f| {
+            if !moved(f) {
+                return 0.0;
+            }
+            let pose = &input.frames[f];
+            [Side::Left, Side::Right]
+                .iter()
+                .filter(|&&s| weight[s.index()][f] > 0.0 || judged.touching[f].on(s))
+                .map(|&s| reach.drop(pose, s, &targets[f][s.index()]))
+                .fold(0.0, f32::max)
+        })
+        .collect();
+    let window = (0.1 * rate).round() as usize;
+    let held: Vec<DVec3> = (0..n)
+        .map(|f| {
+            let (lo, hi) = (f.saturating_sub(window), (f + window + 1).min(n));
+            let m = need[lo..hi].iter().copied().fold(0.0, f32::max);
+            DVec3::new(m as f64, 0.0, 0.0)
+        })
+        .collect();
+    let drop = crate::analysis::smooth::gaussian(&held, WAIST_SMOOTHING_S, rate as f64);
+    let mut motion = input.clone();
+    for (f, pose) in motion.frames.iter_mut().enumerate() {
+        let dz = drop[f].x as f32 * 1.02;
+        if !moved(f) && dz <= 1e-5 {
+            continue;
+        }
+        pose.root_position -= Vec3::Z * dz;
+        out.waist_lowered_max_m = out.waist_lowered_max_m.max(dz as f64);
+        // Every foot placed where it is to be: the still foot set down, the other (on the
+        // floor, or in the air with the waist lowered) where the input has it.
+        let e = feet.place_planted_feet(
+            model,
+            pose,
+            [true, true],
+            &targets[f],
+            Some(UNBEND_KNEE),
+            MISS_M,
+        )?;
+        out.missed_frames += usize::from(e > MISS_M);
+    }
+    Ok(Some((motion, out)))
+}
+
+/// The spans (first frame, end) where the foot of `side` hovers still under [`SET_DOWN_M`]
+/// for at least `shortest` frames with the ZMP leaning on it in [`LEANING_SHARE`] of them.
+fn still_spans(
+    feet: &Feet,
+    poses: &[[Affine3A; 2]],
+    side: Side,
+    judged: &Judged<'_>,
+    rate: f32,
+    shortest: usize,
+) -> Vec<(usize, usize)> {
+    let (n, i) = (poses.len(), side.index());
+    let speed = |f: usize| {
+        let (a, b) = (f.saturating_sub(1), (f + 1).min(n - 1));
+        let moved =
+            poses[b][i].transform_point3(feet.sole[i]) - poses[a][i].transform_point3(feet.sole[i]);
+        moved.length() * rate / (b - a) as f32
+    };
+    let hovering: Vec<bool> = (0..n)
+        .map(|f| {
+            let z = lowest(feet, &poses[f][i], side);
+            !judged.touching[f].on(side)
+                && z >= judged.contact_height
+                && z < SET_DOWN_M
+                && speed(f) < STILL_SPEED
+        })
+        .collect();
+    let leans = |f: usize| -> bool {
+        let (z, load) = judged.zmp[f];
+        let mut pts: Vec<DVec2> = corners(feet, &poses[f][i], side)
+            .map(|p| DVec2::new(p.x as f64, p.y as f64))
+            .collect();
+        match &judged.polygons[f] {
+            Some(q) if q.signed_distance(z) <= 0.0 => return false,
+            Some(q) => pts.extend(q.vertices.iter().copied()),
+            None if load <= LIGHT_LOAD => return false,
+            None => {}
+        }
+        SupportPolygon::hull(&pts).signed_distance(z) <= 0.0
+    };
+    runs(&hovering)
+        .into_iter()
+        .filter(|r| {
+            let leaning = r.clone().filter(|&g| leans(g)).count();
+            r.len() >= shortest && leaning as f64 >= LEANING_SHARE * r.len() as f64
+        })
+        .map(|r| (r.start, r.end))
+        .collect()
+}
+
+/// The foot `foot` a fraction `w` of the way to [`laid_flat`]: turned by the same share of
+/// the rotation about its lowest edge, which comes straight down (blended about the ankle,
+/// a toe-down sole's toe went 6 mm into the floor on the way).
+fn lowered_about_its_edge(feet: &Feet, side: Side, foot: &Affine3A, w: f32) -> Affine3A {
+    let down = laid_flat(feet, side, foot);
+    let local = lowest_edge(feet, side, foot);
+    let (from, to) = (foot.transform_point3(local), down.transform_point3(local));
+    let (_, qa, _) = foot.to_scale_rotation_translation();
+    let (_, qb, _) = down.to_scale_rotation_translation();
+    let q = qa.slerp(qb, w);
+    Affine3A::from_rotation_translation(q, from.lerp(to, w) - q * local)
+}
+
+fn corners<'a>(feet: &'a Feet, t: &'a Affine3A, side: Side) -> impl Iterator<Item = Vec3> + 'a {
+    feet.corners[side.index()]
+        .iter()
+        .map(|&c| t.transform_point3(c))
+}
+
+fn lowest(feet: &Feet, t: &Affine3A, side: Side) -> f32 {
+    corners(feet, t, side)
+        .map(|p| p.z)
+        .fold(f32::INFINITY, f32::min)
+}

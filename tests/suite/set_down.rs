@@ -1,0 +1,105 @@
+//! A still foot the capture holds just above its floor, with the dancer's ZMP leaning on
+//! it, is set down on the floor before the balance filter (with local steps).
+
+use crate::common;
+use odori::humanoid::Model;
+use odori::synthesis::balance::{balance, BalanceParams};
+use odori::synthesis::feet::{Feet, Side};
+
+fn local_steps() -> BalanceParams {
+    BalanceParams {
+        local_steps: true,
+        ..BalanceParams::default()
+    }
+}
+
+#[test]
+fn a_still_foot_hovering_where_the_zmp_leans_on_it_is_set_down_and_then_supports() {
+    let m = Model::builtin().unwrap();
+    let feet = Feet::new(&m).unwrap();
+    // 45 mm up, still for 0.4 s, the ZMP between the feet: outside the right sole in every
+    // frame, inside once the left sole counts.
+    let held = common::left_foot_held_up(&m, 0.045, 40);
+    let (out, r) = balance(&m, &held, &local_steps(), &|_, _| {}).unwrap();
+    let d = r.set_down;
+    assert_eq!((d.spans, d.frames), ([1, 0], [40, 0]), "{d:?}");
+    assert!((d.max_lowered_m - 0.045).abs() < 0.005, "{d:?}");
+    assert_eq!(d.missed_frames, 0, "{d:?}");
+    assert_eq!(r.before.zmp_inside_fraction, 0.0, "{:?}", r.before.outside);
+    assert_eq!(r.after.supported_frames, 40);
+    assert_eq!(r.after.zmp_inside_fraction, 1.0, "{:?}", r.after.outside);
+    assert!(r.after.worst_outside_m <= r.before.worst_outside_m);
+    // The robot's left sole is on the floor (the whole span: at the motion's ends there is
+    // no way in or out to blend), the right where it was.
+    for pose in &out.frames {
+        let t = m.fk(pose).unwrap();
+        let (l, rt) = (feet.lowest(&t, Side::Left), feet.lowest(&t, Side::Right));
+        assert!(l.abs() < 0.003 && rt.abs() < 0.003, "{l} {rt}");
+    }
+    // Without local steps (the filter `--physics` judges and the proofs were searched
+    // from) nothing is set down, and the frames stay outside.
+    let (_, r) = balance(&m, &held, &BalanceParams::default(), &|_, _| {}).unwrap();
+    assert!(!r.set_down.any());
+    assert!(r.after.zmp_inside_fraction < 0.5, "{:?}", r.after.outside);
+}
+
+#[test]
+fn a_foot_held_higher_or_too_briefly_is_a_pose_and_stays_up() {
+    let m = Model::builtin().unwrap();
+    // 8 cm up: over the 6 cm a capture's floor is taken to miss by.
+    let high = common::left_foot_held_up(&m, 0.08, 40);
+    let (_, r) = balance(&m, &high, &local_steps(), &|_, _| {}).unwrap();
+    assert!(!r.set_down.any(), "{:?}", r.set_down);
+    // 45 mm up for 0.2 s: under the quarter second a foot must stand to be standing.
+    let brief = common::left_foot_held_up(&m, 0.045, 20);
+    let (_, r) = balance(&m, &brief, &local_steps(), &|_, _| {}).unwrap();
+    assert!(!r.set_down.any(), "{:?}", r.set_down);
+}
+
+#[test]
+fn the_held_out_walk_ends_on_both_feet_once_its_hovering_left_foot_is_set_down() {
+    // CMU 131_01 (held out of all tuning) stands its last second with the feet 0.86 m
+    // apart, the ZMP between them and the left sole flat 33–53 mm up: the contact test
+    // calls it in the air, and the filter alone drags the waist its full 0.2 m to the right
+    // sole and leaves the frames out. Its last 2.5 s.
+    let m = Model::builtin().unwrap();
+    let mut walk = common::real(&m, "tests/data/cmu_131_01_walk.bvh");
+    let keep = walk.len() - 300;
+    walk.frames.drain(..keep);
+    let (out, r) = balance(&m, &walk, &local_steps(), &|_, _| {}).unwrap();
+    let d = r.set_down;
+    println!(
+        "{d:?}; inside {:.4} -> {:.4}",
+        r.before.zmp_inside_fraction, r.after.zmp_inside_fraction
+    );
+    assert!(d.spans[0] >= 1 && d.spans[1] == 0, "{d:?}");
+    assert!((0.03..0.06).contains(&d.max_lowered_m), "{d:?}");
+    assert!(r.after.worst_outside_m <= r.before.worst_outside_m);
+    // Where the left foot stood still above the floor, the robot's is on it and counts.
+    let feet = Feet::new(&m).unwrap();
+    let (mut span, mut down, mut inside, mut was_inside) = (0, 0, 0, 0);
+    let t = m.fk_all(&walk.frames).unwrap();
+    for f in 1..walk.len() - 1 {
+        let z = feet.lowest(&t[f], Side::Left);
+        let moved =
+            feet.sole_centre(&t[f + 1], Side::Left) - feet.sole_centre(&t[f - 1], Side::Left);
+        let still = moved.length() * walk.frame_rate / 2.0 < 0.1;
+        if !(still && r.before.per_frame[f].outside_m.is_some() && (0.033..0.06).contains(&z)) {
+            continue;
+        }
+        span += 1;
+        let low = feet.lowest(&m.fk(&out.frames[f]).unwrap(), Side::Left);
+        down += usize::from(low < 0.03);
+        inside += usize::from(r.after.per_frame[f].outside_m.is_some_and(|o| o <= 0.0));
+        was_inside += usize::from(r.before.per_frame[f].outside_m.is_some_and(|o| o <= 0.0));
+    }
+    println!("{span} frames hovering: {down} set down, inside {was_inside} -> {inside}");
+    // Measured: 104 such frames, 84 set down (the rest where it is lowered and raised
+    // again, over a quarter second each end of its 0.8 s), 0 inside before and 64 after.
+    assert!(span > 60, "{span}");
+    assert!(down * 10 > span * 7, "{down} of {span}");
+    assert!(
+        inside * 2 > span && was_inside * 10 < span,
+        "{was_inside} -> {inside} of {span}"
+    );
+}
