@@ -53,6 +53,11 @@ pub struct SimulateArgs {
     /// for each place it gets stuck (with --track; 0: it stops at the first).
     #[arg(long, default_value_t = 6)]
     pub track_backtracks: usize,
+    /// How far (metres) the robot's centre of mass may stray across the floor from the
+    /// motion's before the search weighs it as much as 3 cm off its own feet (with
+    /// --track): smaller holds the robot nearer the dancer's spot.
+    #[arg(long, default_value_t = 0.3, requires = "track")]
+    pub track_spot: f64,
     /// An earlier search's output (--track) for the same motion: keep its offsets up to
     /// --track-resume-at and search on from there, instead of from the start.
     #[arg(long, value_name = "TRACKED", requires_all = ["track", "track_resume_at"])]
@@ -76,6 +81,12 @@ pub fn run(a: SimulateArgs) -> anyhow::Result<()> {
         anyhow::bail!(
             "--track-backtracks {}: at most 20 tries",
             a.track_backtracks
+        );
+    }
+    if !(a.track_spot.is_finite() && (0.01..=10.0).contains(&a.track_spot)) {
+        anyhow::bail!(
+            "--track-spot {}: must be between 0.01 and 10 m",
+            a.track_spot
         );
     }
     if let Some(t) = a.track_resume_at {
@@ -110,6 +121,7 @@ pub fn run(a: SimulateArgs) -> anyhow::Result<()> {
             samples: a.track_samples.max(1),
             lookahead: a.track_lookahead,
             backtracks: a.track_backtracks,
+            spot_m: a.track_spot,
             ..TrackParams::default()
         };
         let earlier = match &a.track_resume {

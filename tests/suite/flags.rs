@@ -223,6 +223,11 @@ fn values_that_make_no_sense_are_refused_before_any_work() {
         ],
         "--track-lookahead 11: at most 10",
     );
+    for spot in ["0", "NaN", "11"] {
+        let args = ["simulate", &hops, "--track", "t.csv", "--track-spot", spot];
+        refused(&args, &format!("--track-spot {spot}: must be between"));
+    }
+    refused(&["simulate", &hops, "--track-spot", "0.1"], "--track");
     for rate in ["NaN", "-5", "0"] {
         let args = [
             "stream",

@@ -52,6 +52,10 @@ pub struct TrackParams {
     /// a few windows earlier and samples again, wider and twice as many, up to this many
     /// times for each place it gets stuck (0: it stops at the first).
     pub backtracks: usize,
+    /// How far the robot's centre of mass may stray across the floor from the motion's for
+    /// the cost to count it as much as 3 cm of it off its own feet (metres): the search
+    /// holds balance over the robot's feet first, and the room's spot by this.
+    pub spot_m: f64,
     pub seed: u64,
 }
 
@@ -65,6 +69,7 @@ impl Default for TrackParams {
             decay: 0.9,
             lookahead: 1,
             backtracks: 6,
+            spot_m: 0.3,
             seed: 1,
         }
     }
@@ -183,6 +188,7 @@ fn cost(
     motion: &Motion,
     w: &super::world::RobotWorld,
     f: usize,
+    spot_m: f64,
 ) -> Result<(f64, f64), SimulationError> {
     let pose = w.pose();
     let t = model.fk(&pose)?;
@@ -209,7 +215,7 @@ fn cost(
     let dv = (w.waist_velocity() - speed).length();
     let horizontal = (com - com_r).truncate().length() as f64;
     let c = (over as f64 / 0.03).powi(2)
-        + (horizontal / 0.3).powi(2)
+        + (horizontal / spot_m).powi(2)
         + ((com.z - com_r.z) as f64 / 0.05).powi(2)
         + (turn as f64 / 0.1).powi(2)
         + feet as f64 / 0.05f64.powi(2)
@@ -386,7 +392,7 @@ pub fn track_from(
             // window with its offsets fading, a state that is closest now but cannot hold the
             // next step loses to one that can.
             let c_end = (b + tp.lookahead * w).min(n - 1);
-            let (here_cost, com_error) = cost(model, &stage, motion, &world, b)?;
+            let (here_cost, com_error) = cost(model, &stage, motion, &world, b, tp.spot_m)?;
             let c = if c_end > b {
                 let mut ahead = world.clone();
                 let mut k = knots.clone();
@@ -397,7 +403,7 @@ pub fn track_from(
                 match play_on(&mut ahead, &k, b, c_end)? {
                     // Fell ahead: ranked after every state that did not, later falls first.
                     Some(fell) => LOOKED_FELL * (1.0 + (c_end - fell) as f64),
-                    None => cost(model, &stage, motion, &ahead, c_end)?.0,
+                    None => cost(model, &stage, motion, &ahead, c_end, tp.spot_m)?.0,
                 }
             } else {
                 here_cost
