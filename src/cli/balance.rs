@@ -127,7 +127,7 @@ fn describe(report: &BalanceReport) {
     let down = &report.set_down;
     if down.any() {
         eprintln!(
-            "  still feet set down on the floor where the ZMP leans on them: {} + {} spans (left + right), {} + {} frames moved; a foot lowered {:.1} mm, the waist {:.1} mm at most; the leg missed its foot by over 2 mm in {} frames",
+            "  still feet set down on the floor where the ZMP leans on them: {} + {} spans (left + right), {} + {} frames moved; a foot lowered {:.1} mm, the waist {:.1} mm at most; a leg missed its foot by over 2 mm in {} frames",
             down.spans[0],
             down.spans[1],
             down.frames[0],

@@ -50,7 +50,8 @@ pub struct SetDown {
     pub max_lowered_m: f64,
     /// The most the waist came down so a leg could reach its foot (metres).
     pub waist_lowered_max_m: f64,
-    /// Frames whose set-down foot the leg could not place within 2 mm.
+    /// Frames where a leg could not place its foot within 2 mm: the foot set down, or the
+    /// other where the waist came down for it.
     pub missed_frames: usize,
 }
 
