@@ -76,18 +76,18 @@ impl Prepared {
                 zmp: &zmp,
                 contact_height: p.contact_height,
             };
-            if let Some((m, s)) = super::setdown::set_down(model, &feet, &reach, input, &judged)? {
+            if let Some((m, s)) =
+                super::setdown::set_down(model, &feet, &reach, input, &input_feet, &judged)?
+            {
                 set_down = s;
                 lowered = Some(m);
             }
         }
         let from = lowered.as_ref().unwrap_or(input);
-        let touching = if lowered.is_some() {
-            filter_contacts(model, from, p)?
-        } else {
-            input_touching.clone()
+        let (touching, mut foot_targets) = match &lowered {
+            Some(m) => (filter_contacts(model, m, p)?, feet.poses(model, m)?),
+            None => (input_touching.clone(), input_feet.clone()),
         };
-        let mut foot_targets = feet.poses(model, from)?;
         let mut tasks = None;
         let flat = if p.leg_tasks {
             let (flat, t) =

@@ -19,6 +19,7 @@
 use super::feet::{Feet, Side, UNBEND_KNEE};
 use super::flat::{laid_flat, lowest_edge, runs, BLEND_S, MIN_S};
 use super::frames::LIGHT_LOAD;
+use super::still::STILL_SPEED;
 use super::support::Contact;
 use super::waist::Reach;
 use super::{SupportPolygon, SynthesisError};
@@ -30,9 +31,6 @@ use serde::Serialize;
 /// height may be set down: the highest still feet of the repository's captures stand 48
 /// (the pirouette) and 71 mm (131_01) up; a foot held higher is lifted, not missed.
 pub const SET_DOWN_M: f32 = 0.06;
-
-/// A foot slower than this (m/s) is still (as [`super::still`] counts them).
-const STILL_SPEED: f32 = 0.1;
 
 /// At least this share of a still span's frames must have the ZMP leaning on the foot
 /// (outside the support the contact test gives, inside it grown by the foot).
@@ -79,13 +77,15 @@ const WAIST_SMOOTHING_S: f64 = 0.05;
 /// How far a placed foot may miss its target (metres).
 const MISS_M: f32 = 0.002;
 
-/// `input` with every still foot that hovers under [`SET_DOWN_M`] for at least [`MIN_S`]
-/// with the ZMP leaning on it set down on the floor; `None` where there is none.
+/// `input` (its feet's poses `original`, left and right per frame) with every still foot
+/// that hovers under [`SET_DOWN_M`] for at least [`MIN_S`] with the ZMP leaning on it set
+/// down on the floor; `None` where there is none.
 pub(super) fn set_down(
     model: &Model,
     feet: &Feet,
     reach: &Reach,
     input: &Motion,
+    original: &[[Affine3A; 2]],
     judged: &Judged<'_>,
 ) -> Result<Option<(Motion, SetDown)>, SynthesisError> {
     let n = input.len();
@@ -94,13 +94,12 @@ pub(super) fn set_down(
         return Ok(None);
     }
     let rate = input.frame_rate;
-    let original = feet.poses(model, input)?;
     let half = ((BLEND_S * rate).round() as usize).max(1);
     let shortest = ((MIN_S * rate).round() as usize).max(1);
     let mut weight = [vec![0.0f32; n], vec![0.0f32; n]];
     for side in [Side::Left, Side::Right] {
         let i = side.index();
-        let spans = still_spans(feet, &original, side, judged, rate, shortest);
+        let spans = still_spans(feet, original, side, judged, rate, shortest);
         out.spans[i] = spans.len();
         for (f, end) in spans {
             // Up from 0 at the span's first frame to 1 over `half` frames by a smoothstep,
@@ -117,7 +116,7 @@ pub(super) fn set_down(
     if !out.any() {
         return Ok(None);
     }
-    let mut targets = original.clone();
+    let mut targets = original.to_vec();
     for side in [Side::Left, Side::Right] {
         let i = side.index();
         for f in 0..n {

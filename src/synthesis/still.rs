@@ -12,7 +12,7 @@ use crate::humanoid::{HumanoidError, Model, Motion};
 use serde::Serialize;
 
 /// A foot slower than this (m/s) is still: a standing foot, not one passing by.
-const STILL_SPEED: f32 = 0.1;
+pub(super) const STILL_SPEED: f32 = 0.1;
 /// A still foot lower than this (metres) is near the floor: a foot held higher is a pose
 /// (a passé, a knee lifted), not a foot the floor should hold.
 const NEAR_FLOOR_M: f32 = 0.1;
