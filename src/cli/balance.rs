@@ -125,14 +125,32 @@ fn describe(report: &BalanceReport) {
         );
     }
     let down = &report.set_down;
-    if down.any() {
+    if down.still_feet_set_down() {
         eprintln!(
-            "  still feet set down on the floor where the ZMP leans on them: {} + {} spans (left + right), {} + {} frames moved; a foot lowered {:.1} mm, the waist {:.1} mm at most; a leg missed its foot by over 2 mm in {} frames",
+            "  still feet set down on the floor where the ZMP leans on them: {} + {} spans (left + right), {} + {} frames moved; a foot lowered {:.1} mm",
             down.spans[0],
             down.spans[1],
             down.frames[0],
             down.frames[1],
             1000.0 * down.max_lowered_m,
+        );
+    }
+    if down.landing_frames.iter().any(|&n| n > 0) {
+        eprintln!(
+            "  feet put down sooner or lifted later where the ZMP leans on them: {} + {} landings and {} + {} lift-offs (left + right), held on the floor {} + {} frames more, {} + {} frames moved",
+            down.landed_sooner[0],
+            down.landed_sooner[1],
+            down.lifted_later[0],
+            down.lifted_later[1],
+            down.held_frames[0],
+            down.held_frames[1],
+            down.landing_frames[0],
+            down.landing_frames[1],
+        );
+    }
+    if down.any() {
+        eprintln!(
+            "  for the feet moved, the waist came down {:.1} mm at most; a leg missed its foot by over 2 mm in {} frames",
             1000.0 * down.waist_lowered_max_m,
             down.missed_frames
         );

@@ -14,6 +14,7 @@ pub mod frames;
 mod heights;
 pub mod join;
 pub mod kneel;
+pub mod landing;
 pub mod legtask;
 mod params;
 mod prepared;

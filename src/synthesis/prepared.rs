@@ -59,8 +59,10 @@ impl Prepared {
         let (extra, other_supports) = super::kneel::other_supports(model, input, p.contact_speed)?;
         super::kneel::add_supports(&mut human, &extra);
         // With local steps, a still foot hovering where the dancer's ZMP leans on it is set
-        // down first, and the filter works on that motion with its own contacts (not with
-        // leg tasks, which plan every support on their own floor).
+        // down first, and a foot landing or lifting off where it leans on it is put down
+        // sooner or lifted later (see [`super::landing`]); the filter works on that motion
+        // with its own contacts (not with leg tasks, which plan every support on their own
+        // floor).
         let mut set_down = super::setdown::SetDown::default();
         let mut lowered = None;
         if p.local_steps && !p.leg_tasks {

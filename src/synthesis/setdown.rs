@@ -11,7 +11,8 @@
 //! moves, as a landing and a lift-off are: a foot held by the filter from the span's first
 //! frame jumped by the waist's shift there, and threw 131_01's ZMP 16 m out. Counting such
 //! a foot as support where it stays up (a higher contact height) raised the figure and not
-//! the robot (BENCHMARKS.md, "The target at a 6 cm contact height").
+//! the robot (BENCHMARKS.md, "The target at a 6 cm contact height"). The same holds for a
+//! foot a frame or two from landing or lifting off: see [`super::landing`].
 //!
 //! A foot held still off the floor with the ZMP elsewhere (a dancer's foot pointed beside
 //! the standing one) is a pose, and is left where it is.
@@ -48,13 +49,28 @@ pub struct SetDown {
     pub max_lowered_m: f64,
     /// The most the waist came down so a leg could reach its foot (metres).
     pub waist_lowered_max_m: f64,
-    /// Frames where a leg could not place its foot within 2 mm: the foot set down, or the
+    /// Frames where a leg could not place its foot within 2 mm: a foot moved here, or the
     /// other where the waist came down for it.
     pub missed_frames: usize,
+    /// Landings put down sooner, each foot (see [`super::landing`]).
+    pub landed_sooner: [usize; 2],
+    /// Lift-offs held later, each foot.
+    pub lifted_later: [usize; 2],
+    /// Frames each foot is held on the floor that the contact test had in the air, at
+    /// those landings and lift-offs.
+    pub held_frames: [usize; 2],
+    /// Frames each foot was moved in for them (held, and its way in or out played faster).
+    pub landing_frames: [usize; 2],
 }
 
 impl SetDown {
+    /// Whether any foot was moved: set down, or landed sooner or lifted later.
     pub fn any(&self) -> bool {
+        self.spans.iter().any(|&n| n > 0) || self.landing_frames.iter().any(|&n| n > 0)
+    }
+
+    /// Whether a still foot was set down.
+    pub fn still_feet_set_down(&self) -> bool {
         self.spans.iter().any(|&n| n > 0)
     }
 }
@@ -79,7 +95,8 @@ const MISS_M: f32 = 0.002;
 
 /// `input` (its feet's poses `original`, left and right per frame) with every still foot
 /// that hovers under [`SET_DOWN_M`] for at least [`MIN_S`] with the ZMP leaning on it set
-/// down on the floor; `None` where there is none.
+/// down on the floor, and every landing and lift-off where it leans on the foot put down
+/// sooner or lifted later ([`super::landing`]); `None` where there is none.
 pub(super) fn set_down(
     model: &Model,
     feet: &Feet,
@@ -113,10 +130,8 @@ pub(super) fn set_down(
             }
         }
     }
-    if !out.any() {
-        return Ok(None);
-    }
     let mut targets = original.to_vec();
+    let mut moved_side = [vec![false; n], vec![false; n]];
     for side in [Side::Left, Side::Right] {
         let i = side.index();
         for f in 0..n {
@@ -125,14 +140,20 @@ pub(super) fn set_down(
                 continue;
             }
             out.frames[i] += 1;
+            moved_side[i][f] = true;
             targets[f][i] = lowered_about_its_edge(feet, side, &original[f][i], w);
             let lowered = lowest(feet, &original[f][i], side) - lowest(feet, &targets[f][i], side);
             out.max_lowered_m = out.max_lowered_m.max(lowered as f64);
         }
     }
+    let (t, m) = (&mut targets, &mut moved_side);
+    super::landing::land_sooner(feet, original, t, m, judged, rate, &mut out);
+    if !out.any() {
+        return Ok(None);
+    }
     // How far the waist must come down for the legs to reach (both feet: the other stays
     // where it was), held over ±0.1 s and smoothed.
-    let moved = |f: usize| weight[0][f] > 0.0 || weight[1][f] > 0.0;
+    let moved = |f: usize| moved_side[0][f] || moved_side[1][f];
     let need: Vec<f32> = (0..n)
         .map(|f| {
             if !moved(f) {
@@ -141,7 +162,7 @@ pub(super) fn set_down(
             let pose = &input.frames[f];
             [Side::Left, Side::Right]
                 .iter()
-                .filter(|&&s| weight[s.index()][f] > 0.0 || judged.touching[f].on(s))
+                .filter(|&&s| moved_side[s.index()][f] || judged.touching[f].on(s))
                 .map(|&s| reach.drop(pose, s, &targets[f][s.index()]))
                 .fold(0.0, f32::max)
         })
@@ -204,27 +225,40 @@ fn still_spans(
                 && speed(f) < STILL_SPEED
         })
         .collect();
-    let leans = |f: usize| -> bool {
-        let (z, load) = judged.zmp[f];
-        let mut pts: Vec<DVec2> = corners(feet, &poses[f][i], side)
-            .map(|p| DVec2::new(p.x as f64, p.y as f64))
-            .collect();
-        match &judged.polygons[f] {
-            Some(q) if q.signed_distance(z) <= 0.0 => return false,
-            Some(q) => pts.extend(q.vertices.iter().copied()),
-            None if load <= LIGHT_LOAD => return false,
-            None => {}
-        }
-        SupportPolygon::hull(&pts).signed_distance(z) <= 0.0
-    };
     runs(&hovering)
         .into_iter()
         .filter(|r| {
-            let leaning = r.clone().filter(|&g| leans(g)).count();
+            let leaning = r
+                .clone()
+                .filter(|&g| leans(feet, &poses[g][i], side, judged, g))
+                .count();
             r.len() >= shortest && leaning as f64 >= LEANING_SHARE * r.len() as f64
         })
         .map(|r| (r.start, r.end))
         .collect()
+}
+
+/// Whether at frame `f` the input's ZMP leans on the foot of `side` at `foot`: outside
+/// the support the contact test gives (or, with none, the floor carrying over
+/// [`LIGHT_LOAD`]), and inside that support grown by the foot.
+pub(super) fn leans(
+    feet: &Feet,
+    foot: &Affine3A,
+    side: Side,
+    judged: &Judged<'_>,
+    f: usize,
+) -> bool {
+    let (z, load) = judged.zmp[f];
+    let mut pts: Vec<DVec2> = corners(feet, foot, side)
+        .map(|p| DVec2::new(p.x as f64, p.y as f64))
+        .collect();
+    match &judged.polygons[f] {
+        Some(q) if q.signed_distance(z) <= 0.0 => return false,
+        Some(q) => pts.extend(q.vertices.iter().copied()),
+        None if load <= LIGHT_LOAD => return false,
+        None => {}
+    }
+    SupportPolygon::hull(&pts).signed_distance(z) <= 0.0
 }
 
 /// The foot `foot` a fraction `w` of the way to [`laid_flat`]: turned by the same share of
@@ -246,7 +280,7 @@ fn corners<'a>(feet: &'a Feet, t: &'a Affine3A, side: Side) -> impl Iterator<Ite
         .map(|&c| t.transform_point3(c))
 }
 
-fn lowest(feet: &Feet, t: &Affine3A, side: Side) -> f32 {
+pub(super) fn lowest(feet: &Feet, t: &Affine3A, side: Side) -> f32 {
     corners(feet, t, side)
         .map(|p| p.z)
         .fold(f32::INFINITY, f32::min)

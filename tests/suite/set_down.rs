@@ -103,3 +103,102 @@ fn the_held_out_walk_ends_on_both_feet_once_its_hovering_left_foot_is_set_down()
         "{was_inside} -> {inside} of {span}"
     );
 }
+
+/// The left foot 5 cm up, then down at 1 m/s (a centimetre a frame at 100 frames/s) onto
+/// the floor at frame 18, standing there to frame 40 (`lift`: and up again from frame 30 at
+/// the same speed).
+fn landing(lift: bool) -> Vec<f32> {
+    (0..40)
+        .map(|f| match f {
+            0..=13 => 0.05,
+            14..=17 => 0.05 - 0.01 * (f - 13) as f32,
+            30.. if lift => (0.01 * (f - 29) as f32).min(0.05),
+            _ => 0.0,
+        })
+        .collect()
+}
+
+#[test]
+fn a_foot_landing_where_the_zmp_already_leans_on_it_is_put_down_sooner() {
+    let m = Model::builtin().unwrap();
+    let feet = Feet::new(&m).unwrap();
+    let heights = landing(false);
+    let input = common::left_foot_at(&m, &heights);
+    // The contact test has the left foot land at frame 18 (moving at 1 m/s until then);
+    // the ZMP stays between the feet, outside the right sole, in every frame.
+    let p = local_steps();
+    let c = odori::synthesis::balance::filter_contacts(&m, &input, &p).unwrap();
+    assert_eq!(c.iter().position(|c| c.left), Some(18));
+    let (out, r) = balance(&m, &input, &p, &|_, _| {}).unwrap();
+    let d = r.set_down;
+    // At most 0.034 s sooner: three frames at 100 frames/s, 15–17 (the foot 30, 20 and 10
+    // mm up in the input, the ZMP leaning on it); nothing set down, nothing lifted later.
+    assert_eq!(d.spans, [0, 0], "{d:?}");
+    assert_eq!(
+        (d.landed_sooner, d.held_frames, d.lifted_later),
+        ([1, 0], [3, 0], [0, 0]),
+        "{d:?}"
+    );
+    assert_eq!(d.missed_frames, 0, "{d:?}");
+    let t = m.fk_all(&out.frames).unwrap();
+    for (f, t) in t.iter().enumerate() {
+        let low = feet.lowest(t, Side::Left);
+        if (15..18).contains(&f) {
+            assert!(low.abs() < 0.003, "frame {f}: {low}");
+        } else if f < 10 {
+            // The way in, played faster from the motion's first frame: still 5 cm up.
+            assert!((low - 0.05).abs() < 0.006, "frame {f}: {low}");
+        }
+    }
+    // The robot's contact test now has the foot down sooner, and those frames inside.
+    let on = |f: usize| r.contacts[f].left;
+    assert!(on(16) && on(17) && !on(12), "{:?}", &r.contacts[10..20]);
+    for f in 16..18 {
+        let (a, b) = (
+            r.before.per_frame[f].outside_m,
+            r.after.per_frame[f].outside_m,
+        );
+        assert!(
+            a.unwrap() > 0.0 && b.unwrap() <= 0.0,
+            "frame {f}: {a:?} -> {b:?}"
+        );
+    }
+    assert!(r.after.worst_outside_m <= r.before.worst_outside_m);
+    // Without local steps the foot lands when it did.
+    let (_, r) = balance(&m, &input, &BalanceParams::default(), &|_, _| {}).unwrap();
+    assert!(!r.set_down.any(), "{:?}", r.set_down);
+}
+
+#[test]
+fn a_foot_lifting_off_is_held_down_while_the_zmp_leans_on_it_and_not_where_it_does_not() {
+    let m = Model::builtin().unwrap();
+    let input = common::left_foot_at(&m, &landing(true));
+    let (_, r) = balance(&m, &input, &local_steps(), &|_, _| {}).unwrap();
+    let d = r.set_down;
+    // Landed three frames sooner, and lifted three later (frames 30–32, under 5 cm).
+    assert_eq!(
+        (d.landed_sooner, d.lifted_later, d.held_frames),
+        ([1, 0], [1, 0], [6, 0]),
+        "{d:?}"
+    );
+    // With the waist over the right foot the ZMP is inside the right sole: it leans on
+    // no other foot, and nothing is moved.
+    let mut over_right = input.clone();
+    let feet = Feet::new(&m).unwrap();
+    for pose in &mut over_right.frames {
+        let t = m.fk(pose).unwrap();
+        let soles = [feet.pose(&t, Side::Left), feet.pose(&t, Side::Right)];
+        for _ in 0..3 {
+            let t = m.fk(pose).unwrap();
+            let off = feet.sole_centre(&t, Side::Right) - m.centre_of_mass(&t);
+            pose.root_position += glam::Vec3::new(off.x, off.y, 0.0);
+            for side in [Side::Left, Side::Right] {
+                let target = soles[side.index()];
+                feet.place_or_retry(&m, pose, side, target, None, 0.001, 0.3)
+                    .unwrap();
+            }
+        }
+    }
+    let (_, r) = balance(&m, &over_right, &local_steps(), &|_, _| {}).unwrap();
+    assert!(!r.set_down.any(), "{:?}", r.set_down);
+}

@@ -405,6 +405,11 @@ fn bad_sequences_are_refused_by_name() {
 }
 
 fn check_balanced(name: &str, input: &Motion, p: BalanceParams, inside: f64) {
+    check_balanced_within(name, input, p, inside, 5.0);
+}
+
+/// As [`check_balanced`], the joints changed by under `rms_deg` RMS.
+fn check_balanced_within(name: &str, input: &Motion, p: BalanceParams, inside: f64, rms_deg: f64) {
     let (out, r) = balance(model(), input, &p, &|_, _| {}).unwrap();
     println!(
         "{name}: inside {:.4} → {:.4} of {} supported frames, worst {:.1} → {:.1} mm, RMS change {:.2}°, max {:.2}°, waist ≤ {:.1} mm, slip {:.2} mm, {:.2} s",
@@ -436,7 +441,7 @@ fn check_balanced(name: &str, input: &Motion, p: BalanceParams, inside: f64) {
         r.before.worst_outside_m
     );
     assert!(
-        r.after.rms_change_deg < 5.0,
+        r.after.rms_change_deg < rms_deg,
         "{name}: {}",
         r.after.rms_change_deg
     );
@@ -485,6 +490,9 @@ fn local_steps_keep_a_held_out_gaits_correction_where_one_frame_goes_out() {
     // the legs again throws the ZMP out: they keep their pose. (mac_evart was the third,
     // until its last 28 frames, where gap filling held its left foot's markers, were cut: see
     // `a_held_out_walk_read_without_its_held_markers_balances_in_one_step`.)
+    // With local steps their feet are also put down sooner and lifted later where the ZMP
+    // leans on them (`synthesis::landing`), a foot moved for it in 71 foot-frames of
+    // ezc3d's 114 frames: its joints change by 5.36° RMS (4.07° before), so 6° here.
     for name in ["c3d/ezc3d_rewritten_gait.c3d", "c3d/mac_walk1.c3d"] {
         let input = real(name);
         let (_, one) = balance(model(), &input, &BalanceParams::default(), &|_, _| {}).unwrap();
@@ -496,7 +504,7 @@ fn local_steps_keep_a_held_out_gaits_correction_where_one_frame_goes_out() {
             "{name}: one step for the motion: {:.4} inside",
             one.after.zmp_inside_fraction
         );
-        check_balanced(name, &input, p, one.after.zmp_inside_fraction + 0.2);
+        check_balanced_within(name, &input, p, one.after.zmp_inside_fraction + 0.2, 6.0);
     }
 }
 

@@ -343,6 +343,7 @@ fn the_searched_file_of_a_held_out_dance_stands_where_its_handed_over_motion_fal
         "tests/data/tracked/cmu_85_02_tracked.csv",
         (55, 0.008116454),
         6.7,
+        None,
     );
 }
 
@@ -350,7 +351,9 @@ fn the_searched_file_of_a_held_out_dance_stands_where_its_handed_over_motion_fal
 /// hands over leg tasks, which fall at 1.82 s; the search's file stands all 4.93 s of its
 /// nearly two turns. Its hand-over goes through the leg-task plan, so a change there that
 /// changes what the robot is handed fails here (the change of 2026-12-19 changed this and
-/// six other hand-overs, and no test said so).
+/// six other hand-overs, and no test said so). Searched holding the dancer's spot
+/// (`--track-spot 0.1`), the robot's waist stays within half a metre of the dancer's
+/// (0.34 m when measured; the file searched at the default 0.3 m went 2.99 m off).
 #[test]
 fn the_searched_file_of_the_pirouette_stands_where_its_handed_over_leg_tasks_fall() {
     proof_stands(
@@ -358,13 +361,21 @@ fn the_searched_file_of_the_pirouette_stands_where_its_handed_over_leg_tasks_fal
         "tests/data/tracked/cmu_05_02_pirouette_tracked.csv",
         (39, 0.017299637),
         4.9,
+        Some(0.5),
     );
 }
 
 /// A kept proof holds: the file is the motion `balance --physics` hands over today with
 /// offsets on the legs and trunk alone; replayed from its search's start frame and floor,
-/// the handed-over motion falls within 2 s and the file stands at least `stands_s`.
-fn proof_stands(capture: &str, proof: &str, start: (usize, f32), stands_s: f64) {
+/// the handed-over motion falls within 2 s and the file stands at least `stands_s`, its
+/// waist within `spot_m` of the dancer's throughout where given.
+fn proof_stands(
+    capture: &str,
+    proof: &str,
+    start: (usize, f32),
+    stands_s: f64,
+    spot_m: Option<f64>,
+) {
     use odori::simulation::choose::balance_by_physics;
     use odori::synthesis::balance::BalanceParams;
     let model = Model::builtin().unwrap();
@@ -426,13 +437,16 @@ fn proof_stands(capture: &str, proof: &str, start: (usize, f32), stands_s: f64) 
         (t.robot_deg - t.motion_deg).abs() < 0.05 * t.motion_deg.abs(),
         "{proof}: {t:?}"
     );
-    // Where the waist went on the floor: its furthest from the dancer's (2.99 and 1.31 m
-    // when measured) is at least the report's end figure (2.92 and 1.29 m), and its path is
+    // Where the waist went on the floor: its furthest from the dancer's (0.34 and 1.31 m
+    // when measured) is at least the report's end figure (0.15 and 1.29 m), and its path is
     // longer than that.
     let w = after.travel;
     println!("{proof}: {w:?}");
     assert!(w.furthest_m >= after.waist_drift_m - 1e-6, "{proof}: {w:?}");
     assert!(w.robot_path_m > w.furthest_m, "{proof}: {w:?}");
+    if let Some(spot) = spot_m {
+        assert!(w.furthest_m < spot, "{proof}: {w:?}");
+    }
     // What the robot did, against where the floor pushed it (rapier's contact solver, not
     // odori's code): odori's ZMP of the robot's links is the centre of pressure within a
     // centimetre in most frames (3.0 and 5.4 mm median when measured), and the balance

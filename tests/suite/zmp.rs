@@ -673,10 +673,12 @@ fn the_filter_stops_where_it_converges_not_at_a_pass_count_it_is_still_gaining_a
 #[test]
 fn with_local_steps_the_filter_also_aims_four_times_the_margin_inside() {
     use odori::synthesis::balance::{balance, BalanceParams};
-    // mac_walk1 (held out): the best of the 1, 2 and 0.5 cm aims kept 76.82 % of its
-    // supported frames inside (aiming 2 cm); aiming 4 cm keeps more.
+    // CMU 85_02 (held out): aiming 4 cm keeps more of its supported frames inside than the
+    // 1, 2 and 0.5 cm aims (98.92 % when measured). This was mac_walk1 (76.82 % at the best
+    // of the other three) until its feet were put down sooner where its ZMP leans on them
+    // (`synthesis::landing`): it now has every frame inside at the first aim.
     let m = model();
-    let input = real(&m, "tests/data/c3d/mac_walk1.c3d");
+    let input = real(&m, "tests/data/c3d/cmu_85_02.c3d");
     let p = BalanceParams {
         local_steps: true,
         ..BalanceParams::default()
@@ -693,7 +695,7 @@ fn with_local_steps_the_filter_also_aims_four_times_the_margin_inside() {
         "{}",
         r.margin_m
     );
-    assert!(r.after.zmp_inside_fraction > 0.77);
+    assert!(r.after.zmp_inside_fraction > 0.98);
     assert!(r.after.worst_outside_m <= r.before.worst_outside_m);
     // Without local steps the aims are the three the proofs were searched from.
     let (_, one) = balance(&m, &input, &BalanceParams::default(), &|_, _| {}).unwrap();

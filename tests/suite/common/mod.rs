@@ -352,28 +352,42 @@ fn read(
 /// mass, between the feet, outside the right sole (the only one the contact test counts
 /// once the left is above 3 cm).
 pub fn left_foot_held_up(m: &Model, up: f32, frames: usize) -> odori::humanoid::Motion {
+    left_foot_at(m, &vec![up; frames])
+}
+
+/// The rest pose at 100 frames/s standing on its right foot, its left sole lifted straight
+/// up `heights[f]` at frame `f` (0: on the floor beside the right).
+pub fn left_foot_at(m: &Model, heights: &[f32]) -> odori::humanoid::Motion {
     use glam::{Affine3A, Vec3};
     use odori::humanoid::Pose;
     use odori::synthesis::feet::{Feet, Side};
     let feet = Feet::new(m).unwrap();
-    let mut pose = Pose::rest();
-    let t = m.fk(&pose).unwrap();
+    let mut rest = Pose::rest();
+    let t = m.fk(&rest).unwrap();
     let low = feet
         .lowest(&t, Side::Left)
         .min(feet.lowest(&t, Side::Right));
-    pose.root_position.z -= low;
-    let t = m.fk(&pose).unwrap();
-    let target = Affine3A::from_translation(Vec3::Z * up) * feet.pose(&t, Side::Left);
-    feet.place_or_retry(m, &mut pose, Side::Left, target, None, 0.001, 0.3)
-        .unwrap();
-    // Where the solver put it: within 5 mm of `up` (a straight knee is its singular pose),
-    // the right foot still on the floor.
-    let t = m.fk(&pose).unwrap();
-    let (l, r) = (feet.lowest(&t, Side::Left), feet.lowest(&t, Side::Right));
-    assert!((l - up).abs() < 0.005 && r.abs() < 1e-4, "{l} {r}");
+    rest.root_position.z -= low;
+    let t = m.fk(&rest).unwrap();
+    let on_floor = feet.pose(&t, Side::Left);
+    let frames = heights
+        .iter()
+        .map(|&up| {
+            let mut pose = rest.clone();
+            let target = Affine3A::from_translation(Vec3::Z * up) * on_floor;
+            feet.place_or_retry(m, &mut pose, Side::Left, target, None, 0.001, 0.3)
+                .unwrap();
+            // Where the solver put it: within 5 mm of `up` (a straight knee is its
+            // singular pose), the right foot still on the floor.
+            let t = m.fk(&pose).unwrap();
+            let (l, r) = (feet.lowest(&t, Side::Left), feet.lowest(&t, Side::Right));
+            assert!((l - up).abs() < 0.005 && r.abs() < 1e-4, "{l} {r}");
+            pose
+        })
+        .collect();
     odori::humanoid::Motion {
         name: "held".into(),
         frame_rate: 100.0,
-        frames: vec![pose; frames],
+        frames,
     }
 }
