@@ -336,6 +336,9 @@ fn going_back_into_the_kept_part_keeps_its_offsets() {
 /// offsets on the legs and trunk alone, and stands all 6.75 s, replayed from the start
 /// frame and floor its search reported. It fails where the simulation, the model or the
 /// physics filter changes what the robot does: then the search is to be run again.
+/// Searched holding the dancer's spot (`--track-spot 0.1`), the robot's waist stays within
+/// 0.75 m of the dancer's (0.57 m when measured; the file searched at the default went
+/// 1.31 m off).
 #[test]
 fn the_searched_file_of_a_held_out_dance_stands_where_its_handed_over_motion_falls() {
     proof_stands(
@@ -343,7 +346,7 @@ fn the_searched_file_of_a_held_out_dance_stands_where_its_handed_over_motion_fal
         "tests/data/tracked/cmu_85_02_tracked.csv",
         (55, 0.008116454),
         6.7,
-        None,
+        Some(0.75),
     );
 }
 
@@ -437,8 +440,8 @@ fn proof_stands(
         (t.robot_deg - t.motion_deg).abs() < 0.05 * t.motion_deg.abs(),
         "{proof}: {t:?}"
     );
-    // Where the waist went on the floor: its furthest from the dancer's (0.34 and 1.31 m
-    // when measured) is at least the report's end figure (0.15 and 1.29 m), and its path is
+    // Where the waist went on the floor: its furthest from the dancer's (0.34 and 0.57 m
+    // when measured) is at least the report's end figure (0.15 and 0.21 m), and its path is
     // longer than that.
     let w = after.travel;
     println!("{proof}: {w:?}");
