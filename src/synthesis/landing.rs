@@ -27,7 +27,8 @@ pub const SOONER_S: f32 = 0.034;
 /// Moves `targets` (the feet per frame, left and right, from `original`) so each foot lands
 /// sooner and lifts later where the ZMP leans on it (see the module doc), marking the
 /// frames it moved in `moved` and counting them in `out`. Frames already in `moved` (a foot
-/// set down) are left alone.
+/// set down) are left alone: a landing's way in starts after them, a lift-off's way out
+/// ends before them.
 pub(super) fn land_sooner(
     feet: &Feet,
     original: &[[Affine3A; 2]],
@@ -54,12 +55,15 @@ pub(super) fn land_sooner(
                 (spans[k - 1].end + a) / 2
             };
             let after = spans.get(k + 1).map_or(n, |s| (b + s.start) / 2);
-            let free = |moved: &[bool], g: usize| {
-                !moved[g] && lowest(feet, &original[g][i], side) < SET_DOWN_M
-            };
+            let low = |g: usize| lowest(feet, &original[g][i], side) < SET_DOWN_M;
             // Landing: frames a−1, a−2, … while the ZMP leans on the foot as it lands.
             let planted = original[a][i];
+            // Not into frames already moved (a still foot set down just before).
             let start = a.saturating_sub(half).max(before);
+            let start = (start..a)
+                .rev()
+                .find(|&g| moved[i][g])
+                .map_or(start, |g| g + 1);
             // At least a frame of the way in is left to play faster (none before the
             // motion's first frame).
             let room = if start == 0 {
@@ -68,9 +72,7 @@ pub(super) fn land_sooner(
                 (a - start).saturating_sub(1)
             };
             let sooner = (1..=most.min(room))
-                .take_while(|&d| {
-                    free(&moved[i], a - d) && leans(feet, &planted, side, judged, a - d)
-                })
+                .take_while(|&d| low(a - d) && leans(feet, &planted, side, judged, a - d))
                 .count();
             if sooner > 0 {
                 let hold = a - sooner;
@@ -96,15 +98,14 @@ pub(super) fn land_sooner(
             }
             let planted = original[b - 1][i];
             let end = (b + half).min(after);
+            let end = (b..end).find(|&g| moved[i][g]).unwrap_or(end);
             let room = if end == n {
                 end - b
             } else {
                 (end - b).saturating_sub(1)
             };
             let later = (0..most.min(room))
-                .take_while(|&d| {
-                    free(&moved[i], b + d) && leans(feet, &planted, side, judged, b + d)
-                })
+                .take_while(|&d| low(b + d) && leans(feet, &planted, side, judged, b + d))
                 .count();
             if later == 0 {
                 continue;

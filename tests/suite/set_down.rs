@@ -202,3 +202,29 @@ fn a_foot_lifting_off_is_held_down_while_the_zmp_leans_on_it_and_not_where_it_do
     let (_, r) = balance(&m, &over_right, &local_steps(), &|_, _| {}).unwrap();
     assert!(!r.set_down.any(), "{:?}", r.set_down);
 }
+
+#[test]
+fn a_landing_put_down_sooner_leaves_a_set_down_foot_before_it_down() {
+    // The left foot hovers 45 mm up for 0.3 s with the ZMP leaning on it (set down), then
+    // comes down at 0.9 m/s and lands: put down sooner too. The landing's way in, played
+    // faster over a quarter second, would reach back into the set-down frames; it starts
+    // after them. Failed before: frames 9–26 were put back 43–44 mm up, where the set-down has
+    // them 6–42 mm up.
+    let m = Model::builtin().unwrap();
+    let feet = Feet::new(&m).unwrap();
+    let heights: Vec<f32> = (0..60)
+        .map(|f| match f {
+            0..=29 => 0.045,
+            30..=34 => 0.045 - 0.009 * (f - 29) as f32,
+            _ => 0.0,
+        })
+        .collect();
+    let input = common::left_foot_at(&m, &heights);
+    let (out, r) = balance(&m, &input, &local_steps(), &|_, _| {}).unwrap();
+    let d = r.set_down;
+    assert_eq!((d.spans, d.landed_sooner), ([1, 0], [1, 0]), "{d:?}");
+    let low = |f: usize| feet.lowest(&m.fk(&out.frames[f]).unwrap(), Side::Left);
+    for f in 0..=10 {
+        assert!(low(f) < 0.012, "frame {f}: {}", low(f));
+    }
+}
