@@ -62,6 +62,14 @@ fn to_lay_flat(foot: &Affine3A) -> bool {
     (heel_up && t > TILT_DEG && t < MAX_TILT_DEG) || (t > LEVEL_DEG && t <= TILT_DEG)
 }
 
+/// A foot's pose a fraction `w` of the way from `a` to `b`: its rotation slerped, its
+/// origin lerped.
+pub(super) fn blend(a: &Affine3A, b: &Affine3A, w: f32) -> Affine3A {
+    let (_, qa, ta) = a.to_scale_rotation_translation();
+    let (_, qb, tb) = b.to_scale_rotation_translation();
+    Affine3A::from_rotation_translation(qa.slerp(qb, w), ta.lerp(tb, w))
+}
+
 /// The runs of consecutive frames `mask` marks, in order.
 pub(super) fn runs(mask: &[bool]) -> Vec<std::ops::Range<usize>> {
     let mut out = Vec::new();
@@ -172,9 +180,7 @@ pub fn lay_flat(
             let original = targets[f][i];
             let flat = laid_flat(feet, side, &original);
             out.max_tilt_deg = out.max_tilt_deg.max((w * tilt_deg(&original)) as f64);
-            let (_, qa, ta) = original.to_scale_rotation_translation();
-            let (_, qb, tb) = flat.to_scale_rotation_translation();
-            targets[f][i] = Affine3A::from_rotation_translation(qa.slerp(qb, w), ta.lerp(tb, w));
+            targets[f][i] = blend(&original, &flat, w);
             out.frames[i] += 1;
         }
     }

@@ -16,7 +16,7 @@
 //! never reaches.
 
 use super::feet::{Feet, Side};
-use super::flat::{runs, BLEND_S};
+use super::flat::{blend, runs, BLEND_S};
 use super::setdown::{leans, lowest, Judged, SetDown, SET_DOWN_M};
 use glam::Affine3A;
 
@@ -131,8 +131,5 @@ pub(super) fn land_sooner(
 fn at(poses: &[[Affine3A; 2]], i: usize, t: f32) -> Affine3A {
     let f = (t.floor().max(0.0) as usize).min(poses.len() - 1);
     let g = (f + 1).min(poses.len() - 1);
-    let s = (t - f as f32).clamp(0.0, 1.0);
-    let (_, qa, pa) = poses[f][i].to_scale_rotation_translation();
-    let (_, qb, pb) = poses[g][i].to_scale_rotation_translation();
-    Affine3A::from_rotation_translation(qa.slerp(qb, s), pa.lerp(pb, s))
+    blend(&poses[f][i], &poses[g][i], (t - f as f32).clamp(0.0, 1.0))
 }

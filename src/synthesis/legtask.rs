@@ -302,10 +302,8 @@ pub fn place_swing(
     carried: Affine3A,
 ) -> Result<(), crate::humanoid::HumanoidError> {
     let reference = pose.angles.clone();
-    let (_, qa, ta) = carried.to_scale_rotation_translation();
-    let (_, qb, tb) = target.to_scale_rotation_translation();
     for k in [1.0f32, 0.75, 0.5, 0.25] {
-        let goal = Affine3A::from_rotation_translation(qa.slerp(qb, k), ta.lerp(tb, k));
+        let goal = super::flat::blend(&carried, &target, k);
         let mut trial = pose.clone();
         if feet.place_carefully(model, &mut trial, side, goal, Some(&reference))? <= SWING_MISS_M {
             *pose = trial;

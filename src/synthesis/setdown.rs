@@ -66,7 +66,7 @@ pub struct SetDown {
 impl SetDown {
     /// Whether any foot was moved: set down, or landed sooner or lifted later.
     pub fn any(&self) -> bool {
-        self.spans.iter().any(|&n| n > 0) || self.landing_frames.iter().any(|&n| n > 0)
+        self.still_feet_set_down() || self.landing_frames.iter().any(|&n| n > 0)
     }
 
     /// Whether a still foot was set down.
