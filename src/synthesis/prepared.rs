@@ -77,6 +77,7 @@ impl Prepared {
                 polygons: &human,
                 zmp: &zmp,
                 contact_height: p.contact_height,
+                contact_speed: p.contact_speed,
             };
             if let Some((m, s)) =
                 super::setdown::set_down(model, &feet, &reach, input, &input_feet, &judged)?

@@ -9,9 +9,14 @@
 //! filter then works on that motion, judging its contacts as it judges any input's. The
 //! foot is lowered before the still span and raised after it, over [`BLEND_S`] while it
 //! moves, as a landing and a lift-off are: a foot held by the filter from the span's first
-//! frame jumped by the waist's shift there, and threw 131_01's ZMP 16 m out. Counting such
-//! a foot as support where it stays up (a higher contact height) raised the figure and not
-//! the robot (BENCHMARKS.md, "The target at a 6 cm contact height"). The same holds for a
+//! frame jumped by the waist's shift there, and threw 131_01's ZMP 16 m out. Where the foot
+//! stands beside the span (still, just under the contact height, or slowly on its way to
+//! the floor with the dancer's weight on it), it is lowered and raised over those frames
+//! instead, and a foot still over 0.1 s is still whatever a capture's jitter does frame to
+//! frame: the pirouette's last 1.6 s, its sole 27–37 mm up and dipping under the contact
+//! height and back, is one span, set down throughout. Counting a hovering foot as support
+//! where it stays up (a higher contact height) raised the figure and not the robot
+//! (BENCHMARKS.md, "The target at a 6 cm contact height"). The same holds for a
 //! foot a frame or two from landing or lifting off: see [`super::landing`].
 //!
 //! A foot held still off the floor with the ZMP elsewhere (a dancer's foot pointed beside
@@ -32,6 +37,9 @@ use serde::Serialize;
 /// height may be set down: the highest still feet of the repository's captures stand 48
 /// (the pirouette) and 71 mm (131_01) up; a foot held higher is lifted, not missed.
 pub const SET_DOWN_M: f32 = 0.06;
+
+/// The time over which a foot's speed is judged still (seconds).
+const STILL_WINDOW_S: f32 = 0.1;
 
 /// At least this share of a still span's frames must have the ZMP leaning on the foot
 /// (outside the support the contact test gives, inside it grown by the foot).
@@ -84,6 +92,8 @@ pub(super) struct Judged<'a> {
     /// The input's ZMP and vertical load (body weights) per frame.
     pub zmp: &'a [(DVec2, f64)],
     pub contact_height: f32,
+    /// The contact test's speed (m/s).
+    pub contact_speed: f32,
 }
 
 /// How smoothly the waist comes down for a set-down foot's leg (seconds, one standard
@@ -126,7 +136,7 @@ pub(super) fn set_down(
                 let from_start = if f == 0 { half } else { g - f };
                 let to_end = if end == n { half } else { end - 1 - g };
                 let t = (from_start.min(to_end) as f32 / half as f32).min(1.0);
-                *w = t * t * (3.0 - 2.0 * t);
+                *w = w.max(t * t * (3.0 - 2.0 * t));
             }
         }
     }
@@ -200,7 +210,8 @@ pub(super) fn set_down(
 }
 
 /// The spans (first frame, end) where the foot of `side` hovers still under [`SET_DOWN_M`]
-/// for at least `shortest` frames with the ZMP leaning on it in [`LEANING_SHARE`] of them.
+/// for at least `shortest` frames with the ZMP leaning on it in [`LEANING_SHARE`] of them,
+/// joined across the frames where it stands between them and grown over those either side.
 fn still_spans(
     feet: &Feet,
     poses: &[[Affine3A; 2]],
@@ -210,12 +221,18 @@ fn still_spans(
     shortest: usize,
 ) -> Vec<(usize, usize)> {
     let (n, i) = (poses.len(), side.index());
-    let speed = |f: usize| {
-        let (a, b) = (f.saturating_sub(1), (f + 1).min(n - 1));
+    // Over [`STILL_WINDOW_S`], not a frame either side: a capture's still foot jitters by a
+    // millimetre a frame (CMU 131_01's left sole, standing 33–53 mm up: 0.02–0.14 m/s
+    // frame to frame, under 0.07 m/s over 0.1 s), and each jitter over the limit cut its
+    // span in two, the foot raised and lowered again between them.
+    let w = ((0.5 * STILL_WINDOW_S * rate).round() as usize).max(1);
+    let speed_over = |f: usize, w: usize| {
+        let (a, b) = (f.saturating_sub(w), (f + w).min(n - 1));
         let moved =
             poses[b][i].transform_point3(feet.sole[i]) - poses[a][i].transform_point3(feet.sole[i]);
         moved.length() * rate / (b - a) as f32
     };
+    let speed = |f: usize| speed_over(f, w);
     let hovering: Vec<bool> = (0..n)
         .map(|f| {
             let z = lowest(feet, &poses[f][i], side);
@@ -225,7 +242,37 @@ fn still_spans(
                 && speed(f) < STILL_SPEED
         })
         .collect();
-    runs(&hovering)
+    // A span goes on, up to [`BLEND_S`] each way, over the frames where the foot stands:
+    // still on the floor just under the contact height, or hovering under [`SET_DOWN_M`]
+    // slower than the contact test's speed (judged as the test judges it, a frame either
+    // side: over 0.1 s a landing's last frames were slow) with the ZMP leaning on it. The
+    // foot is lowered (raised) over those, not over the span's still frames: a foot lowered
+    // from just over the contact height stays off the floor until it is a share of the way
+    // down (CMU 131_01's left sole, 31 mm up where it was 29 mm a frame before: six frames
+    // out), and one raised again while it turns, 32–39 mm up with the dancer's weight on
+    // it, to a contact 0.2 s later, left 25 frames out.
+    let half = ((BLEND_S * rate).round() as usize).max(1);
+    let standing = |g: usize| {
+        if judged.touching[g].on(side) {
+            speed(g) < STILL_SPEED
+        } else {
+            lowest(feet, &poses[g][i], side) < SET_DOWN_M
+                && speed_over(g, 1) < judged.contact_speed
+                && leans(feet, &poses[g][i], side, judged, g)
+        }
+    };
+    // Runs apart only by frames where the foot stands are one span, the foot set down
+    // throughout: the pirouette's left sole stands still 27–34 mm up over its last 1.6 s,
+    // dipping under the contact height and back, and its last hover, too short to be set
+    // down alone, was left in the air with the dancer's weight on it (15 frames outside).
+    let mut spans: Vec<std::ops::Range<usize>> = Vec::new();
+    for r in runs(&hovering) {
+        match spans.last_mut() {
+            Some(s) if (s.end..r.start).all(standing) => s.end = r.end,
+            _ => spans.push(r),
+        }
+    }
+    spans
         .into_iter()
         .filter(|r| {
             let leaning = r
@@ -234,7 +281,16 @@ fn still_spans(
                 .count();
             r.len() >= shortest && leaning as f64 >= LEANING_SHARE * r.len() as f64
         })
-        .map(|r| (r.start, r.end))
+        .map(|r| {
+            let before = (r.start.saturating_sub(half)..r.start)
+                .rev()
+                .take_while(|&g| standing(g))
+                .count();
+            let after = (r.end..(r.end + half).min(n))
+                .take_while(|&g| standing(g))
+                .count();
+            (r.start - before, r.end + after)
+        })
         .collect()
 }
 

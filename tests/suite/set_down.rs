@@ -94,12 +94,14 @@ fn the_held_out_walk_ends_on_both_feet_once_its_hovering_left_foot_is_set_down()
         was_inside += usize::from(r.before.per_frame[f].outside_m.is_some_and(|o| o <= 0.0));
     }
     println!("{span} frames hovering: {down} set down, inside {was_inside} -> {inside}");
-    // Measured: 104 such frames, 84 set down (the rest where it is lowered and raised
-    // again, over a quarter second each end of its 0.8 s), 0 inside before and 64 after.
+    // Measured: 104 such frames, all set down and all inside after (none before). Before
+    // the foot's stillness was judged over 0.1 s and it was lowered over the frames it
+    // stands just under the contact height, 84 were set down (the span cut in two by the
+    // jitter, the foot raised and lowered again in between) and 64 inside.
     assert!(span > 60, "{span}");
-    assert!(down * 10 > span * 7, "{down} of {span}");
+    assert!(down * 20 > span * 19, "{down} of {span}");
     assert!(
-        inside * 2 > span && was_inside * 10 < span,
+        inside * 10 > span * 9 && was_inside * 10 < span,
         "{was_inside} -> {inside} of {span}"
     );
 }
@@ -227,4 +229,85 @@ fn a_landing_put_down_sooner_leaves_a_set_down_foot_before_it_down() {
     for f in 0..=10 {
         assert!(low(f) < 0.012, "frame {f}: {}", low(f));
     }
+}
+
+#[test]
+fn a_still_foot_that_jitters_a_millimetre_a_frame_is_still_and_set_down() {
+    // 45 mm up for 0.6 s, shaken ±1.5 mm along the floor in a four-frame cycle: 0.15 m/s
+    // frame to frame, over the 0.1 m/s a still foot is held to, and 0.03 m/s over 0.1 s.
+    // A capture's still foot jitters so (CMU 131_01's left sole, standing 33–53 mm up:
+    // 0.02–0.14 m/s frame to frame). Failed before: judged frame to frame, no frame was
+    // still and nothing was set down.
+    let m = Model::builtin().unwrap();
+    let moves: Vec<glam::Vec3> = (0..60)
+        .map(|f| glam::Vec3::new(if f % 4 < 2 { 0.0015 } else { -0.0015 }, 0.0, 0.045))
+        .collect();
+    let input = common::left_foot_moved(&m, &moves);
+    let (_, r) = balance(&m, &input, &local_steps(), &|_, _| {}).unwrap();
+    let d = r.set_down;
+    assert_eq!(d.spans, [1, 0], "{d:?}");
+    assert_eq!(r.before.zmp_inside_fraction, 0.0, "{:?}", r.before.outside);
+    assert_eq!(r.after.zmp_inside_fraction, 1.0, "{:?}", r.after.outside);
+}
+
+#[test]
+fn a_still_foot_is_lowered_and_raised_where_it_stands_or_hovers_slowly_beside_its_span() {
+    // The left sole stands still 26 mm up (on the floor by the contact test's 30 mm), rises
+    // slowly to 45 mm and is held there, then slides 30 mm at 0.15 m/s while coming down
+    // to 31 mm, and stands 25 mm up: the ZMP between the feet throughout. Only 28–97 are
+    // still over the contact height. Failed before: lowered from the span's first frame and
+    // raised to its last, the foot was off the floor at 28–30 and 88–112.
+    let m = Model::builtin().unwrap();
+    let feet = Feet::new(&m).unwrap();
+    let moves: Vec<glam::Vec3> = (0..150)
+        .map(|f| match f {
+            0..=19 => glam::Vec3::Z * 0.026,
+            20..=57 => glam::Vec3::Z * (0.026 + 0.0005 * (f - 19) as f32),
+            58..=97 => glam::Vec3::Z * 0.045,
+            98..=117 => {
+                let k = (f - 97) as f32;
+                glam::Vec3::new(0.0015 * k, 0.0, 0.045 - 0.0007 * k)
+            }
+            _ => glam::Vec3::new(0.03, 0.0, 0.025),
+        })
+        .collect();
+    let input = common::left_foot_moved(&m, &moves);
+    let (out, r) = balance(&m, &input, &local_steps(), &|_, _| {}).unwrap();
+    let d = r.set_down;
+    assert_eq!(d.spans, [1, 0], "{d:?}");
+    let low = |f: usize| feet.lowest(&m.fk(&out.frames[f]).unwrap(), Side::Left);
+    let off: Vec<usize> = (0..150).filter(|&f| low(f) >= 0.03).collect();
+    assert!(off.is_empty(), "off the floor: {off:?}");
+    let outside: Vec<usize> = (0..150)
+        .filter(|&f| r.after.per_frame[f].outside_m.is_none_or(|o| o > 0.0))
+        .collect();
+    assert!(outside.is_empty(), "outside or unsupported: {outside:?}");
+    assert!(r.after.worst_outside_m <= r.before.worst_outside_m);
+}
+
+#[test]
+fn a_still_foot_dipping_under_the_contact_height_and_back_is_set_down_throughout() {
+    // The left sole stands still 34 mm up, dips to 27 mm (on the floor by the contact
+    // test's 30 mm) for 0.3 s and rises to 33 mm for the motion's last 0.15 s, too short a
+    // hover to be set down alone: the pirouette's left sole ends so, 27–34 mm up. Failed
+    // before: the first hover was set down and the last left in the air, its frames outside.
+    let m = Model::builtin().unwrap();
+    let feet = Feet::new(&m).unwrap();
+    let heights: Vec<f32> = (0..94)
+        .map(|f| match f {
+            0..=39 => 0.034,
+            40..=46 => 0.034 - 0.001 * (f - 39) as f32,
+            47..=75 => 0.027,
+            76..=81 => 0.027 + 0.001 * (f - 75) as f32,
+            _ => 0.033,
+        })
+        .collect();
+    let input = common::left_foot_at(&m, &heights);
+    let (out, r) = balance(&m, &input, &local_steps(), &|_, _| {}).unwrap();
+    assert_eq!(r.set_down.spans, [1, 0], "{:?}", r.set_down);
+    let low = |f: usize| feet.lowest(&m.fk(&out.frames[f]).unwrap(), Side::Left);
+    let off: Vec<usize> = (0..94).filter(|&f| low(f) >= 0.03).collect();
+    assert!(off.is_empty(), "off the floor: {off:?}");
+    assert_eq!(r.after.zmp_inside_fraction, 1.0, "{:?}", r.after.outside);
+    assert_eq!(r.after.supported_frames, 94);
 }

@@ -358,7 +358,13 @@ pub fn left_foot_held_up(m: &Model, up: f32, frames: usize) -> odori::humanoid::
 /// The rest pose at 100 frames/s standing on its right foot, its left sole lifted straight
 /// up `heights[f]` at frame `f` (0: on the floor beside the right).
 pub fn left_foot_at(m: &Model, heights: &[f32]) -> odori::humanoid::Motion {
-    use glam::{Affine3A, Vec3};
+    let moves: Vec<glam::Vec3> = heights.iter().map(|&up| glam::Vec3::Z * up).collect();
+    left_foot_moved(m, &moves)
+}
+
+/// As [`left_foot_at`], the left sole moved by `moves[f]` (metres) at frame `f`.
+pub fn left_foot_moved(m: &Model, moves: &[glam::Vec3]) -> odori::humanoid::Motion {
+    use glam::Affine3A;
     use odori::humanoid::Pose;
     use odori::synthesis::feet::{Feet, Side};
     let feet = Feet::new(m).unwrap();
@@ -370,18 +376,18 @@ pub fn left_foot_at(m: &Model, heights: &[f32]) -> odori::humanoid::Motion {
     rest.root_position.z -= low;
     let t = m.fk(&rest).unwrap();
     let on_floor = feet.pose(&t, Side::Left);
-    let frames = heights
+    let frames = moves
         .iter()
-        .map(|&up| {
+        .map(|&moved| {
             let mut pose = rest.clone();
-            let target = Affine3A::from_translation(Vec3::Z * up) * on_floor;
+            let target = Affine3A::from_translation(moved) * on_floor;
             feet.place_or_retry(m, &mut pose, Side::Left, target, None, 0.001, 0.3)
                 .unwrap();
-            // Where the solver put it: within 5 mm of `up` (a straight knee is its
-            // singular pose), the right foot still on the floor.
+            // Where the solver put it: within 5 mm of the height asked (a straight knee is
+            // its singular pose), the right foot still on the floor.
             let t = m.fk(&pose).unwrap();
             let (l, r) = (feet.lowest(&t, Side::Left), feet.lowest(&t, Side::Right));
-            assert!((l - up).abs() < 0.005 && r.abs() < 1e-4, "{l} {r}");
+            assert!((l - moved.z).abs() < 0.005 && r.abs() < 1e-4, "{l} {r}");
             pose
         })
         .collect();
