@@ -135,6 +135,12 @@ fn describe(report: &BalanceReport) {
             1000.0 * down.max_lowered_m,
         );
     }
+    if down.unreached_spans.iter().any(|&n| n > 0) {
+        eprintln!(
+            "  still feet left up where their legs cannot set them down: {} + {} spans (left + right)",
+            down.unreached_spans[0], down.unreached_spans[1],
+        );
+    }
     if down.landing_frames.iter().any(|&n| n > 0) {
         eprintln!(
             "  feet put down sooner or lifted later where the ZMP leans on them: {} + {} landings and {} + {} lift-offs (left + right), held on the floor {} + {} frames more, {} + {} frames moved",

@@ -79,9 +79,15 @@ impl Prepared {
                 contact_height: p.contact_height,
                 contact_speed: p.contact_speed,
             };
-            if let Some((m, s)) =
-                super::setdown::set_down(model, &feet, &reach, input, &input_feet, &judged)?
-            {
+            let scene = super::setdown::Scene {
+                model,
+                feet: &feet,
+                reach: &reach,
+                input,
+                original: &input_feet,
+                judged: &judged,
+            };
+            if let Some((m, s)) = super::setdown::set_down(scene)? {
                 set_down = s;
                 lowered = Some(m);
             }

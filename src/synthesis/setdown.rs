@@ -60,6 +60,9 @@ pub struct SetDown {
     /// Frames where a leg could not place its foot within 2 mm: a foot moved here, or the
     /// other where the waist came down for it.
     pub missed_frames: usize,
+    /// Still spans given up, each foot, because the leg could not reach the foot set down
+    /// (its lowest corner over a centimetre off in some frame).
+    pub unreached_spans: [usize; 2],
     /// Landings put down sooner, each foot (see [`super::landing`]).
     pub landed_sooner: [usize; 2],
     /// Lift-offs held later, each foot.
@@ -103,40 +106,114 @@ const WAIST_SMOOTHING_S: f64 = 0.05;
 /// How far a placed foot may miss its target (metres).
 const MISS_M: f32 = 0.002;
 
-/// `input` (its feet's poses `original`, left and right per frame) with every still foot
-/// that hovers under [`SET_DOWN_M`] for at least [`MIN_S`] with the ZMP leaning on it set
-/// down on the floor, and every landing and lift-off where it leans on the foot put down
-/// sooner or lifted later ([`super::landing`]); `None` where there is none.
-pub(super) fn set_down(
-    model: &Model,
-    feet: &Feet,
-    reach: &Reach,
-    input: &Motion,
-    original: &[[Affine3A; 2]],
-    judged: &Judged<'_>,
-) -> Result<Option<(Motion, SetDown)>, SynthesisError> {
-    let n = input.len();
-    let mut out = SetDown::default();
+/// A set-down foot whose sole's lowest corner its leg leaves more than this (metres) above
+/// or below its target's in any frame of its span is not set down: it is not on the floor.
+const UNREACHED_M: f32 = 0.01;
+
+/// The scene's input with every still foot that hovers under [`SET_DOWN_M`] for at least
+/// [`MIN_S`] with the ZMP leaning on it set down on the floor, and every landing and
+/// lift-off where it leans on the foot put down sooner or lifted later
+/// ([`super::landing`]), except a still foot its leg cannot set down ([`UNREACHED_M`]);
+/// `None` where there is none.
+pub(super) fn set_down(scene: Scene<'_>) -> Result<Option<(Motion, SetDown)>, SynthesisError> {
+    let n = scene.input.len();
     if n < 3 {
         return Ok(None);
     }
+    let rate = scene.input.frame_rate;
+    let shortest = ((MIN_S * rate).round() as usize).max(1);
+    let (feet, original, judged) = (scene.feet, scene.original, scene.judged);
+    let spans = [Side::Left, Side::Right]
+        .map(|side| still_spans(feet, original, side, judged, rate, shortest));
+    let mut kept = [vec![true; spans[0].len()], vec![true; spans[1].len()]];
+    // A span whose foot its leg cannot reach is given up, and the rest placed again: a foot
+    // set down flat where the knee or the ankle cannot take it is not on the floor but
+    // wherever the solver stopped (test_mocapbank's right foot in its kneel, 60–118 mm off
+    // its target and into the floor for 36 frames).
+    loop {
+        let Some(tried) = set_down_spans(scene, &spans, &kept)? else {
+            return Ok(None);
+        };
+        let mut given_up = false;
+        for (i, kept) in kept.iter_mut().enumerate() {
+            for (f, k) in tried.span_of[i].iter().enumerate() {
+                if let Some(k) = *k {
+                    if kept[k] && tried.misses[f][i] > UNREACHED_M {
+                        kept[k] = false;
+                        given_up = true;
+                    }
+                }
+            }
+        }
+        if !given_up {
+            let mut out = tried.out;
+            out.unreached_spans = [0, 1].map(|i| kept[i].iter().filter(|&&k| !k).count());
+            return Ok(Some((tried.motion, out)));
+        }
+    }
+}
+
+/// What [`set_down_spans`] made of the spans it was given.
+struct Tried {
+    motion: Motion,
+    out: SetDown,
+    /// How far each foot's lowest sole corner is from its target's, per frame of a span
+    /// (left, right; metres).
+    misses: Vec<[f32; 2]>,
+    /// Which of its side's spans moved a foot at a frame.
+    span_of: [Vec<Option<usize>>; 2],
+}
+
+/// What [`set_down`] reads: the model, the input and its feet's poses (left and right per
+/// frame), and how the input is judged.
+#[derive(Clone, Copy)]
+pub(super) struct Scene<'a> {
+    pub model: &'a Model,
+    pub feet: &'a Feet,
+    pub reach: &'a Reach,
+    pub input: &'a Motion,
+    pub original: &'a [[Affine3A; 2]],
+    pub judged: &'a Judged<'a>,
+}
+
+/// [`set_down`] with the spans `kept` of `spans` (each side's), and the landings.
+fn set_down_spans(
+    scene: Scene<'_>,
+    spans: &[Vec<(usize, usize)>; 2],
+    kept: &[Vec<bool>; 2],
+) -> Result<Option<Tried>, SynthesisError> {
+    let Scene {
+        model,
+        feet,
+        reach,
+        input,
+        original,
+        judged,
+    } = scene;
+    let n = input.len();
+    let mut out = SetDown::default();
     let rate = input.frame_rate;
     let half = ((BLEND_S * rate).round() as usize).max(1);
-    let shortest = ((MIN_S * rate).round() as usize).max(1);
     let mut weight = [vec![0.0f32; n], vec![0.0f32; n]];
-    for side in [Side::Left, Side::Right] {
-        let i = side.index();
-        let spans = still_spans(feet, original, side, judged, rate, shortest);
-        out.spans[i] = spans.len();
-        for (f, end) in spans {
+    let mut span_of = [vec![None; n], vec![None; n]];
+    for i in 0..2 {
+        for (k, &(f, end)) in spans[i].iter().enumerate() {
+            if !kept[i][k] {
+                continue;
+            }
+            out.spans[i] += 1;
             // Up from 0 at the span's first frame to 1 over `half` frames by a smoothstep,
             // and down again to its last (not at the motion's ends, where the foot has no
             // way in or out).
-            for (g, w) in weight[i].iter_mut().enumerate().take(end).skip(f) {
+            for g in f..end {
                 let from_start = if f == 0 { half } else { g - f };
                 let to_end = if end == n { half } else { end - 1 - g };
                 let t = (from_start.min(to_end) as f32 / half as f32).min(1.0);
-                *w = w.max(t * t * (3.0 - 2.0 * t));
+                let w = t * t * (3.0 - 2.0 * t);
+                if w > weight[i][g] {
+                    weight[i][g] = w;
+                    span_of[i][g] = Some(k);
+                }
             }
         }
     }
@@ -187,6 +264,7 @@ pub(super) fn set_down(
         .collect();
     let drop = crate::analysis::smooth::gaussian(&held, WAIST_SMOOTHING_S, rate as f64);
     let mut motion = input.clone();
+    let mut misses = vec![[0.0f32; 2]; n];
     for (f, pose) in motion.frames.iter_mut().enumerate() {
         let dz = drop[f].x as f32 * 1.02;
         if !moved(f) && dz <= 1e-5 {
@@ -205,8 +283,20 @@ pub(super) fn set_down(
             MISS_M,
         )?;
         out.missed_frames += usize::from(e > MISS_M);
+        if span_of[0][f].is_some() || span_of[1][f].is_some() {
+            let t = model.fk(pose)?;
+            misses[f] = [Side::Left, Side::Right].map(|s| {
+                let target = lowest(feet, &targets[f][s.index()], s);
+                (feet.lowest(&t, s) - target).abs()
+            });
+        }
     }
-    Ok(Some((motion, out)))
+    Ok(Some(Tried {
+        motion,
+        out,
+        misses,
+        span_of,
+    }))
 }
 
 /// The spans (first frame, end) where the foot of `side` hovers still under [`SET_DOWN_M`]

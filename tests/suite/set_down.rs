@@ -311,3 +311,30 @@ fn a_still_foot_dipping_under_the_contact_height_and_back_is_set_down_throughout
     assert_eq!(r.after.zmp_inside_fraction, 1.0, "{:?}", r.after.outside);
     assert_eq!(r.after.supported_frames, 94);
 }
+
+#[test]
+fn a_still_foot_its_leg_cannot_set_down_is_left_where_the_capture_has_it() {
+    // test_mocapbank (held out) hovers its right foot 29–40 mm up for a second in its
+    // kneel (frames 156–191 at 30 frames/s), the ZMP leaning on it; laid flat on the floor
+    // there it is past what the knee and ankle can take. Failed before: the leg, solved for
+    // it, left the sole 90–103 mm into the floor (60–118 mm off its target), and the
+    // filter counted it as support.
+    let m = Model::builtin().unwrap();
+    let feet = Feet::new(&m).unwrap();
+    let input = common::real(&m, "tests/data/test_mocapbank.bvh");
+    let (out, r) = balance(&m, &input, &local_steps(), &|_, _| {}).unwrap();
+    let d = r.set_down;
+    assert_eq!((d.spans, d.unreached_spans), ([0, 0], [0, 1]), "{d:?}");
+    let (a, b) = (
+        m.fk_all(&input.frames).unwrap(),
+        m.fk_all(&out.frames).unwrap(),
+    );
+    for f in 0..input.len() {
+        let (was, now) = (
+            feet.lowest(&a[f], Side::Right),
+            feet.lowest(&b[f], Side::Right),
+        );
+        assert!(now >= was.min(0.0) - 0.015, "frame {f}: {was} -> {now}");
+    }
+    assert!(r.after.worst_outside_m <= r.before.worst_outside_m);
+}
