@@ -352,7 +352,7 @@ fn still_spans(
         }
     };
     // Runs apart only by frames where the foot stands are one span, the foot set down
-    // throughout: the pirouette's left sole stands still 27–34 mm up over its last 1.6 s,
+    // throughout: the pirouette's left sole stands still 27–37 mm up over its last 1.6 s,
     // dipping under the contact height and back, and its last hover, too short to be set
     // down alone, was left in the air with the dancer's weight on it (15 frames outside).
     let mut spans: Vec<std::ops::Range<usize>> = Vec::new();
