@@ -64,7 +64,10 @@ pub struct BalanceArgs {
     /// And a still foot that hovers 3–6 cm over the floor for a quarter second or more,
     /// where the dancer's ZMP leans on it, is set down flat on the floor first (its leg
     /// solved, the waist lowered where the leg cannot reach), and then counts as support.
-    /// With --physics: every filter the simulation judges runs with local steps.
+    /// Last, each frame still outside is tried alone: the waist bumped towards its polygon
+    /// over ±0.12–0.48 s, kept where the whole motion then has no fewer frames inside, less
+    /// excursion in all, and its worst frame no further out. With --physics: every filter
+    /// the simulation judges runs with local steps.
     #[arg(long)]
     pub local_steps: bool,
     /// Let the physics simulation judge: run every filter (the default, --flat-feet,
@@ -159,6 +162,16 @@ fn describe(report: &BalanceReport) {
             "  for the feet moved, the waist came down {:.1} mm at most; a leg missed its foot by over 2 mm in {} frames",
             1000.0 * down.waist_lowered_max_m,
             down.missed_frames
+        );
+    }
+    let polish = &report.polish;
+    if polish.bumps > 0 {
+        eprintln!(
+            "  frames the passes left outside tried alone: {} waist bumps of up to {:.1} mm, {} → {} supported frames inside",
+            polish.bumps,
+            1000.0 * polish.max_bump_m,
+            polish.inside_before,
+            polish.inside_after,
         );
     }
     if report.thrown_out.frames > 0 {

@@ -77,7 +77,8 @@ pub fn support_polygons(
 /// twice, with a missed planted leg placed again from a bent knee and without (see
 /// [`super::feet::UNBEND_KNEE`]); it keeps the answer with the most frames inside, then the
 /// smallest worst excursion, then the smallest joint change (`margin_m` and
-/// `knee_bent_first_rad` in the report say which won). The aim is a means, not the goal:
+/// `knee_bent_first_rad` in the report say which won); with local steps the frames that
+/// answer leaves outside are then tried alone ([`super::polish`]). The aim is a means, not the goal:
 /// how far a pass overshoots depends on the motion (the treadmill gait: 98.84 % at 1 cm,
 /// 99.25 % at 0.5 cm; the composed dance of BENCHMARKS.md: 94.2 % at 1 cm, 99.7 % at 2 cm).
 pub fn balance(
@@ -139,6 +140,9 @@ pub fn balance(
                 best = other;
             }
         }
+    }
+    if p.local_steps && !p.leg_tasks && !prep.flat.any() && !best.1.returned_input {
+        super::polish::last_step(model, input, &prep, p, &mut best)?;
     }
     best.1.still_feet = super::still::still_feet(model, input, p.contact_height)?;
     best.1.seconds = started.elapsed().as_secs_f64();
@@ -217,16 +221,7 @@ fn balance_aiming(
     // leg tasks were kept 417 mm out against the input's 413, mac_walk1's 424 against 410).
     let supported_mask: Vec<bool> = polygons.iter().map(Option::is_some).collect();
     let score = |motion: &Motion, track: &super::ZmpTrack| -> Result<_, SynthesisError> {
-        let (mut inside, mut worst) = (0usize, 0.0f64);
-        let mut out = vec![f64::NEG_INFINITY; track.frames.len()];
-        for ((z, q), o) in track.frames.iter().zip(polygons).zip(&mut out) {
-            if let Some(q) = q {
-                let d = q.signed_distance(DVec2::new(z.zmp.x, z.zmp.y));
-                inside += usize::from(d <= 0.0);
-                worst = worst.max(d);
-                *o = d;
-            }
-        }
+        let (inside, mut worst, out) = super::polish::score(track, polygons);
         if flat.any() {
             let zmp: Vec<DVec2> = track.frames.iter().map(|f| f.zmp.truncate()).collect();
             let (_, touching_worst) = super::touch::inside_touching(
@@ -547,6 +542,7 @@ fn balance_aiming(
             knee_bent_first_rad: bend,
             waist_height_to_reach: legs.lift,
             thrown_out,
+            polish: Default::default(),
             // Of the input, the same for every aim: counted once, in `balance`.
             still_feet: Default::default(),
             contacts: touching.clone(),

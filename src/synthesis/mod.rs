@@ -17,6 +17,7 @@ pub mod kneel;
 pub mod landing;
 pub mod legtask;
 mod params;
+pub mod polish;
 mod prepared;
 /// The minimum-jerk profiles live below every stage that smooths with them (retargeting
 /// spreads a joint jump with the same curve); here under their old name.

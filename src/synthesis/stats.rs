@@ -60,6 +60,9 @@ pub struct BalanceReport {
     pub waist_height_to_reach: bool,
     /// Supported frames the input had inside and the output has outside, and how far.
     pub thrown_out: ThrownOut,
+    /// With local steps: the frames the passes left outside, tried alone (see
+    /// [`super::polish`]).
+    pub polish: super::polish::Polish,
     /// The capture's still feet near the floor, and how many the contact height leaves in
     /// the air (see [`super::still`]).
     pub still_feet: super::still::StillFeet,

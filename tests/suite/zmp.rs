@@ -671,10 +671,11 @@ fn the_filter_stops_where_it_converges_not_at_a_pass_count_it_is_still_gaining_a
 }
 
 #[test]
-fn with_local_steps_the_filter_also_aims_four_times_the_margin_inside() {
+fn with_local_steps_the_filter_aims_four_times_the_margin_inside_then_tries_the_frames_left_out_alone(
+) {
     use odori::synthesis::balance::{balance, BalanceParams};
     // CMU 85_02 (held out): aiming 4 cm keeps more of its supported frames inside than the
-    // 1, 2 and 0.5 cm aims (98.92 % when measured). This was mac_walk1 (76.82 % at the best
+    // 1, 2 and 0.5 cm aims (98.92 % when measured, before the last step below). This was mac_walk1 (76.82 % at the best
     // of the other three) until its feet were put down sooner where its ZMP leans on them
     // (`synthesis::landing`): it now has every frame inside at the first aim.
     let m = model();
@@ -695,11 +696,24 @@ fn with_local_steps_the_filter_also_aims_four_times_the_margin_inside() {
         "{}",
         r.margin_m
     );
-    assert!(r.after.zmp_inside_fraction > 0.98);
     assert!(r.after.worst_outside_m <= r.before.worst_outside_m);
+    // The frames the passes left outside, tried alone (`synthesis::polish`): 98.92 % inside
+    // before it, 99.46 % after when measured.
+    let po = r.polish;
+    println!(
+        "tried alone: {} bumps up to {:.1} mm, {} -> {} inside",
+        po.bumps,
+        1e3 * po.max_bump_m,
+        po.inside_before,
+        po.inside_after
+    );
+    assert!(po.bumps > 0 && po.inside_after > po.inside_before, "{po:?}");
+    assert!(r.after.zmp_inside_fraction >= 0.99);
     // Without local steps the aims are the three the proofs were searched from.
     let (_, one) = balance(&m, &input, &BalanceParams::default(), &|_, _| {}).unwrap();
     assert!(one.margin_m <= 2.0 * p.margin, "{}", one.margin_m);
+    // Nor is any frame tried alone: the proofs' hand-overs stay as they were searched.
+    assert_eq!(one.polish.bumps, 0);
 }
 
 #[test]
