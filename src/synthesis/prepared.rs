@@ -87,10 +87,7 @@ impl Prepared {
                 original: &input_feet,
                 judged: &judged,
             };
-            if let Some((m, s)) = super::setdown::set_down(scene)? {
-                set_down = s;
-                lowered = Some(m);
-            }
+            (lowered, set_down) = super::setdown::set_down(scene)?;
         }
         let from = lowered.as_ref().unwrap_or(input);
         let (touching, mut foot_targets) = match &lowered {

@@ -114,11 +114,11 @@ const UNREACHED_M: f32 = 0.01;
 /// [`MIN_S`] with the ZMP leaning on it set down on the floor, and every landing and
 /// lift-off where it leans on the foot put down sooner or lifted later
 /// ([`super::landing`]), except a still foot its leg cannot set down ([`UNREACHED_M`]);
-/// `None` where there is none.
-pub(super) fn set_down(scene: Scene<'_>) -> Result<Option<(Motion, SetDown)>, SynthesisError> {
+/// no motion where nothing was moved, and what was done (or given up) either way.
+pub(super) fn set_down(scene: Scene<'_>) -> Result<(Option<Motion>, SetDown), SynthesisError> {
     let n = scene.input.len();
     if n < 3 {
-        return Ok(None);
+        return Ok((None, SetDown::default()));
     }
     let rate = scene.input.frame_rate;
     let shortest = ((MIN_S * rate).round() as usize).max(1);
@@ -130,9 +130,15 @@ pub(super) fn set_down(scene: Scene<'_>) -> Result<Option<(Motion, SetDown)>, Sy
     // set down flat where the knee or the ankle cannot take it is not on the floor but
     // wherever the solver stopped (test_mocapbank's right foot in its kneel, 60–118 mm off
     // its target and into the floor for 36 frames).
+    let unreached = |kept: &[Vec<bool>; 2]| [0, 1].map(|i| kept[i].iter().filter(|&&k| !k).count());
     loop {
         let Some(tried) = set_down_spans(scene, &spans, &kept)? else {
-            return Ok(None);
+            // Nothing left to move, but the spans given up are still reported.
+            let out = SetDown {
+                unreached_spans: unreached(&kept),
+                ..SetDown::default()
+            };
+            return Ok((None, out));
         };
         let mut given_up = false;
         for (i, kept) in kept.iter_mut().enumerate() {
@@ -147,8 +153,8 @@ pub(super) fn set_down(scene: Scene<'_>) -> Result<Option<(Motion, SetDown)>, Sy
         }
         if !given_up {
             let mut out = tried.out;
-            out.unreached_spans = [0, 1].map(|i| kept[i].iter().filter(|&&k| !k).count());
-            return Ok(Some((tried.motion, out)));
+            out.unreached_spans = unreached(&kept);
+            return Ok((Some(tried.motion), out));
         }
     }
 }

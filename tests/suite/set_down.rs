@@ -338,3 +338,19 @@ fn a_still_foot_its_leg_cannot_set_down_is_left_where_the_capture_has_it() {
     }
     assert!(r.after.worst_outside_m <= r.before.worst_outside_m);
 }
+
+#[test]
+fn a_still_foot_given_up_is_reported_where_nothing_else_is_moved() {
+    // test_mocapbank's kneel alone (frames 140–184 at 30 frames/s): its right foot's span
+    // is given up (see above) and no landing is put down sooner, so nothing is moved.
+    // Before, the set-down then reported nothing, as if no still foot had been found.
+    let m = Model::builtin().unwrap();
+    let mut kneel = common::real(&m, "tests/data/test_mocapbank.bvh");
+    kneel.frames.truncate(185);
+    kneel.frames.drain(..140);
+    let (out, r) = balance(&m, &kneel, &local_steps(), &|_, _| {}).unwrap();
+    let d = r.set_down;
+    assert!(!d.any(), "{d:?}");
+    assert_eq!((d.spans, d.unreached_spans), ([0, 0], [0, 1]), "{d:?}");
+    assert_eq!(out.len(), kneel.len());
+}
