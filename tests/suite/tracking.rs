@@ -368,6 +368,71 @@ fn the_searched_file_of_the_pirouette_stands_where_its_handed_over_leg_tasks_fal
     );
 }
 
+/// The proof that the filter's own answer can stand: CMU 131_01 (held out of all tuning)
+/// as `odori balance --local-steps` writes it, its ZMP inside in 99.48 % of its supported
+/// frames when measured, falls on the robot in its first stride (0.75 s). The search's
+/// file (`tests/data/tracked/`, the commands in its README) is that motion with offsets
+/// on the legs and trunk alone, and stands all 8.28 s, its waist within 0.69 m of the
+/// dancer's when measured.
+#[test]
+fn the_searched_file_of_a_held_out_walk_the_filter_brings_inside_stands() {
+    use odori::synthesis::balance::{balance, BalanceParams};
+    let model = Model::builtin().unwrap();
+    let input = real(&model, "tests/data/cmu_131_01_walk.bvh");
+    let p = BalanceParams {
+        local_steps: true,
+        ..BalanceParams::default()
+    };
+    let (handed, r) = balance(&model, &input, &p, &|_, _| {}).unwrap();
+    assert!(r.after.zmp_inside_fraction >= 0.99, "{:?}", r.after.outside);
+    let proof = "tests/data/tracked/cmu_131_01_local_steps_tracked.csv";
+    let tracked = real(&model, proof);
+    only_the_searched_joints_differ(&model, proof, &tracked, &handed);
+    let replay = SimParams {
+        start: Some((8, -0.010679483)),
+        after_fall_s: 0.0,
+        ..SimParams::default()
+    };
+    let (_, before) = simulate(&model, &handed, &replay, &|_, _| {}).unwrap();
+    let (_, after) = simulate(&model, &tracked, &replay, &|_, _| {}).unwrap();
+    println!(
+        "handed over {:?}, tracked {:?} of {:.2} s, {:?}",
+        before.fall.as_ref().map(|f| f.time_s),
+        after.fall.as_ref().map(|f| f.time_s),
+        after.duration_s,
+        after.travel
+    );
+    assert!(
+        before.fall.as_ref().is_some_and(|f| f.time_s < 2.0),
+        "{:?}",
+        before.fall
+    );
+    assert!(after.fall.is_none(), "{:?}", after.fall);
+    assert!(after.duration_s > 8.2, "{}", after.duration_s);
+    assert!(after.travel.furthest_m < 1.0, "{:?}", after.travel);
+}
+
+/// The file `proof` is `handed` with offsets on the searched joints alone: the waist and
+/// every other joint equal.
+fn only_the_searched_joints_differ(model: &Model, proof: &str, tracked: &Motion, handed: &Motion) {
+    assert_eq!(tracked.frames.len(), handed.frames.len());
+    for (f, (t, h)) in tracked.frames.iter().zip(&handed.frames).enumerate() {
+        assert!(
+            (t.root_position - h.root_position).length() < 1e-4,
+            "{proof} frame {f}: the waist is not the handed-over motion's"
+        );
+        for (j, joint) in model.joints.iter().enumerate() {
+            if !searched(&joint.name) {
+                assert!(
+                    (t.angles[j] - h.angles[j]).abs() < 1e-5,
+                    "{proof} frame {f}: {} is not the handed-over motion's",
+                    joint.name
+                );
+            }
+        }
+    }
+}
+
 /// A kept proof holds: the file is the motion `balance --physics` hands over today with
 /// offsets on the legs and trunk alone; replayed from its search's start frame and floor,
 /// the handed-over motion falls within 2 s and the file stands at least `stands_s`, its
@@ -388,22 +453,7 @@ fn proof_stands(
         .unwrap()
         .motion;
     let tracked = real(&model, proof);
-    assert_eq!(tracked.frames.len(), handed.frames.len());
-    for (f, (t, h)) in tracked.frames.iter().zip(&handed.frames).enumerate() {
-        assert!(
-            (t.root_position - h.root_position).length() < 1e-4,
-            "{proof} frame {f}: the waist is not the handed-over motion's"
-        );
-        for (j, joint) in model.joints.iter().enumerate() {
-            if !searched(&joint.name) {
-                assert!(
-                    (t.angles[j] - h.angles[j]).abs() < 1e-5,
-                    "{proof} frame {f}: {} is not the handed-over motion's",
-                    joint.name
-                );
-            }
-        }
-    }
+    only_the_searched_joints_differ(&model, proof, &tracked, &handed);
     // Where its search started the robot, and the floor (the report's start_frame,
     // floor_m; the README of tests/data/tracked/).
     let replay = SimParams {
