@@ -376,8 +376,7 @@ fn balance_aiming(
         let wanted: Vec<Vec3> = (0..motion.len())
             .map(|f| shifted[f] - Vec3::Z * (drop[f].x as f32 * 1.02))
             .collect();
-        // How far a planted foot may miss its target: 2 mm, or the input's own miss.
-        let miss_at = |f: usize| 0.002f32.max(reached[f] + 0.001);
+        let miss_at = |f: usize| super::prepared::planted_miss(reached[f]);
         let wanted = if legs.lift {
             let reaches = |f: usize, dz: f32| -> Result<bool, SynthesisError> {
                 let (c, miss) = (touching[f], miss_at(f));

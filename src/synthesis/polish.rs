@@ -78,13 +78,12 @@ pub(super) fn last_step(
         margin: best.1.margin_m,
         ..*p
     };
-    let miss = |f: usize| 0.002f32.max(prep.reached[f] + 0.001);
     let support = Support {
         feet: &prep.feet,
         polygons: &prep.polygons,
         touching: &prep.touching,
         targets: &prep.foot_targets,
-        miss: &miss,
+        reached: &prep.reached,
         bend: best.1.knee_bent_first_rad,
         limit: best.1.before.worst_outside_m + 1e-9,
     };
@@ -132,8 +131,9 @@ pub(super) struct Support<'a> {
     pub polygons: &'a [Option<SupportPolygon>],
     pub touching: &'a [Contact],
     pub targets: &'a [[Affine3A; 2]],
-    /// Per frame, how far a planted foot may miss its target (metres).
-    pub miss: &'a dyn Fn(usize) -> f32,
+    /// Per frame, how far the base's planted feet are from their targets (metres; see
+    /// [`super::prepared::planted_miss`]).
+    pub reached: &'a [f32],
     pub bend: Option<f32>,
     /// No frame may end further out than this (metres).
     pub limit: f64,
@@ -262,7 +262,7 @@ fn bumped(
         let c = s.touching[g];
         let planted = [c.on(Side::Left), c.on(Side::Right)];
         if planted.iter().any(|&x| x) {
-            let miss = (s.miss)(g);
+            let miss = super::prepared::planted_miss(s.reached[g]);
             let e = s
                 .feet
                 .place_planted_feet(model, pose, planted, &s.targets[g], s.bend, miss)?;

@@ -42,6 +42,12 @@ pub(super) struct Prepared {
     pub(super) set_down: super::setdown::SetDown,
 }
 
+/// How far a planted foot may miss its target in a pass (metres): 2 mm, or a millimetre
+/// past what the base itself reached (`reached`, that frame's).
+pub(super) fn planted_miss(reached: f32) -> f32 {
+    0.002f32.max(reached + 0.001)
+}
+
 impl Prepared {
     pub(super) fn new(
         model: &Model,

@@ -4,7 +4,7 @@
 
 use odori::humanoid::{Model, Motion};
 use odori::simulation::track::{track, track_from, Resume, TrackParams, TrackReport};
-use odori::simulation::{simulate, simulate_pressed, SimParams};
+use odori::simulation::{simulate, simulate_pressed, SimParams, SimReport};
 use std::sync::OnceLock;
 
 use crate::common;
@@ -388,28 +388,45 @@ fn the_searched_file_of_a_held_out_walk_the_filter_brings_inside_stands() {
     let proof = "tests/data/tracked/cmu_131_01_local_steps_tracked.csv";
     let tracked = real(&model, proof);
     only_the_searched_joints_differ(&model, proof, &tracked, &handed);
+    let after = replayed(&model, &handed, &tracked, proof, (8, -0.010679483), 8.2);
+    assert!(after.travel.furthest_m < 1.0, "{:?}", after.travel);
+}
+
+/// `handed` and the search's file `tracked` replayed from the search's start frame and
+/// floor (the report's start_frame, floor_m; the README of tests/data/tracked/): the
+/// handed-over motion falls within 2 s, the file stands at least `stands_s`. What the
+/// file's robot did, with where the floor pushed it.
+fn replayed(
+    model: &Model,
+    handed: &Motion,
+    tracked: &Motion,
+    proof: &str,
+    start: (usize, f32),
+    stands_s: f64,
+) -> SimReport {
     let replay = SimParams {
-        start: Some((8, -0.010679483)),
+        start: Some(start),
         after_fall_s: 0.0,
         ..SimParams::default()
     };
-    let (_, before) = simulate(&model, &handed, &replay, &|_, _| {}).unwrap();
-    let (_, after) = simulate(&model, &tracked, &replay, &|_, _| {}).unwrap();
+    let (_, before) = simulate(model, handed, &replay, &|_, _| {}).unwrap();
+    let (_, after, _) = simulate_pressed(model, tracked, &replay, &|_, _| {}).unwrap();
     println!(
-        "handed over {:?}, tracked {:?} of {:.2} s, {:?}",
+        "{proof}: handed over {:?}, tracked {:?} of {:.2} s, feet slipped {:.0} mm, {:?}",
         before.fall.as_ref().map(|f| f.time_s),
         after.fall.as_ref().map(|f| f.time_s),
         after.duration_s,
+        1000.0 * after.foot_slip_max_m,
         after.travel
     );
     assert!(
         before.fall.as_ref().is_some_and(|f| f.time_s < 2.0),
-        "{:?}",
+        "{proof}: {:?}",
         before.fall
     );
-    assert!(after.fall.is_none(), "{:?}", after.fall);
-    assert!(after.duration_s > 8.2, "{}", after.duration_s);
-    assert!(after.travel.furthest_m < 1.0, "{:?}", after.travel);
+    assert!(after.fall.is_none(), "{proof}: {:?}", after.fall);
+    assert!(after.duration_s > stands_s, "{proof}: {}", after.duration_s);
+    after
 }
 
 /// The file `proof` is `handed` with offsets on the searched joints alone: the waist and
@@ -454,29 +471,7 @@ fn proof_stands(
         .motion;
     let tracked = real(&model, proof);
     only_the_searched_joints_differ(&model, proof, &tracked, &handed);
-    // Where its search started the robot, and the floor (the report's start_frame,
-    // floor_m; the README of tests/data/tracked/).
-    let replay = SimParams {
-        start: Some(start),
-        after_fall_s: 0.0,
-        ..sim
-    };
-    let (_, before) = simulate(&model, &handed, &replay, &|_, _| {}).unwrap();
-    let (_, after, _) = simulate_pressed(&model, &tracked, &replay, &|_, _| {}).unwrap();
-    println!(
-        "{capture}: handed over {:?}, tracked {:?} of {:.2} s, feet slipped {:.0} mm",
-        before.fall.as_ref().map(|f| f.time_s),
-        after.fall.as_ref().map(|f| f.time_s),
-        after.duration_s,
-        1000.0 * after.foot_slip_max_m
-    );
-    assert!(
-        before.fall.as_ref().is_some_and(|f| f.time_s < 2.0),
-        "{capture}: {:?}",
-        before.fall
-    );
-    assert!(after.fall.is_none(), "{proof}: {:?}", after.fall);
-    assert!(after.duration_s > stands_s, "{proof}: {}", after.duration_s);
+    let after = replayed(&model, &handed, &tracked, proof, start, stands_s);
     // Both dances turn over one and a half turns from the search's start, and the robot
     // that stands turns with them (within 5 %; 3 and 4° when measured), not only upright
     // with its feet sliding round.
